@@ -1,0 +1,220 @@
+"""The full parameter set of a run, loading from YAML/presets/summary.json, and overrides.
+
+A :class:`Config` is built from a preset name (shipped in ``chuteline/presets``), a YAML file,
+or a ``summary.json`` written by an earlier run (its ``config`` key), then modified by
+``--set dotted.path=value`` overrides (values parsed as YAML). Unknown keys, wrong types and
+out-of-range values raise :class:`~chuteline.errors.ConfigError` with one line naming the
+field and the allowed range.
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+from importlib import resources
+from pathlib import Path
+from typing import Any, Literal
+
+import yaml
+from pydantic import Field, ValidationError, model_validator
+
+from chuteline._base import Params
+from chuteline.errors import ConfigError
+from chuteline.flight import Flight
+from chuteline.line_bundle import LineBundle
+from chuteline.pack import Pack
+from chuteline.payload import Payload
+from chuteline.pilot_chute import PilotChute
+from chuteline.tapes import Tapes
+
+
+class Solver(Params):
+    """Integration settings shared by the models."""
+
+    t_end_s: float = Field(
+        3.5,
+        gt=0,
+        le=100,
+        description="end time, s. Chosen >= 3 x the no-tape extraction time (~1 s) so that a "
+        "stagnation can be decided (MODEL.md section 4)",
+    )
+    rtol: float = Field(1e-8, gt=0, le=1e-2, description="relative tolerance of the reduced model's ODE")
+    atol: float = Field(1e-9, gt=0, le=1e-2, description="absolute tolerance of the reduced model's ODE")
+    output_dt_s: float = Field(
+        2e-4, gt=0, le=0.1, description="time step of the written time series, s"
+    )
+
+
+class Reduced(Params):
+    """Options of the reduced two-body model."""
+
+    release: Literal["absorb"] = Field(
+        "absorb",
+        description="what happens to the line's stored stretch when a tape breaks: 'absorb' counts "
+        "the stretch as extracted line and dissipates its elastic energy (docs/REDUCED_MODEL.md)",
+    )
+
+
+class Lumped(Params):
+    """Options of the lumped-mass line model."""
+
+    n_nodes: int | None = Field(
+        None,
+        ge=10,
+        le=5000,
+        description="number of nodes (>= 10); default 122 with tapes, 100 without (paper Table 2)",
+    )
+    dt_s: float | None = Field(
+        None, gt=0, description="time step, s; default from the stability limit of the stiffest segment"
+    )
+    dt_safety: float = Field(
+        0.5, gt=0, le=1, description="fraction of the stability limit used for the default step"
+    )
+    output_dt_s: float = Field(1e-3, gt=0, le=0.1, description="time step of the written field, s")
+
+
+class Config(Params):
+    """Every parameter of a run. Sections mirror the physical parts."""
+
+    name: str = Field("custom", description="a label for the configuration")
+    payload: Payload = Field(default_factory=Payload)
+    pilot_chute: PilotChute = Field(default_factory=PilotChute)
+    lines: LineBundle = Field(default_factory=LineBundle)
+    pack: Pack = Field(default_factory=Pack)
+    tapes: Tapes = Field(default_factory=Tapes)
+    flight: Flight = Field(default_factory=Flight)
+    solver: Solver = Field(default_factory=Solver)
+    reduced: Reduced = Field(default_factory=Reduced)
+    lumped: Lumped = Field(default_factory=Lumped)
+
+    @model_validator(mode="after")
+    def _tapes_on_line(self) -> Config:
+        L = self.lines.length_m
+        for i, p in enumerate(self.tapes.positions_m):
+            if not p < L:
+                raise ValueError(
+                    f"tapes.positions_m[{i}] = {p} m is outside the line: allowed 0 < position < "
+                    f"lines.length_m = {L} m"
+                )
+        if self.tapes.positions_m and self.tapes.positions_m[0] <= self.flight.initial_extracted_length_m:
+            raise ValueError(
+                "tapes.positions_m[0] must be beyond flight.initial_extracted_length_m "
+                f"({self.flight.initial_extracted_length_m} m)"
+            )
+        if not self.flight.initial_extracted_length_m < L:
+            raise ValueError(
+                f"flight.initial_extracted_length_m must be < lines.length_m = {L} m"
+            )
+        return self
+
+    def to_dict(self) -> dict[str, Any]:
+        """The resolved parameters as plain JSON-able data (lists, floats)."""
+        return json.loads(self.model_dump_json())
+
+
+# ---------------------------------------------------------------- errors
+
+
+def _format_validation_error(err: ValidationError) -> str:
+    e = err.errors()[0]
+    loc = ".".join(str(p) for p in e["loc"]) or "config"
+    msg = e["msg"]
+    typ = e["type"]
+    if typ == "extra_forbidden":
+        return f"{loc}: unknown key (not a parameter of chuteline)"
+    if typ == "value_error":
+        msg = msg.removeprefix("Value error, ")
+    if e.get("input") is not None and typ != "value_error" and not isinstance(e["input"], dict):
+        msg = f"{msg} (got {e['input']!r})"
+    more = f" (and {len(err.errors()) - 1} more errors)" if len(err.errors()) > 1 else ""
+    return f"{loc}: {msg}{more}"
+
+
+def config_from_dict(data: dict[str, Any]) -> Config:
+    """Validate a plain mapping into a :class:`Config`, or raise one-line :class:`ConfigError`."""
+    if not isinstance(data, dict):
+        raise ConfigError("config: the file must hold a mapping of sections (payload:, lines:, ...)")
+    try:
+        return Config.model_validate(data)
+    except ValidationError as err:
+        raise ConfigError(_format_validation_error(err)) from None
+
+
+# ---------------------------------------------------------------- presets and files
+
+
+def preset_names() -> list[str]:
+    """Names of the presets shipped in the package."""
+    files = resources.files("chuteline.presets").iterdir()
+    return sorted(f.name[: -len(".yaml")] for f in files if f.name.endswith(".yaml"))
+
+
+def preset_text(name: str) -> str:
+    """The YAML text of a shipped preset (with its comments on each default's source)."""
+    if name not in preset_names():
+        raise ConfigError(f"unknown preset {name!r}: choose one of {', '.join(preset_names())}")
+    return resources.files("chuteline.presets").joinpath(f"{name}.yaml").read_text()
+
+
+def _parse_yaml(text: str, where: str) -> Any:
+    try:
+        return yaml.safe_load(text)
+    except yaml.YAMLError as err:
+        mark = getattr(err, "problem_mark", None)
+        at = f" at line {mark.line + 1}" if mark is not None else ""
+        raise ConfigError(f"{where}: not valid YAML{at}") from None
+
+
+def load_raw(source: str | Path) -> dict[str, Any]:
+    """The raw mapping of a preset name, a YAML file, or a run's summary.json."""
+    s = str(source)
+    path = Path(s)
+    if path.suffix == ".json" or path.name == "summary.json":
+        if not path.is_file():
+            raise ConfigError(f"{s}: no such file")
+        try:
+            data = json.loads(path.read_text())
+        except json.JSONDecodeError:
+            raise ConfigError(f"{s}: not valid JSON") from None
+        if not isinstance(data, dict) or "config" not in data:
+            raise ConfigError(f"{s}: a summary.json must hold a 'config' key")
+        return data["config"]
+    if path.suffix in (".yaml", ".yml") or path.exists():
+        if not path.is_file():
+            raise ConfigError(f"{s}: no such file")
+        data = _parse_yaml(path.read_text(), s)
+    else:
+        data = _parse_yaml(preset_text(s), f"preset {s}")
+    if data is None:
+        data = {}
+    if not isinstance(data, dict):
+        raise ConfigError(f"{s}: the file must hold a mapping of sections (payload:, lines:, ...)")
+    return data
+
+
+def apply_overrides(data: dict[str, Any], overrides: list[str] | tuple[str, ...]) -> dict[str, Any]:
+    """Apply ``dotted.path=value`` overrides (value parsed as YAML) to a raw mapping."""
+    out = copy.deepcopy(data)
+    for item in overrides:
+        if "=" not in item:
+            raise ConfigError(f"--set {item!r}: expected dotted.path=value")
+        key, _, text = item.partition("=")
+        parts = [p for p in key.strip().split(".") if p]
+        if not parts:
+            raise ConfigError(f"--set {item!r}: empty parameter path")
+        value = _parse_yaml(text, f"--set {key}")
+        node = out
+        for p in parts[:-1]:
+            nxt = node.get(p)
+            if nxt is None:
+                nxt = node[p] = {}
+            if not isinstance(nxt, dict):
+                raise ConfigError(f"--set {key}: {p} is not a section")
+            node = nxt
+        node[parts[-1]] = value
+    return out
+
+
+def load_config(source: str | Path, overrides: list[str] | tuple[str, ...] = ()) -> Config:
+    """Load a preset name, YAML file or summary.json, apply overrides, and validate."""
+    return config_from_dict(apply_overrides(load_raw(source), overrides))

@@ -1,0 +1,115 @@
+"""The suspension-line bundle: N identical lines handled as one.
+
+All derived properties are bundle totals (MODEL.md section 1)::
+
+    A_line = pi d^2 / 4                   [m^2]
+    mu     = N rho_line A_line            [kg/m]   bundle mass per length
+    EA     = N E A_line                   [N]      bundle axial stiffness
+    BA     = N BA_line                    [N s]    bundle internal damping (MoorDyn convention)
+    k      = EA / l,  c = BA / l          for a segment of length l (MODEL.md section 2)
+    c_wave = sqrt(EA / mu)                [m/s]    elastic wave speed (textbook)
+
+Diameter choice: the paper gives no diameter; its node mass 1.345e-4 kg at 122 nodes on 24 m
+(0.198 m per segment) and rho = 704.8 kg/m^3 imply d = 1.11 mm (MODEL.md section 2).
+"""
+
+from __future__ import annotations
+
+import math
+
+from pydantic import Field
+
+from chuteline._base import Params
+
+#: Diameter implied by the paper's node mass (Table 2): m / (rho * l_seg) = pi d^2 / 4.
+PAPER_NODE_MASS_KG = 1.345e-4
+PAPER_SEGMENT_M = 24.0 / 121
+
+
+def _paper_diameter_m() -> float:
+    area = PAPER_NODE_MASS_KG / (704.8 * PAPER_SEGMENT_M)
+    return round(math.sqrt(4.0 * area / math.pi), 6)
+
+
+class LineBundle(Params):
+    """Line-bundle parameters. Material constants are per line; derived values are bundle totals."""
+
+    length_m: float = Field(24.0, gt=0, le=1000, description="line length L, m (paper Table 2)")
+    n_lines: int = Field(10, ge=1, le=200, description="number of lines in the bundle (paper Table 2)")
+    diameter_m: float = Field(
+        _paper_diameter_m(),
+        gt=0,
+        le=0.05,
+        description="line diameter, m. Derived: the paper's node mass 1.345e-4 kg on 24 m / 121 "
+        "segments at 704.8 kg/m^3 gives 1.11 mm (MODEL.md section 2).",
+    )
+    density_kg_m3: float = Field(704.8, gt=0, le=5000, description="line density, kg/m^3 (paper Table 2)")
+    elastic_modulus_Pa: float = Field(
+        1.412e9, gt=0, le=5e11, description="Young's modulus E, Pa (paper Table 2; low for aramid)"
+    )
+    damping_BA_Ns: float = Field(
+        0.05 * PAPER_SEGMENT_M,
+        ge=0,
+        description="internal damping per line BA, N s (segment c = BA / l). From the paper's "
+        "c = 0.05 N s/m per 0.198 m segment (Table 2): BA = 0.0099 N s.",
+    )
+    cd_normal: float = Field(
+        1.2, ge=0, le=5, description="cross-flow drag coefficient on d (assumed: circular cylinder, Hoerner)"
+    )
+    cd_tangential: float = Field(
+        0.01,
+        ge=0,
+        le=1,
+        description="tangential (skin-friction) drag coefficient on pi d (assumed: a typical cable "
+        "value, as in MoorDyn's examples)",
+    )
+    rated_strength_N: float = Field(
+        1000.0,
+        gt=0,
+        description="rated breaking strength of one line, N (assumed: the paper omits it; ~1 GPa on "
+        "the 1.11 mm section)",
+    )
+    strain_limit: float = Field(
+        0.04,
+        gt=0,
+        le=1,
+        description="largest acceptable line strain (assumed: aramid breaks at ~3-4 %, MODEL.md section 2)",
+    )
+
+
+def area_per_line_m2(lines: LineBundle) -> float:
+    """Cross-section of one line, pi d^2 / 4, m^2."""
+    return math.pi * lines.diameter_m**2 / 4.0
+
+
+def mass_per_length_kg_m(lines: LineBundle) -> float:
+    """Bundle mass per length mu = N rho A, kg/m."""
+    return lines.n_lines * lines.density_kg_m3 * area_per_line_m2(lines)
+
+
+def axial_stiffness_N(lines: LineBundle) -> float:
+    """Bundle axial stiffness EA = N E A, N."""
+    return lines.n_lines * lines.elastic_modulus_Pa * area_per_line_m2(lines)
+
+
+def internal_damping_Ns(lines: LineBundle) -> float:
+    """Bundle internal damping BA = N BA_line, N s."""
+    return lines.n_lines * lines.damping_BA_Ns
+
+
+def wave_speed_m_s(lines: LineBundle) -> float:
+    """Longitudinal elastic wave speed sqrt(EA / mu), m/s."""
+    return math.sqrt(axial_stiffness_N(lines) / mass_per_length_kg_m(lines))
+
+
+def tangential_drag_factor_kg_m2(lines: LineBundle, rho_kg_m3: float) -> float:
+    """Factor f with tangential drag D_t = f * l * |v_t| v_t on a length l, kg/m^2.
+
+    f = 0.5 rho Cd_t pi N d (MODEL.md section 2, erratum on eq. 4).
+    """
+    return 0.5 * rho_kg_m3 * lines.cd_tangential * math.pi * lines.n_lines * lines.diameter_m
+
+
+def normal_drag_factor_kg_m2(lines: LineBundle, rho_kg_m3: float) -> float:
+    """Factor f with cross-flow drag D_n = f * l * |v_n| v_n on a length l: 0.5 rho Cd_n N d."""
+    return 0.5 * rho_kg_m3 * lines.cd_normal * lines.n_lines * lines.diameter_m

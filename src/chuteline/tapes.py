@@ -1,0 +1,90 @@
+"""Binding tapes (line ties): where they sit, how strong they are, and when they break.
+
+Conventions (MODEL.md section 1):
+
+- A tape's position is the distance along the line from the pilot-chute end, m: the extracted
+  length at which it is reached. Its normalised arc length is ``s_tape = 1 - position / L``
+  (s = 0 at the payload); :func:`tape_s` is the one place that conversion is made.
+- Break strengths are whole-bundle forces, N. A tape breaks when the bundle tension at it
+  reaches its strength: ``T >= F_break`` (:func:`tape_breaks`). On contact the damper term
+  jumps to c v_rel, so a tape already overloaded when it is reached breaks at once.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from pydantic import Field, field_validator, model_validator
+
+from chuteline._base import Params
+
+
+class Tapes(Params):
+    """Binding tapes: positions from the pilot-chute end (m) and break strengths (bundle N)."""
+
+    positions_m: tuple[float, ...] = Field(
+        (), description="tape positions from the pilot-chute end, m, strictly increasing"
+    )
+    break_strength_N: tuple[float, ...] = Field(
+        (),
+        description="break strength of each tape (whole bundle), N; a single number applies to all",
+    )
+
+    @model_validator(mode="before")
+    @classmethod
+    def _broadcast(cls, data: Any) -> Any:
+        if isinstance(data, dict):
+            pos = data.get("positions_m", ())
+            fb = data.get("break_strength_N", ())
+            if isinstance(fb, (int, float)) and not isinstance(fb, bool):
+                n = len(pos) if isinstance(pos, (list, tuple)) else 0
+                data = {**data, "break_strength_N": [float(fb)] * n}
+        return data
+
+    @field_validator("positions_m")
+    @classmethod
+    def _increasing(cls, v: tuple[float, ...]) -> tuple[float, ...]:
+        if any(p <= 0 for p in v):
+            raise ValueError("tape positions must be > 0 m (distance from the pilot-chute end)")
+        if any(b <= a for a, b in zip(v, v[1:], strict=False)):
+            raise ValueError("tape positions must be strictly increasing")
+        if len(v) > 50:
+            raise ValueError("at most 50 tapes")
+        return v
+
+    @field_validator("break_strength_N")
+    @classmethod
+    def _positive(cls, v: tuple[float, ...]) -> tuple[float, ...]:
+        if any(f <= 0 for f in v):
+            raise ValueError("break strengths must be > 0 N")
+        return v
+
+    @model_validator(mode="after")
+    def _same_length(self) -> Tapes:
+        if len(self.break_strength_N) != len(self.positions_m):
+            raise ValueError(
+                f"break_strength_N has {len(self.break_strength_N)} values for "
+                f"{len(self.positions_m)} positions (give one number or one per tape)"
+            )
+        return self
+
+    @property
+    def count(self) -> int:
+        """Number of tapes."""
+        return len(self.positions_m)
+
+
+def tape_s(position_m: float | np.ndarray, length_m: float) -> float | np.ndarray:
+    """Normalised arc length of a tape, s = 1 - position / L (s = 0 at the payload end)."""
+    return 1.0 - np.asarray(position_m, dtype=float) / length_m if np.ndim(position_m) else 1.0 - float(position_m) / length_m
+
+
+def tape_breaks(tension_N: float, break_strength_N: float) -> bool:
+    """True when the bundle tension at a tape reaches its break strength (T >= F_break)."""
+    return tension_N >= break_strength_N
+
+
+def evenly_spaced_positions_m(n_tapes: int, length_m: float) -> list[float]:
+    """Positions k L / (N + 1), k = 1..N (the paper's 'evenly spaced', as G1), m."""
+    return [k * length_m / (n_tapes + 1) for k in range(1, n_tapes + 1)]

@@ -1,0 +1,52 @@
+# paper-notape: the paper's no-tape model (Table 2, Fig. 9), the 24 m line.
+# Every value says where it comes from. "assumed" values are not in the paper; they were
+# chosen (and the calibrated ones fitted) as documented in docs/CALIBRATION.md.
+name: paper-notape
+payload:
+  mass_kg: 80.0          # assumed: the paper omits it; its eq. 13 (free fall) implies a heavy payload
+  cds_m2: 0.0            # assumed: paper eq. 13 (gravity only)
+pilot_chute:
+  mass_kg: 0.5           # assumed/calibrated: omitted by the paper (docs/CALIBRATION.md)
+  s0_m2: 0.34            # paper Table 2
+  cds_steady_m2: 0.43    # paper eq. 6
+  cds_peak_m2: 6.0       # paper eq. 6 (a 14x overshoot: questionable, kept to reproduce)
+  sigma_s: 0.025         # paper eq. 6
+  ramp_s: 0.010          # paper eq. 6
+  pflanz_k: 7.0          # paper eq. 5
+  pflanz_n: 1.0          # paper eq. 5
+lines:
+  length_m: 24.0         # paper Table 2 (the "14.64 m" of the text is the folded part)
+  n_lines: 10            # paper Table 2
+  diameter_m: 0.001107   # derived: node mass 1.345e-4 kg on 24 m / 121 segments at 704.8 kg/m^3
+  density_kg_m3: 704.8   # paper Table 2
+  elastic_modulus_Pa: 1.412e9   # paper Table 2
+  damping_BA_Ns: 0.0099  # paper Table 2: c = 0.05 N s/m per 0.198 m segment -> BA = c l
+  cd_normal: 1.2         # assumed: circular cylinder in cross-flow (Hoerner)
+  cd_tangential: 0.01    # assumed: typical cable skin-friction value
+  rated_strength_N: 1000.0  # assumed: per line, omitted by the paper
+  strain_limit: 0.04     # assumed: aramid break strain ~3-4 %
+pack:
+  mass_kg: 0.0           # assumed: counted in payload.mass_kg
+  friction_law: constant # assumed
+  friction_N: 400.0      # assumed/calibrated: the paper's ~900-1000 N mean extraction tension
+  stowage:
+    folded_s_start: 0.20 # paper Table 2
+    folded_s_end: 0.81   # paper Table 2
+    fold_height_m: 0.2   # paper Table 2
+    fold_spacing_m: 0.01 # assumed
+tapes:
+  positions_m: []         # no tapes
+  break_strength_N: []
+flight:
+  v0_m_s: 55.0           # paper Table 2
+  flight_path_angle_deg: 90.0   # assumed: vertical fall (the paper's eq. 12-13 use full g)
+  air_density_kg_m3: 1.156      # paper Table 2
+  g_m_s2: 9.80665
+  initial_extracted_length_m: 0.0
+solver:
+  t_end_s: 3.5           # >= 3 x the no-tape extraction time, so stagnation can be decided
+  rtol: 1.0e-8
+  atol: 1.0e-9
+  output_dt_s: 2.0e-4
+lumped:
+  n_nodes: 100           # paper Table 2 (no-tape model)

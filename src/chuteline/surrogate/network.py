@@ -1,0 +1,293 @@
+r"""Fourier-feature residual MLP: the paper's PINN architectures and a small CPU preset.
+
+Architecture (paper Sect. 2.3, Fig. 3; MODEL.md section 6). Inputs are the normalised time and
+arc length :math:`\nu = (t_{norm}, s_{norm}) = (t / T_{max}, s)` and, for the tape models, a
+per-configuration feature vector :math:`f` (:mod:`chuteline.surrogate.features`, 18 values).
+
+.. math::
+
+    \nu' &= a \odot \nu + b                 && \text{(optional learned input affine, 4 parameters)}\\
+    \gamma(\nu') &= [\sin(2\pi \nu' B), \cos(2\pi \nu' B)],\; B \in R^{2 \times m}
+        && \text{(fixed, } B_{ij} \sim N(0, \sigma_i^2)\text{, paper eq. 10)}\\
+    h_0 &= \mathrm{SiLU}(W_p [\gamma, (\nu'), f] + b_p)   && \text{(projection to the width)}\\
+    h_{k+1} &= h_k + \mathrm{LN}(\mathrm{SiLU}(W_k h_k + c_k))  && \text{(residual block, one Linear)}\\
+    z &= \mathrm{SiLU}(W_b h_K + b_b)              && \text{(bottleneck)}\\
+    \alpha &= \sigma(w_\alpha z + b_\alpha),\quad
+    T = T_{scale}\,\mathrm{softplus}(w_T z + b_T),\quad
+    v_y = v_{scale}(w_v z + b_v)
+
+Head scales. The paper's 5000 N is a *per-line* tension (its Table 1 T is per line), its 50 m/s a
+velocity (the same for every line). We predict the *bundle* tension ``tension_N``, so the paper
+presets use ``T_scale_N = 5000 N x n_lines`` (50 kN for 10 lines), which keeps the paper's loss
+term ``MSE(T_line / 5000)`` unchanged; ``v_scale_m_s = 50``. The ``cpu`` preset uses 5000 N on the
+bundle, the size of our bundle's snatch load, so that T / T_scale is O(1) (a stated choice).
+
+Parameter counts (trainable; the Fourier matrix B is a fixed buffer):
+
+- ``paper-a`` (one Linear per block): 323,331 + 4 (learned input affine a, b on (t, s)) =
+  **323,335**, the paper's stated count. The paper does not say where its last 4 parameters are:
+  the per-axis input scale and shift is our guess, chosen because it is the only natural place
+  where exactly 4 trainable values fit a 2-input network (output scales would give 2 or 3).
+  With two Linears per block (the paper's text) the net has 586,499 (+4).
+- ``paper-b`` (18 tape features concatenated to the 96 Fourier features, 6 blocks of width 512,
+  one Linear each, bottleneck 128): **1,707,015** (1,707,011 without the affine); the paper's
+  "about 2.05 M" fits neither one (1.71 M) nor two (3.28 M) Linears per block.
+- ``cpu``: see :data:`PRESETS` and docs/SURROGATE.md.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import torch
+from torch import nn
+
+from chuteline.errors import ChutelineError
+
+#: The paper's per-line tension scale (eq. 11), N, and velocity scale, m/s.
+PAPER_T_SCALE_PER_LINE_N = 5000.0
+PAPER_V_SCALE_M_S = 50.0
+
+
+@dataclass(frozen=True)
+class ArchSpec:
+    """Everything that defines a network's shape; JSON-able (stored in model.json).
+
+    Attributes
+    ----------
+    name : preset name.
+    n_frequencies : m, number of random Fourier frequencies (features = 2 m, sin and cos).
+    fourier_sigma : standard deviation of B for (t_norm, s_norm), cycles per unit.
+    fourier_seed : seed of the generator that draws B.
+    n_context : number of per-configuration inputs (tape features), 0 for ``paper-a``.
+    raw_inputs : also feed (t_norm, s_norm) linearly to the projection, so that the first layer
+        can form ``t - t_break`` and ``s - s_tape`` exactly.
+    input_affine : learned per-axis scale and shift of (t_norm, s_norm) (4 parameters).
+    width, n_blocks, linears_per_block : the residual trunk.
+    bottleneck : width of the bottleneck before the heads (0: none, heads read the trunk).
+    T_scale_N : tension head scale (bundle), N.
+    v_scale_m_s : velocity head scale, m/s.
+    """
+
+    name: str
+    n_frequencies: int = 48
+    fourier_sigma: tuple[float, float] = (10.0, 10.0)
+    fourier_seed: int = 0
+    n_context: int = 0
+    raw_inputs: bool = False
+    input_affine: bool = True
+    width: int = 256
+    n_blocks: int = 4
+    linears_per_block: int = 1
+    bottleneck: int = 128
+    T_scale_N: float = PAPER_T_SCALE_PER_LINE_N * 10
+    v_scale_m_s: float = PAPER_V_SCALE_M_S
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    def to_dict(self) -> dict[str, Any]:
+        d = dataclasses.asdict(self)
+        d["fourier_sigma"] = list(self.fourier_sigma)
+        return d
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> ArchSpec:
+        names = {f.name for f in dataclasses.fields(cls)}
+        unknown = set(d) - names
+        if unknown:
+            raise ChutelineError(f"model.json architecture: unknown keys {sorted(unknown)}")
+        d = dict(d)
+        if "fourier_sigma" in d:
+            d["fourier_sigma"] = tuple(float(x) for x in d["fourier_sigma"])
+        return cls(**d)
+
+
+def _paper_a(n_lines: int) -> ArchSpec:
+    return ArchSpec(
+        name="paper-a",
+        n_frequencies=48,
+        fourier_sigma=(12.0, 6.0),
+        n_context=0,
+        width=256,
+        n_blocks=4,
+        bottleneck=128,
+        T_scale_N=PAPER_T_SCALE_PER_LINE_N * n_lines,
+    )
+
+
+def _paper_b(n_lines: int) -> ArchSpec:
+    return ArchSpec(
+        name="paper-b",
+        n_frequencies=48,
+        fourier_sigma=(12.0, 6.0),
+        n_context=18,
+        width=512,
+        n_blocks=6,
+        bottleneck=128,
+        T_scale_N=PAPER_T_SCALE_PER_LINE_N * n_lines,
+    )
+
+
+def _cpu(n_lines: int) -> ArchSpec:  # noqa: ARG001 - same signature as the others
+    return ArchSpec(
+        name="cpu",
+        n_frequencies=32,
+        fourier_sigma=(12.0, 6.0),
+        n_context=18,
+        raw_inputs=True,
+        width=96,
+        n_blocks=3,
+        bottleneck=0,
+        T_scale_N=5000.0,
+    )
+
+
+#: Architecture presets by name; each takes the number of lines (for the per-line head scale).
+PRESETS = {"paper-a": _paper_a, "paper-b": _paper_b, "cpu": _cpu}
+
+
+def arch_preset(name: str, n_lines: int = 10, **overrides: Any) -> ArchSpec:
+    """The :class:`ArchSpec` of a preset, with optional field overrides.
+
+    Raises
+    ------
+    ChutelineError
+        For an unknown preset name or override key.
+    """
+    if name not in PRESETS:
+        raise ChutelineError(f"--arch {name!r}: unknown architecture; choose one of {', '.join(PRESETS)}")
+    spec = PRESETS[name](n_lines)
+    if overrides:
+        names = {f.name for f in dataclasses.fields(ArchSpec)}
+        bad = set(overrides) - names
+        if bad:
+            raise ChutelineError(f"architecture override: unknown keys {sorted(bad)}")
+        spec = dataclasses.replace(spec, **overrides)
+    return spec
+
+
+class FourierFeatures(nn.Module):
+    r"""Fixed random Fourier features :math:`[\sin(2\pi x B), \cos(2\pi x B)]` (paper eq. 10).
+
+    B (shape (2, m)) is drawn once from N(0, sigma_i^2) per input axis with a seeded generator
+    and stored as a buffer (saved with the weights, not trained).
+    """
+
+    def __init__(self, n_frequencies: int, sigma: tuple[float, float], seed: int) -> None:
+        super().__init__()
+        g = torch.Generator().manual_seed(seed)
+        B = torch.randn(2, n_frequencies, generator=g, dtype=torch.float64)
+        B = B * torch.tensor(sigma, dtype=torch.float64)[:, None]
+        self.register_buffer("B", (2.0 * math.pi * B).float())
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        p = x @ self.B
+        return torch.cat([torch.sin(p), torch.cos(p)], dim=-1)
+
+
+class ResidualBlock(nn.Module):
+    """``h + LayerNorm(SiLU(Linear(h)))`` (one Linear) or with two Linears and a SiLU between."""
+
+    def __init__(self, width: int, n_linear: int) -> None:
+        super().__init__()
+        layers: list[nn.Module] = []
+        for i in range(n_linear):
+            layers.append(nn.Linear(width, width))
+            if i < n_linear - 1:
+                layers.append(nn.SiLU())
+        self.body = nn.Sequential(*layers)
+        self.act = nn.SiLU()
+        self.norm = nn.LayerNorm(width)
+
+    def forward(self, h: torch.Tensor) -> torch.Tensor:
+        return h + self.norm(self.act(self.body(h)))
+
+
+class SurrogateNet(nn.Module):
+    """The network of an :class:`ArchSpec`; outputs physical alpha, T (N, bundle), v_y (m/s).
+
+    ``forward(x, context)`` takes ``x`` of shape (B, 2) = (t_norm, s_norm) and ``context`` of
+    shape (B, n_context) or (n_context,) (one configuration for the whole batch), and returns
+    a (B, 3) tensor of *normalised* outputs (alpha, T / T_scale, v_y / v_scale); use
+    :meth:`physical` for physical units.
+    """
+
+    def __init__(self, spec: ArchSpec) -> None:
+        super().__init__()
+        self.spec = spec
+        if spec.input_affine:
+            self.in_scale = nn.Parameter(torch.ones(2))
+            self.in_shift = nn.Parameter(torch.zeros(2))
+        self.fourier = FourierFeatures(spec.n_frequencies, spec.fourier_sigma, spec.fourier_seed)
+        self.n_point = 2 * spec.n_frequencies + (2 if spec.raw_inputs else 0)
+        self.proj = nn.Linear(self.n_point + spec.n_context, spec.width)
+        self.blocks = nn.ModuleList(
+            [ResidualBlock(spec.width, spec.linears_per_block) for _ in range(spec.n_blocks)]
+        )
+        if spec.bottleneck:
+            self.bottleneck = nn.Linear(spec.width, spec.bottleneck)
+            head_in = spec.bottleneck
+        else:
+            self.bottleneck = None
+            head_in = spec.width
+        self.head_alpha = nn.Linear(head_in, 1)
+        self.head_T = nn.Linear(head_in, 1)
+        self.head_v = nn.Linear(head_in, 1)
+        self.act = nn.SiLU()
+
+    # ------------------------------------------------------------------ pieces
+
+    def point_features(self, x: torch.Tensor) -> torch.Tensor:
+        """Fourier (and raw) features of (t_norm, s_norm), shape (B, n_point)."""
+        if self.spec.input_affine:
+            x = x * self.in_scale + self.in_shift
+        feats = self.fourier(x)
+        if self.spec.raw_inputs:
+            feats = torch.cat([feats, x], dim=-1)
+        return feats
+
+    def context_bias(self, context: torch.Tensor | None) -> torch.Tensor:
+        """Projection bias plus the contribution of the context: ``b_p + W_f f``.
+
+        For one configuration this is computed once per batch (a query speed-up, exact in
+        real arithmetic).
+        """
+        if self.spec.n_context == 0:
+            return self.proj.bias
+        if context is None:
+            raise ValueError("this network needs a context (tape features)")
+        Wf = self.proj.weight[:, self.n_point :]
+        return self.proj.bias + context @ Wf.T
+
+    def forward(self, x: torch.Tensor, context: torch.Tensor | None = None) -> torch.Tensor:
+        feats = self.point_features(x)
+        Wx = self.proj.weight[:, : self.n_point]
+        h = self.act(feats @ Wx.T + self.context_bias(context))
+        for blk in self.blocks:
+            h = blk(h)
+        if self.bottleneck is not None:
+            h = self.act(self.bottleneck(h))
+        a = torch.sigmoid(self.head_alpha(h))
+        T = nn.functional.softplus(self.head_T(h))
+        v = self.head_v(h)
+        return torch.cat([a, T, v], dim=-1)
+
+    def physical(self, x: torch.Tensor, context: torch.Tensor | None = None) -> torch.Tensor:
+        """Outputs in physical units: columns alpha [-], T [N, bundle], v_y [m/s]."""
+        out = self.forward(x, context)
+        scale = out.new_tensor([1.0, self.spec.T_scale_N, self.spec.v_scale_m_s])
+        return out * scale
+
+
+def count_parameters(module: nn.Module) -> int:
+    """Number of trainable parameters (buffers such as the Fourier matrix excluded)."""
+    return sum(p.numel() for p in module.parameters() if p.requires_grad)
+
+
+def build(spec: ArchSpec, seed: int = 0) -> SurrogateNet:
+    """Build a network with weights initialised from ``seed`` (torch's default init)."""
+    with torch.random.fork_rng(devices=[]):
+        torch.manual_seed(seed)
+        return SurrogateNet(spec)

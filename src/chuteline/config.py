@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import copy
 import json
+import re
 from importlib import resources
 from pathlib import Path
 from typing import Any, Literal
@@ -42,6 +43,11 @@ class Solver(Params):
     atol: float = Field(1e-9, gt=0, le=1e-2, description="absolute tolerance of the reduced model's ODE")
     output_dt_s: float = Field(
         2e-4, gt=0, le=0.1, description="time step of the written time series, s"
+    )
+    integrator: Literal["dopri5", "scipy"] = Field(
+        "dopri5",
+        description="reduced model's integrator: 'dopri5' (compiled Dormand-Prince 5(4) with "
+        "dense-output event location) or 'scipy' (solve_ivp DOP853, the reference)",
     )
 
 
@@ -156,9 +162,27 @@ def preset_text(name: str) -> str:
     return resources.files("chuteline.presets").joinpath(f"{name}.yaml").read_text()
 
 
+class _Loader(yaml.SafeLoader):
+    """SafeLoader that also reads '1e7' and '2E-3' as floats (YAML 1.2 style), not strings."""
+
+
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(
+        r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
+        |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
+        |\.[0-9_]+(?:[eE][-+][0-9]+)?
+        |[-+]?\.(?:inf|Inf|INF)
+        |\.(?:nan|NaN|NAN))$""",
+        re.X,
+    ),
+    list("-+0123456789."),
+)
+
+
 def _parse_yaml(text: str, where: str) -> Any:
     try:
-        return yaml.safe_load(text)
+        return yaml.load(text, Loader=_Loader)  # noqa: S506 - a SafeLoader subclass
     except yaml.YAMLError as err:
         mark = getattr(err, "problem_mark", None)
         at = f" at line {mark.line + 1}" if mark is not None else ""

@@ -10,7 +10,9 @@ All derived properties are bundle totals (MODEL.md section 1)::
     c_wave = sqrt(EA / mu)                [m/s]    elastic wave speed (textbook)
 
 Diameter choice: the paper gives no diameter; its node mass 1.345e-4 kg at 122 nodes on 24 m
-(0.198 m per segment) and rho = 704.8 kg/m^3 imply d = 1.11 mm (MODEL.md section 2).
+(0.198 m per segment) and rho = 704.8 kg/m^3 imply d = 1.11 mm (MODEL.md section 2). With so
+soft a bundle (E = 1.412 GPa) the tape loads stay low and tapes of 1500-2500 N hold, against
+Table 6, so the default, 2.4 mm, is calibrated (docs/CALIBRATION.md).
 """
 
 from __future__ import annotations
@@ -26,7 +28,8 @@ PAPER_NODE_MASS_KG = 1.345e-4
 PAPER_SEGMENT_M = 24.0 / 121
 
 
-def _paper_diameter_m() -> float:
+def paper_diameter_m() -> float:
+    """Diameter implied by the paper's node mass (Table 2): 1.107 mm."""
     area = PAPER_NODE_MASS_KG / (704.8 * PAPER_SEGMENT_M)
     return round(math.sqrt(4.0 * area / math.pi), 6)
 
@@ -37,11 +40,12 @@ class LineBundle(Params):
     length_m: float = Field(24.0, gt=0, le=1000, description="line length L, m (paper Table 2)")
     n_lines: int = Field(10, ge=1, le=200, description="number of lines in the bundle (paper Table 2)")
     diameter_m: float = Field(
-        _paper_diameter_m(),
+        0.0024,
         gt=0,
         le=0.05,
-        description="line diameter, m. Derived: the paper's node mass 1.345e-4 kg on 24 m / 121 "
-        "segments at 704.8 kg/m^3 gives 1.11 mm (MODEL.md section 2).",
+        description="line diameter, m. Calibrated (docs/CALIBRATION.md): at E = 1.412 GPa the "
+        "tapes of Table 6 break at 2500 N only with a bundle this stiff; the paper's node mass "
+        "implies 1.11 mm (paper_diameter_m()), its Table 6 durations ~1.8 mm (MODEL.md section 2).",
     )
     density_kg_m3: float = Field(704.8, gt=0, le=5000, description="line density, kg/m^3 (paper Table 2)")
     elastic_modulus_Pa: float = Field(
@@ -57,11 +61,11 @@ class LineBundle(Params):
         1.2, ge=0, le=5, description="cross-flow drag coefficient on d (assumed: circular cylinder, Hoerner)"
     )
     cd_tangential: float = Field(
-        0.01,
+        0.06,
         ge=0,
         le=1,
-        description="tangential (skin-friction) drag coefficient on pi d (assumed: a typical cable "
-        "value, as in MoorDyn's examples)",
+        description="tangential drag coefficient on pi d. Calibrated (docs/CALIBRATION.md): the "
+        "effective drag of the paying-out bundle; a smooth single cable is ~0.01-0.02",
     )
     rated_strength_N: float = Field(
         1000.0,

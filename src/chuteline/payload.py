@@ -15,10 +15,10 @@ class Payload(Params):
     """Payload parameters."""
 
     mass_kg: float = Field(
-        80.0,
+        250.0,
         gt=0,
-        description="payload mass, kg. Assumed: the paper omits it; its eq. 13 lets the payload "
-        "fall freely, so it is much heavier than the drogue side (a few kg).",
+        description="payload mass, kg. Calibrated (docs/CALIBRATION.md): the paper omits it; its "
+        "eq. 13 lets the payload fall freely, so it is much heavier than the drogue side.",
     )
     cds_m2: float = Field(
         0.0,

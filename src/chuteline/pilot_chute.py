@@ -26,13 +26,13 @@ class PilotChute(Params):
     """Pilot-chute parameters."""
 
     mass_kg: float = Field(
-        0.5,
+        2.0,
         gt=0,
-        description="pilot-chute mass, kg. Assumed: the paper omits it; calibrated to Table 5/6 "
-        "extraction time and dv (docs/CALIBRATION.md).",
+        description="pilot-chute (drogue-side) mass, kg. Calibrated to Table 5/6 extraction time, "
+        "dv and tape breaks (docs/CALIBRATION.md); the paper omits it.",
     )
     s0_m2: float = Field(0.34, gt=0, description="nominal area S0, m^2 (paper Table 2)")
-    cds_steady_m2: float = Field(0.43, gt=0, description="steady drag area, m^2 (paper eq. 6)")
+    cds_steady_m2: float = Field(0.43, ge=0, description="steady drag area, m^2 (paper eq. 6)")
     cds_peak_m2: float = Field(
         6.0, ge=0, description="peak drag area of the opening overshoot, m^2 (paper eq. 6)"
     )

@@ -3,10 +3,10 @@
 # chosen (and the calibrated ones fitted) as documented in docs/CALIBRATION.md.
 name: paper-tapes6
 payload:
-  mass_kg: 80.0          # assumed: the paper omits it; its eq. 13 (free fall) implies a heavy payload
+  mass_kg: 250.0         # calibrated (docs/CALIBRATION.md); the paper omits it; its eq. 13 (free fall) implies a heavy payload
   cds_m2: 0.0            # assumed: paper eq. 13 (gravity only)
 pilot_chute:
-  mass_kg: 0.5           # assumed/calibrated: omitted by the paper (docs/CALIBRATION.md)
+  mass_kg: 2.0           # calibrated (docs/CALIBRATION.md): drogue side; omitted by the paper (eq. 9 with 3860 N implies ~4 kg)
   s0_m2: 0.34            # paper Table 2
   cds_steady_m2: 0.43    # paper eq. 6
   cds_peak_m2: 6.0       # paper eq. 6 (a 14x overshoot: questionable, kept to reproduce)
@@ -17,18 +17,18 @@ pilot_chute:
 lines:
   length_m: 24.0         # paper Table 2 (the "14.64 m" of the text is the folded part)
   n_lines: 10            # paper Table 2
-  diameter_m: 0.001107   # derived: node mass 1.345e-4 kg on 24 m / 121 segments at 704.8 kg/m^3
+  diameter_m: 0.0024     # calibrated (docs/CALIBRATION.md): tapes must break at 2500 N; the node mass implies 1.11 mm
   density_kg_m3: 704.8   # paper Table 2
   elastic_modulus_Pa: 1.412e9   # paper Table 2
   damping_BA_Ns: 0.0099  # paper Table 2: c = 0.05 N s/m per 0.198 m segment -> BA = c l
   cd_normal: 1.2         # assumed: circular cylinder in cross-flow (Hoerner)
-  cd_tangential: 0.01    # assumed: typical cable skin-friction value
+  cd_tangential: 0.06    # calibrated (docs/CALIBRATION.md): effective drag of the paying-out bundle; a smooth cable is ~0.01-0.02
   rated_strength_N: 1000.0  # assumed: per line, omitted by the paper
   strain_limit: 0.04     # assumed: aramid break strain ~3-4 %
 pack:
   mass_kg: 0.0           # assumed: counted in payload.mass_kg
   friction_law: constant # assumed
-  friction_N: 400.0      # assumed/calibrated: the paper's ~900-1000 N mean extraction tension
+  friction_N: 390.0      # calibrated (docs/CALIBRATION.md); the paper omits it; Sect. 3.2 implies several hundred N
   stowage:
     folded_s_start: 0.20 # paper Table 2
     folded_s_end: 0.81   # paper Table 2

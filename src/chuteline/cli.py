@@ -1,0 +1,99 @@
+"""Command-line interface: a thin layer over the Python API.
+
+Every user error prints one line on stderr and exits with code 2; nothing is written.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.console import Console
+
+from chuteline.config import load_config, preset_names, preset_text
+from chuteline.errors import ChutelineError
+
+app = typer.Typer(
+    add_completion=False,
+    pretty_exceptions_enable=False,
+    no_args_is_help=True,
+    help="chuteline: parachute suspension-line deployment with binding tapes.",
+)
+console = Console()
+err_console = Console(stderr=True)
+
+SetOpt = Annotated[
+    list[str] | None,
+    typer.Option("--set", help="override a parameter: dotted.path=value (YAML value); repeatable"),
+]
+
+
+def _fail(msg: str) -> None:
+    print(f"error: {msg}", file=sys.stderr)
+    raise typer.Exit(2)
+
+
+@app.command()
+def presets() -> None:
+    """List the presets shipped with chuteline."""
+    for name in preset_names():
+        first = preset_text(name).splitlines()[0].lstrip("# ").strip()
+        console.print(f"[bold]{name}[/bold]  {first.split(':', 1)[-1].strip()}")
+
+
+@app.command()
+def show(preset: Annotated[str, typer.Argument(help="preset name")]) -> None:
+    """Print a preset's YAML, with the source of each default."""
+    try:
+        print(preset_text(preset), end="")
+    except ChutelineError as e:
+        _fail(str(e))
+
+
+@app.command()
+def simulate(
+    source: Annotated[str, typer.Argument(help="preset name, YAML file, or a run's summary.json")],
+    out: Annotated[Path, typer.Option("--out", help="output folder")],
+    model: Annotated[str, typer.Option("--model", help="reduced or lumped")] = "reduced",
+    set_: SetOpt = None,
+    plots: Annotated[bool, typer.Option(help="write figures")] = True,
+) -> None:
+    """Simulate one configuration; write summary.json, timeseries.nc (fields.nc) and figures."""
+    from chuteline.io import write_result
+    from chuteline.models import simulate as run_model
+    from chuteline.prints import summary_table
+    from chuteline.results import warn
+
+    try:
+        cfg = load_config(source, set_ or [])
+        result = run_model(cfg, model)
+        write_result(result, out, plots=plots)
+    except ChutelineError as e:
+        _fail(str(e))
+    warn(result.summary.warnings)
+    console.print(summary_table(result.summary, title=f"{cfg.name} ({model} model)"))
+    console.print(f"wrote {out}/")
+
+
+@app.command()
+def demo(
+    out: Annotated[Path, typer.Option("--out", help="output folder")] = Path("demo-out"),
+) -> None:
+    """The main job: simulate the paper presets, write summaries, plots and a summary table."""
+    from chuteline.demo import run_demo
+
+    try:
+        run_demo(out, console)
+    except ChutelineError as e:
+        _fail(str(e))
+
+
+def main() -> None:
+    """Entry point of the ``chuteline`` command."""
+    app()
+
+
+if __name__ == "__main__":  # pragma: no cover
+    main()

@@ -1,0 +1,78 @@
+"""Writing results to disk atomically: summary.json, netCDF time series and fields, figures.
+
+Everything is written into a temporary folder beside the target, then moved into place file
+by file with ``os.replace``; a run that fails before that leaves the target as it was.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import tempfile
+from collections.abc import Callable
+from pathlib import Path
+
+from chuteline.errors import ChutelineError
+from chuteline.results import SimulationResult
+
+
+class OutputDir:
+    """Context manager giving a temporary folder whose files land in ``target`` on success."""
+
+    def __init__(self, target: str | Path):
+        self.target = Path(target)
+
+    def __enter__(self) -> Path:
+        parent = self.target.resolve().parent
+        if self.target.exists() and not self.target.is_dir():
+            raise ChutelineError(f"--out {self.target}: exists and is not a folder")
+        try:
+            parent.mkdir(parents=True, exist_ok=True)
+            self.tmp = Path(tempfile.mkdtemp(prefix=f".{self.target.name}.tmp-", dir=parent))
+        except OSError as err:
+            raise ChutelineError(f"--out {self.target}: cannot write there ({err.strerror})") from None
+        return self.tmp
+
+    def __exit__(self, exc_type, exc, tb) -> None:
+        try:
+            if exc_type is None:
+                self.target.mkdir(parents=True, exist_ok=True)
+                for root, _dirs, files in os.walk(self.tmp):
+                    rel = Path(root).relative_to(self.tmp)
+                    (self.target / rel).mkdir(parents=True, exist_ok=True)
+                    for f in files:
+                        os.replace(Path(root) / f, self.target / rel / f)
+        finally:
+            shutil.rmtree(self.tmp, ignore_errors=True)
+
+
+def write_result(
+    result: SimulationResult,
+    out_dir: str | Path,
+    plots: bool = True,
+    extra: Callable[[Path], None] | None = None,
+) -> Path:
+    """Write summary.json, timeseries.nc, fields.nc (field models) and figures to ``out_dir``, atomically."""
+    with OutputDir(out_dir) as tmp:
+        write_result_files(result, tmp, plots=plots)
+        if extra is not None:
+            extra(tmp)
+    return Path(out_dir)
+
+
+def write_result_files(result: SimulationResult, folder: Path, plots: bool = True) -> None:
+    """Write a result's files into an existing (temporary) folder."""
+    from chuteline.plots import plot_result
+
+    (folder / "summary.json").write_text(result.summary_json())
+    result.timeseries.to_netcdf(folder / "timeseries.nc", engine="h5netcdf")
+    if result.fields is not None:
+        result.fields.to_netcdf(folder / "fields.nc", engine="h5netcdf")
+    if plots:
+        plot_result(result, folder)
+
+
+def read_summary(path: str | Path) -> dict:
+    """Read a summary.json."""
+    return json.loads(Path(path).read_text())

@@ -1,0 +1,35 @@
+"""Tape conventions: positions from the pilot-chute end, s = 1 - position / L."""
+
+from __future__ import annotations
+
+import pytest
+from pydantic import ValidationError
+
+from chuteline.tapes import Tapes, evenly_spaced_positions_m, tape_breaks, tape_s
+
+
+def test_tape_s_convention():
+    assert tape_s(0.0, 24.0) == 1.0  # reached first: at the pilot-chute end
+    assert tape_s(24.0, 24.0) == 0.0
+    assert tape_s(6.0, 24.0) == pytest.approx(0.75)
+
+
+def test_evenly_spaced_is_g1_like():
+    pos = evenly_spaced_positions_m(6, 24.0)
+    assert pos == pytest.approx([24 * k / 7 for k in range(1, 7)])
+    # the paper's G1 is these positions rounded to 0.1 m
+    assert [round(p, 1) for p in pos] == [3.4, 6.9, 10.3, 13.7, 17.1, 20.6]
+
+
+def test_broadcast_and_checks():
+    t = Tapes(positions_m=(1.0, 2.0), break_strength_N=5.0)
+    assert t.break_strength_N == (5.0, 5.0)
+    with pytest.raises(ValidationError):
+        Tapes(positions_m=(2.0, 1.0), break_strength_N=5.0)
+    with pytest.raises(ValidationError):
+        Tapes(positions_m=(1.0,), break_strength_N=-1.0)
+
+
+def test_break_rule():
+    assert tape_breaks(1500.0, 1500.0)
+    assert not tape_breaks(1499.999, 1500.0)

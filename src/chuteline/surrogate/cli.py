@@ -1,0 +1,180 @@
+"""Command-line entry points of the surrogate, as plain typer-annotated functions.
+
+Registered on the main app (``chuteline.cli``) as::
+
+    app.command("train")(train_cmd)
+    app.command("query")(query_cmd)
+    app.command("evaluate")(evaluate_cmd)
+
+Each prints one line ``error: ...`` on stderr and exits with code 2 on a user error
+(:class:`~chuteline.errors.ChutelineError`), like the rest of the CLI.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import warnings
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from chuteline.errors import ChutelineError
+
+
+def _fail(msg: str) -> None:
+    print(f"error: {msg}", file=sys.stderr)
+    raise typer.Exit(2)
+
+
+def _need_torch() -> None:
+    try:
+        import safetensors  # noqa: F401
+        import torch  # noqa: F401
+    except ImportError:
+        _fail("the surrogate needs torch and safetensors: pip install 'chuteline[surrogate]'")
+
+
+def train_cmd(
+    arch: Annotated[str, typer.Option("--arch", help="architecture preset: cpu, paper-a or paper-b")] = "cpu",
+    out: Annotated[
+        Path, typer.Option("--out", help="model directory (weights, model.json, checkpoints, data)")
+    ] = Path("surrogate-model"),
+    steps: Annotated[int | None, typer.Option(help="optimiser steps (default: the preset's)")] = None,
+    batch_size: Annotated[int | None, typer.Option(help="points per batch")] = None,
+    lr: Annotated[float | None, typer.Option(help="peak learning rate")] = None,
+    seed: Annotated[int, typer.Option(help="seed of weights, batches and data")] = 0,
+    features: Annotated[
+        str | None, typer.Option(help="tape features: design, events or events+stretch (paper-a: none)")
+    ] = None,
+    physics: Annotated[str, typer.Option(help="physics residual: none, momentum or monotone")] = "none",
+    physics_weight: Annotated[float, typer.Option(help="weight of the physics residual")] = 1.0,
+    n_configs: Annotated[
+        int | None, typer.Option(help="number of solver configurations (tape models)")
+    ] = None,
+    threads: Annotated[int, typer.Option(help="torch CPU threads")] = 2,
+    checkpoint_every: Annotated[int, typer.Option(help="steps between checkpoints")] = 500,
+    resume: Annotated[bool, typer.Option(help="continue from OUT/checkpoint when present")] = True,
+    progress: Annotated[bool, typer.Option(help="show a progress bar")] = True,
+) -> None:
+    """Train a surrogate on lumped-model fields (seeded, checkpointed, resumable)."""
+    _need_torch()
+    import dataclasses
+
+    from chuteline.surrogate.loss import LossSpec
+    from chuteline.surrogate.training import PRESET_TRAINING, default_data, train
+
+    try:
+        if arch not in PRESET_TRAINING:
+            raise ChutelineError(f"--arch {arch!r}: choose one of {', '.join(PRESET_TRAINING)}")
+        tspec = PRESET_TRAINING[arch]
+        upd = {"seed": seed, "threads": threads, "checkpoint_every": checkpoint_every}
+        for k, v in (("steps", steps), ("batch_size", batch_size), ("lr", lr)):
+            if v is not None:
+                upd[k] = v
+        tspec = dataclasses.replace(tspec, **upd)
+        data = default_data(arch)
+        data = dataclasses.replace(data, seed=seed, **({"n_configs": n_configs} if n_configs else {}))
+        res = train(
+            arch,
+            out,
+            data=data,
+            features=features,
+            train_spec=tspec,
+            loss=LossSpec(physics=physics, w_physics=physics_weight),
+            resume=resume,
+            progress=progress,
+        )
+    except ChutelineError as e:
+        _fail(str(e))
+    v = res["val"]
+    print(
+        f"trained {arch} ({res['params']:,} parameters, {res['steps']} steps, "
+        f"{res['seconds']:.0f} s this session): validation RMS T {v['val_rms_T_N']:.1f} N, "
+        f"alpha {v['val_rms_alpha']:.4f}, v_y {v['val_rms_v_m_s']:.3f} m/s"
+    )
+    print(f"wrote {out}/")
+
+
+def query_cmd(
+    model_dir: Annotated[str, typer.Argument(help="model directory, or the name of a shipped model (cpu)")],
+    config: Annotated[str, typer.Option("--config", help="preset name, YAML file or summary.json")],
+    t: Annotated[list[float], typer.Option("--t", help="time, s (repeatable; paired with --s)")],
+    s: Annotated[
+        list[float], typer.Option("--s", help="arc length, 0 payload .. 1 pilot chute (repeatable)")
+    ],
+    set_: Annotated[
+        list[str] | None, typer.Option("--set", help="override a parameter: dotted.path=value")
+    ] = None,
+    allow_extrapolation: Annotated[
+        bool, typer.Option(help="answer outside the trained range (with a warning)")
+    ] = False,
+    correction: Annotated[
+        bool, typer.Option(help="apply the max() correction of eq. 18 (tape models)")
+    ] = True,
+) -> None:
+    """Print the surrogate's JSON {alpha, tension_N, v_y_m_s} at (t, s) for a configuration."""
+    _need_torch()
+    from chuteline.config import load_config
+    from chuteline.surrogate.query import Surrogate
+
+    try:
+        if len(t) != len(s) and len(t) != 1 and len(s) != 1:
+            raise ChutelineError(f"--t and --s: {len(t)} times for {len(s)} positions (give as many, or one)")
+        cfg = load_config(config, set_ or [])
+        sur = Surrogate.load(model_dir)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            p = sur.predict(cfg, t, s, correction=correction, allow_extrapolation=allow_extrapolation)
+        for w in caught:
+            print(f"warning: {w.message}", file=sys.stderr)
+    except ChutelineError as e:
+        _fail(str(e))
+    keys = ("alpha", "tension_N", "v_y_m_s")
+    if p["alpha"].size == 1:
+        out = {k: float(p[k].ravel()[0]) for k in keys}
+    else:
+        out = {k: [float(x) for x in p[k].ravel()] for k in keys}
+    print(json.dumps(out))
+
+
+def evaluate_cmd(
+    model_dir: Annotated[str, typer.Argument(help="model directory, or the name of a shipped model (cpu)")],
+    out: Annotated[
+        Path | None, typer.Option("--out", help="where evaluation.json goes (default: the model directory)")
+    ] = None,
+    figure: Annotated[bool, typer.Option(help="write the tension figure")] = True,
+) -> None:
+    """Evaluate on the held-out data: Table 4 metrics, RMS field errors, a tension figure."""
+    _need_torch()
+    from chuteline.surrogate.evaluate import METRICS, evaluate
+    from chuteline.surrogate.query import resolve_model_dir
+
+    try:
+        d = resolve_model_dir(model_dir)
+        if out is None and not _writable(d):
+            out = Path("evaluation-" + d.name)
+        res = evaluate(d, out, figure=figure)
+    except ChutelineError as e:
+        _fail(str(e))
+    for key in ("uncorrected", "corrected"):
+        agg = res[key]
+        print(
+            f"{key}: RMS T {agg['rms_T_N_pooled']:.1f} N "
+            f"({agg['rms_T_pct_of_snatch']['mean']:.2f} % of snatch), "
+            f"alpha {agg['rms_alpha']['mean']:.4f}, v_y {agg['rms_v_y_m_s']['mean']:.3f} m/s"
+        )
+        for m in METRICS:
+            e = agg["relative_error_pct"][m]
+            print(
+                f"  {m:34s} "
+                + ("n/a" if e is None else f"mean {e['mean']:.2f} %  max {e['max']:.2f} %  (n={e['n']})")
+            )
+    print(f"wrote {(out or d) / 'evaluation.json'}")
+
+
+def _writable(p: Path) -> bool:
+    import os
+
+    return os.access(p, os.W_OK)

@@ -1,0 +1,308 @@
+r"""Evaluation on held-out data: the paper's Table 4 metrics and RMS field errors.
+
+Every metric is read off a field on the solver's (t, s) grid by the *same* function for the
+solver's field and for the surrogate's field (queried on that grid), so the comparison is like
+for like (paper eq. 19: relative error = |surrogate - reference| / |reference| x 100 %):
+
+``peak_inflation_tension``
+    :math:`\max_t T(t, s = 1)` over the inflation window [0, t_f + 3 sigma]
+    (:func:`chuteline.pilot_chute.inflation_window_s`; MODEL.md section 1).
+``mean_tension_at_tape_fracture``
+    For each tape that broke in the reference run: the largest T at the first grid node at or
+    above the tape (s >= s_tape, the loaded side) over [t_reach - 2 ms, t_break + 2 ms] of the
+    reference run's events; the mean over those tapes.
+``extraction_time``
+    The first time alpha at the lowest free node (grid index 1, the last to leave the pack)
+    reaches 0.5, linearly interpolated between output steps.
+``dv``
+    At that field's own extraction time: payload speed minus pilot-chute speed along the line,
+    :math:`\Delta v = -v_y(t_e, 0) + v_y(t_e, 1)` (vertical fall, y up; MODEL.md section 1).
+``peak_snatch_load``
+    :math:`\max T` over all s and t >= t_e - 10 ms (that field's own t_e).
+
+Field errors: RMS of T (N, and in % of the reference snatch load), alpha and v_y over the
+held-out points: all grid points of the held-out configurations (tape models), or the held-out
+grid points of the single configuration (``paper-a``; its Table 4 metrics are read off the full
+grid, most of whose points it was trained on: say so beside the numbers).
+
+Each metric is given with and without the max() correction, with the correction's report.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from chuteline.errors import ChutelineError
+from chuteline.pilot_chute import inflation_time_s, inflation_window_s
+from chuteline.surrogate import dataset as ds
+from chuteline.tapes import tape_s
+
+METRICS = (
+    "peak_inflation_tension_N",
+    "mean_tension_at_tape_fracture_N",
+    "peak_snatch_load_N",
+    "extraction_time_s",
+    "dv_m_s",
+)
+#: Paper Table 4 relative errors, % (copied from the paper; fracture, time, dv are "< 1.0").
+PAPER_TABLE4_PCT = {
+    "peak_inflation_tension_N": 0.5,
+    "mean_tension_at_tape_fracture_N": 1.0,
+    "peak_snatch_load_N": 0.4,
+    "extraction_time_s": 1.0,
+    "dv_m_s": 1.0,
+}
+
+
+def _crossing(t: np.ndarray, y: np.ndarray, level: float) -> float | None:
+    """First time y reaches ``level`` (linear interpolation), or None."""
+    above = np.nonzero(y >= level)[0]
+    if above.size == 0:
+        return None
+    k = int(above[0])
+    if k == 0:
+        return float(t[0])
+    y0, y1 = float(y[k - 1]), float(y[k])
+    return float(t[k - 1] + (level - y0) / (y1 - y0) * (t[k] - t[k - 1]))
+
+
+def field_metrics(
+    t: np.ndarray,
+    s: np.ndarray,
+    T: np.ndarray,
+    alpha: np.ndarray,
+    v_y: np.ndarray,
+    rec: ds.ConfigRecord,
+) -> dict[str, float | None]:
+    """The Table 4 quantities read off one field (see the module docstring)."""
+    cfg = rec.config
+    t_f = inflation_time_s(cfg.pilot_chute, cfg.flight.v0_m_s)
+    lo, hi = inflation_window_s(cfg.pilot_chute, t_f)
+    win = (t >= lo) & (t <= hi)
+    out: dict[str, float | None] = {"peak_inflation_tension_N": float(T[win, -1].max())}
+    fr = []
+    order = np.argsort(cfg.tapes.positions_m)
+    for k, j in enumerate(order):
+        tr, tb = rec.events.t_reach_s[k], rec.events.t_break_s[k]
+        if tr is None or tb is None:
+            continue
+        st = float(tape_s(cfg.tapes.positions_m[j], cfg.lines.length_m))
+        col = min(int(np.searchsorted(s, st - 1e-9)), len(s) - 1)
+        w = (t >= tr - 2e-3) & (t <= tb + 2e-3)
+        if w.any():
+            fr.append(float(T[w, col].max()))
+    out["mean_tension_at_tape_fracture_N"] = float(np.mean(fr)) if fr else None
+    t_e = _crossing(t, alpha[:, 1], 0.5)
+    out["extraction_time_s"] = t_e
+    if t_e is None:
+        out["dv_m_s"] = None
+        out["peak_snatch_load_N"] = None
+    else:
+        out["dv_m_s"] = float(-np.interp(t_e, t, v_y[:, 0]) + np.interp(t_e, t, v_y[:, -1]))
+        after = t >= t_e - 0.01
+        out["peak_snatch_load_N"] = float(T[after].max()) if after.any() else None
+    return out
+
+
+def relative_errors_pct(sur: dict, ref: dict) -> dict[str, float | None]:
+    """|sur - ref| / |ref| x 100 per metric (paper eq. 19); None where either is missing."""
+    out: dict[str, float | None] = {}
+    for k in METRICS:
+        a, b = sur.get(k), ref.get(k)
+        out[k] = None if a is None or b is None or b == 0 else 100.0 * abs(a - b) / abs(b)
+    return out
+
+
+def _rms(a: np.ndarray) -> float:
+    return float(np.sqrt(np.mean(np.square(a)))) if a.size else math.nan
+
+
+def evaluate_record(sur: Any, rec: ds.ConfigRecord, mask: np.ndarray | None = None) -> dict[str, Any]:
+    """Metrics of one held-out configuration, with and without the correction."""
+    t, s = rec.t, rec.s
+    keep = t <= sur.t_max_s + 1e-12
+    t = t[keep]
+    ref = {"T": rec.T[keep], "alpha": rec.alpha[keep], "v_y": rec.v_y[keep]}
+    m = None if mask is None else mask[keep]
+    ref_metrics = field_metrics(t, s, ref["T"], ref["alpha"], ref["v_y"], rec)
+    result: dict[str, Any] = {
+        "index": rec.index,
+        "name": rec.config.name,
+        "tapes": {
+            "positions_m": list(rec.config.tapes.positions_m),
+            "break_strength_N": list(rec.config.tapes.break_strength_N),
+        },
+        "reference": ref_metrics,
+        "solver_summary": {
+            k: rec.summary.get(k)
+            for k in (
+                "extraction_time_s",
+                "straightening_dv_m_s",
+                "snatch_load_N",
+                "peak_inflation_tension_N",
+            )
+        },
+    }
+    for corr in (False, True):
+        if corr and not rec.config.tapes.count:
+            result["corrected"] = result["uncorrected"]
+            continue
+        p = sur.predict_grid(rec.config, t, s, correction=corr, events=rec.reduced, allow_extrapolation=True)
+        sm = field_metrics(t, s, p["tension_N"], p["alpha"], p["v_y_m_s"], rec)
+        sel = np.ones_like(ref["T"], dtype=bool) if m is None else m
+        eT = (p["tension_N"] - ref["T"])[sel]
+        snatch = ref_metrics.get("peak_snatch_load_N") or float(ref["T"].max())
+        block = {
+            "surrogate": sm,
+            "relative_error_pct": relative_errors_pct(sm, ref_metrics),
+            "rms_T_N": _rms(eT),
+            "rms_T_pct_of_snatch": 100.0 * _rms(eT) / snatch,
+            "max_abs_T_error_N": float(np.abs(eT).max()) if eT.size else math.nan,
+            "rms_alpha": _rms((p["alpha"] - ref["alpha"])[sel]),
+            "rms_v_y_m_s": _rms((p["v_y_m_s"] - ref["v_y"])[sel]),
+            "n_points": int(sel.sum()),
+        }
+        rep = p["correction"]
+        if rep is not None:
+            block["correction"] = rep.to_dict()
+            acted = rep.acted.reshape(p["tension_N"].shape)
+            if acted.any():
+                it, js = np.nonzero(acted)
+                block["correction"]["t_range_s"] = [float(t[it].min()), float(t[it].max())]
+                block["correction"]["s_range"] = [float(s[js].min()), float(s[js].max())]
+                # did it move T toward the solver or away from it, where it acted?
+                before = np.abs(p["tension_N"] - rep.raise_N.reshape(acted.shape) - ref["T"])[acted]
+                after = np.abs(p["tension_N"] - ref["T"])[acted]
+                block["correction"]["mean_abs_error_where_acted_before_N"] = float(before.mean())
+                block["correction"]["mean_abs_error_where_acted_after_N"] = float(after.mean())
+        result["corrected" if corr else "uncorrected"] = block
+    return result
+
+
+def _aggregate(per: list[dict[str, Any]], key: str) -> dict[str, Any]:
+    agg: dict[str, Any] = {"relative_error_pct": {}}
+    for k in METRICS:
+        vals = [r[key]["relative_error_pct"][k] for r in per if r[key]["relative_error_pct"][k] is not None]
+        agg["relative_error_pct"][k] = (
+            {"mean": float(np.mean(vals)), "max": float(np.max(vals)), "n": len(vals)} if vals else None
+        )
+    for k in ("rms_T_N", "rms_T_pct_of_snatch", "rms_alpha", "rms_v_y_m_s"):
+        vals = np.array([r[key][k] for r in per], dtype=float)
+        agg[k] = {"mean": float(vals.mean()), "max": float(vals.max())}
+    # pooled RMS over all held-out points
+    n = np.array([r[key]["n_points"] for r in per], dtype=float)
+    agg["rms_T_N_pooled"] = float(
+        np.sqrt(np.sum(n * np.array([r[key]["rms_T_N"] for r in per]) ** 2) / n.sum())
+    )
+    return agg
+
+
+def tension_figure(sur: Any, rec: ds.ConfigRecord, path: Path) -> Path:
+    """Surrogate (corrected, dashed) vs solver (solid) tension at s = 0.1, 0.2, ..., 1.0."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    keep = rec.t <= sur.t_max_s + 1e-12
+    t = rec.t[keep]
+    s_probe = np.round(np.arange(1, 11) / 10.0, 3)
+    cols = [int(np.argmin(np.abs(rec.s - sp))) for sp in s_probe]
+    p = sur.predict_grid(rec.config, t, rec.s[cols], events=rec.reduced, allow_extrapolation=True)
+    fig, axes = plt.subplots(5, 2, figsize=(11, 12), sharex=True)
+    for ax, j, c in zip(axes.T.ravel(), range(10), cols, strict=True):
+        ax.plot(t, rec.T[keep, c], "k-", lw=1.0, label="lumped solver")
+        ax.plot(t, p["tension_N"][:, j], "r--", lw=1.0, label="surrogate")
+        ax.set_title(f"s = {rec.s[c]:.3f}", fontsize=9)
+        ax.set_ylabel("tension, N")
+    for ax in axes[-1]:
+        ax.set_xlabel("t, s")
+    axes[0, 0].legend(fontsize=8)
+    fig.suptitle(
+        f"bundle tension, held-out configuration {rec.config.name} ({rec.config.tapes.count} tapes)",
+        fontsize=10,
+    )
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def evaluate(
+    model_dir: str | Path,
+    out_dir: str | Path | None = None,
+    *,
+    data_dir: str | Path | None = None,
+    simulate=None,
+    simulate_reduced=None,
+    figure: bool = True,
+    progress: bool = True,
+) -> dict[str, Any]:
+    """Evaluate a model on its held-out data; writes ``evaluation.json`` (and the figure).
+
+    The held-out configurations are remade from the model's ``data`` spec (and cached in
+    ``data_dir``, default ``<model_dir>/data`` or, if that is not writable, ``<out_dir>/data``).
+    """
+    from chuteline.surrogate.query import Surrogate
+
+    sur = Surrogate.load(model_dir)
+    model_path = sur.model_dir
+    assert model_path is not None
+    out = Path(out_dir) if out_dir is not None else model_path
+    out.mkdir(parents=True, exist_ok=True)
+    spec = ds.DataSpec.from_dict(sur.meta["data"])
+    split = sur.meta["split"]
+    if data_dir is None:
+        data_dir = model_path / "data" if _writable(model_path) else out / "data"
+    records, _ = ds.generate(
+        spec,
+        data_dir,
+        indices=split["test"],
+        simulate=simulate,
+        simulate_reduced=simulate_reduced,
+        progress=progress,
+    )
+    per = []
+    for rec in records:
+        mask = ds.grid_split_masks(rec, spec.point_split, spec.seed)["test"] if spec.single_config else None
+        per.append(evaluate_record(sur, rec, mask))
+    if not per:
+        raise ChutelineError("no held-out configurations to evaluate")
+    result = {
+        "model_dir": str(model_path),
+        "arch": sur.meta["arch"]["name"],
+        "features": sur.meta["features"],
+        "n_parameters": sur.meta.get("n_parameters"),
+        "held_out": "grid points of the one configuration" if spec.single_config else "configurations",
+        "paper_table4_pct": PAPER_TABLE4_PCT,
+        "uncorrected": _aggregate(per, "uncorrected"),
+        "corrected": _aggregate(per, "corrected"),
+        "per_config": per,
+        "definitions": __doc__,
+    }
+    (out / "evaluation.json").write_text(json.dumps(_finite(result), indent=1, allow_nan=False) + "\n")
+    if figure:
+        pick = next((r for r in records if r.config.name == "paper-G1"), records[0])
+        result["figure"] = str(tension_figure(sur, pick, out / "evaluation_tension.png"))
+    return result
+
+
+def _writable(p: Path) -> bool:
+    import os
+
+    return os.access(p, os.W_OK)
+
+
+def _finite(obj: Any) -> Any:
+    if isinstance(obj, float):
+        return obj if math.isfinite(obj) else None
+    if isinstance(obj, dict):
+        return {k: _finite(v) for k, v in obj.items()}
+    if isinstance(obj, list):
+        return [_finite(v) for v in obj]
+    return obj

@@ -1,0 +1,244 @@
+"""Python API of a trained surrogate: :class:`Surrogate`.
+
+>>> from chuteline import load_config
+>>> from chuteline.surrogate import Surrogate
+>>> sur = Surrogate.pretrained("cpu")                          # doctest: +SKIP
+>>> out = sur.predict(load_config("paper-notape"), t=[0.5, 1.0], s=[0.3, 0.3])  # doctest: +SKIP
+>>> out["tension_N"]                                           # doctest: +SKIP
+
+A query is refused (one-line :class:`~chuteline.errors.ChutelineError` naming the field and the
+trained range) when its configuration or points lie outside what the model was trained on:
+time outside [0, T_max], tape count, a tape position or strength outside the design range, tapes
+closer than the trained minimum spacing, or any non-tape parameter different from the base
+configuration the model was trained for. ``allow_extrapolation=True`` turns the refusal into a
+warning (:class:`ExtrapolationWarning`). s outside [0, 1] is always refused.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from chuteline.config import Config
+from chuteline.errors import ChutelineError
+from chuteline.surrogate.correction import CorrectionReport, apply_correction
+from chuteline.surrogate.features import FeatureSpec, TapeEvents, reduced_events, tape_features
+from chuteline.tapes import tape_s
+
+#: Top-level config sections a query may change without leaving the trained range.
+FREE_SECTIONS = ("name", "tapes", "solver", "lumped", "reduced")
+
+
+class ExtrapolationWarning(UserWarning):
+    """A query outside the trained range was allowed with ``allow_extrapolation=True``."""
+
+
+def pretrained_dir(name: str) -> Path:
+    """Directory of a model shipped in the package (``chuteline/pretrained/<name>``)."""
+    base = resources.files("chuteline").joinpath("pretrained").joinpath(name)
+    return Path(str(base))
+
+
+def resolve_model_dir(model: str | Path) -> Path:
+    """A model directory, or the name of a shipped model (e.g. ``cpu``)."""
+    p = Path(model)
+    if p.is_dir():
+        return p
+    q = pretrained_dir(str(model))
+    if (q / "model.json").is_file():
+        return q
+    raise ChutelineError(f"{model}: no such model directory (and no shipped model of that name)")
+
+
+def _flatten(d: dict[str, Any], prefix: str = "") -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for k, v in d.items():
+        key = f"{prefix}{k}"
+        if isinstance(v, dict):
+            out.update(_flatten(v, key + "."))
+        else:
+            out[key] = v
+    return out
+
+
+def _same(a: Any, b: Any) -> bool:
+    if isinstance(a, (int, float)) and isinstance(b, (int, float)) and not isinstance(a, bool):
+        return math.isclose(float(a), float(b), rel_tol=1e-9, abs_tol=1e-12)
+    if isinstance(a, list) and isinstance(b, list):
+        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b, strict=True))
+    return a == b
+
+
+class Surrogate:
+    """A trained surrogate: network, metadata, range checks, features and the correction."""
+
+    def __init__(self, net: Any, meta: dict[str, Any], model_dir: Path | None = None) -> None:
+        import torch
+
+        self.net = net
+        self.meta = meta
+        self.model_dir = model_dir
+        self.features = FeatureSpec(**meta["features"])
+        self.t_max_s = float(meta["normalisation"]["t_max_s"])
+        self.range = meta["training_range"]
+        self.base = meta["base_config"]
+        self._torch = torch
+
+    # ------------------------------------------------------------------ construction
+
+    @classmethod
+    def load(cls, model_dir: str | Path) -> Surrogate:
+        """Load a model directory (or a shipped model's name)."""
+        from chuteline.surrogate.model_io import load
+
+        d = resolve_model_dir(model_dir)
+        net, meta = load(d)
+        return cls(net, meta, d)
+
+    @classmethod
+    def pretrained(cls, name: str = "cpu") -> Surrogate:
+        """The model shipped in the package under ``chuteline/pretrained/<name>``."""
+        return cls.load(pretrained_dir(name))
+
+    @property
+    def uses_tapes(self) -> bool:
+        return self.features.kind != "none"
+
+    # ------------------------------------------------------------------ range
+
+    def range_problems(self, config: Config, t_s: np.ndarray) -> list[str]:
+        """Every way ``config`` and times ``t_s`` leave the trained range (empty: inside)."""
+        probs: list[str] = []
+        t = np.asarray(t_s, dtype=float)
+        lo, hi = self.range["t_range_s"]
+        if t.size and (t.min() < lo - 1e-12 or t.max() > hi + 1e-12):
+            probs.append(f"t = {t.min():g} .. {t.max():g} s is outside the trained range [{lo:g}, {hi:g}] s")
+        tapes = config.tapes
+        c_lo, c_hi = self.range["tape_count"]
+        if not c_lo <= tapes.count <= c_hi:
+            probs.append(f"tapes.positions_m: {tapes.count} tapes; trained on {c_lo} to {c_hi}")
+        if tapes.count and self.range.get("positions_m"):
+            p_lo, p_hi = self.range["positions_m"]
+            for i, p in enumerate(tapes.positions_m):
+                if not p_lo - 1e-9 <= p <= p_hi + 1e-9:
+                    probs.append(
+                        f"tapes.positions_m[{i}] = {p:g} m is outside the trained range "
+                        f"[{p_lo:g}, {p_hi:g}] m"
+                    )
+                    break
+            sp = self.range.get("min_spacing_m")
+            gaps = np.diff(tapes.positions_m)
+            if sp is not None and gaps.size and gaps.min() < sp - 1e-9:
+                probs.append(
+                    f"tapes.positions_m: spacing {gaps.min():g} m is below the trained minimum {sp:g} m"
+                )
+        if tapes.count and self.range.get("strengths_N"):
+            f_lo, f_hi = self.range["strengths_N"]
+            for i, f in enumerate(tapes.break_strength_N):
+                if not f_lo - 1e-9 <= f <= f_hi + 1e-9:
+                    probs.append(
+                        f"tapes.break_strength_N[{i}] = {f:g} N is outside the trained range "
+                        f"[{f_lo:g}, {f_hi:g}] N"
+                    )
+                    break
+        mine = _flatten({k: v for k, v in config.to_dict().items() if k not in FREE_SECTIONS})
+        base = _flatten({k: v for k, v in self.base.items() if k not in FREE_SECTIONS})
+        for key in sorted(set(mine) | set(base)):
+            if not _same(mine.get(key), base.get(key)):
+                probs.append(
+                    f"{key} = {mine.get(key)!r} differs from the trained base configuration "
+                    f"({base.get(key)!r}); the surrogate varies the tapes only"
+                )
+                break
+        return probs
+
+    def check(self, config: Config, t_s: np.ndarray, allow_extrapolation: bool = False) -> None:
+        """Raise (or warn, with ``allow_extrapolation``) when the query leaves the trained range."""
+        probs = self.range_problems(config, t_s)
+        if not probs:
+            return
+        if not allow_extrapolation:
+            more = f" (and {len(probs) - 1} more)" if len(probs) > 1 else ""
+            raise ChutelineError(
+                f"{probs[0]}{more}; pass allow_extrapolation=True (--allow-extrapolation) to query anyway"
+            )
+        for p in probs:
+            warnings.warn(f"extrapolating: {p}", ExtrapolationWarning, stacklevel=3)
+
+    # ------------------------------------------------------------------ prediction
+
+    def context(
+        self, config: Config, events: TapeEvents | None = None
+    ) -> tuple[np.ndarray, TapeEvents | None]:
+        """Feature vector of ``config`` and the reduced-model events used (None if not needed)."""
+        if self.features.needs_events and events is None:
+            events = reduced_events(config)
+        f, _ = tape_features(config, self.features, events)
+        return f, events
+
+    def raw(self, X: np.ndarray, context: np.ndarray) -> np.ndarray:
+        """Network outputs in physical units for normalised inputs X (n, 2), float32 (n, 3)."""
+        torch = self._torch
+        x = torch.as_tensor(np.ascontiguousarray(X, dtype=np.float32))
+        with torch.inference_mode():
+            c = torch.as_tensor(context, dtype=torch.float32) if context.size else None
+            return self.net.physical(x, c).numpy()
+
+    def predict(
+        self,
+        config: Config,
+        t: Any,
+        s: Any,
+        *,
+        correction: bool | None = None,
+        allow_extrapolation: bool = False,
+        events: TapeEvents | None = None,
+    ) -> dict[str, Any]:
+        """alpha, tension_N (bundle, N) and v_y_m_s (m/s) at points (t [s], s [-]).
+
+        ``t`` and ``s`` broadcast against each other (scalars or arrays). ``correction``
+        applies the max() correction of eq. 18 (default: on for tape models). Returns a dict
+        with arrays of the broadcast shape, and ``correction`` (a
+        :class:`~chuteline.surrogate.correction.CorrectionReport` or None).
+        """
+        tt, ss = np.broadcast_arrays(np.asarray(t, dtype=float), np.asarray(s, dtype=float))
+        if ss.size and (ss.min() < 0.0 or ss.max() > 1.0):
+            raise ChutelineError(
+                f"s = {ss.min():g} .. {ss.max():g} is outside [0, 1] (0 payload, 1 pilot chute)"
+            )
+        if not np.all(np.isfinite(tt)):
+            raise ChutelineError("t: times must be finite numbers, s")
+        self.check(config, tt, allow_extrapolation)
+        ctx, events = self.context(config, events)
+        X = np.stack([tt.ravel() / self.t_max_s, ss.ravel()], axis=1)
+        out = self.raw(X, ctx).astype(np.float64)
+        T = out[:, 1]
+        report: CorrectionReport | None = None
+        if correction is None:
+            correction = self.uses_tapes
+        if correction and config.tapes.count:
+            if events is None:
+                events = reduced_events(config)
+            order = np.argsort(config.tapes.positions_m)
+            s_t = np.atleast_1d(tape_s(np.asarray(config.tapes.positions_m)[order], config.lines.length_m))
+            fb = np.asarray(config.tapes.break_strength_N, dtype=float)[order]
+            T, report = apply_correction(
+                T, X[:, 0] * self.t_max_s, X[:, 1], s_t, fb, list(events.t_reach_s), list(events.t_break_s)
+            )
+        shape = tt.shape
+        return {
+            "alpha": out[:, 0].reshape(shape),
+            "tension_N": T.reshape(shape),
+            "v_y_m_s": out[:, 2].reshape(shape),
+            "correction": report,
+        }
+
+    def predict_grid(self, config: Config, t: np.ndarray, s: np.ndarray, **kw: Any) -> dict[str, Any]:
+        """:meth:`predict` on the grid t x s; arrays of shape (len(t), len(s))."""
+        tt, ss = np.meshgrid(np.asarray(t, float), np.asarray(s, float), indexing="ij")
+        return self.predict(config, tt, ss, **kw)

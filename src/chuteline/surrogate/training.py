@@ -1,0 +1,368 @@
+r"""Seeded, resumable training of a surrogate on solver fields.
+
+Optimiser AdamW (decoupled weight decay) with a linear warm-up and a cosine decay of the
+learning rate, :math:`\eta(k) = \eta_{min} + \tfrac12(\eta_0 - \eta_{min})(1 + \cos(\pi
+(k - k_w) / (K - k_w)))` after ``warmup_steps`` k_w, gradient-norm clipping, mini-batches drawn
+with replacement from the training points by a seeded ``torch.Generator``.
+
+Reproducibility: the data (configurations, points), the initial weights and the batch order all
+derive from the seeds; with the same thread count two runs give the same weights. Every
+``checkpoint_every`` steps the weights, the AdamW moments and the batch generator's state are
+written to ``checkpoint/ckpt.safetensors`` (+ ``ckpt.json``: step, history, settings); a run
+started again on the same directory resumes from there and ends with the same weights as an
+uninterrupted run (tested).
+
+Outputs in ``out_dir``: ``model.safetensors`` + ``model.json`` (:mod:`chuteline.surrogate.
+model_io`), ``train_log.json`` (loss and validation history), ``data/`` (the cached solver
+fields, .npz).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+import torch
+
+from chuteline.errors import ChutelineError
+from chuteline.surrogate import dataset as ds
+from chuteline.surrogate.features import FeatureSpec
+from chuteline.surrogate.loss import LossSpec, PhysicsConstants, data_loss, physics_residual
+from chuteline.surrogate.network import ArchSpec, arch_preset, build, count_parameters
+
+
+@dataclass(frozen=True)
+class TrainSpec:
+    """Optimisation settings (stored in model.json)."""
+
+    steps: int = 4000
+    batch_size: int = 4096
+    lr: float = 2e-3
+    min_lr_fraction: float = 0.01
+    weight_decay: float = 1e-5
+    warmup_steps: int = 100
+    grad_clip: float = 1.0
+    seed: int = 0
+    checkpoint_every: int = 500
+    eval_every: int = 500
+    threads: int = 2
+    val_points_per_config: int = 10000
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+def lr_at(step: int, spec: TrainSpec) -> float:
+    """Learning rate at step ``step`` (0-based): linear warm-up then cosine decay."""
+    if step < spec.warmup_steps:
+        return spec.lr * (step + 1) / spec.warmup_steps
+    span = max(spec.steps - spec.warmup_steps, 1)
+    x = min((step - spec.warmup_steps) / span, 1.0)
+    lo = spec.lr * spec.min_lr_fraction
+    return lo + 0.5 * (spec.lr - lo) * (1.0 + math.cos(math.pi * x))
+
+
+#: Optimisation settings of each preset (``chuteline train --arch NAME``).
+PRESET_TRAINING: dict[str, TrainSpec] = {
+    "cpu": TrainSpec(steps=6000, batch_size=4096, lr=2e-3),
+    "paper-a": TrainSpec(steps=5000, batch_size=4096, lr=1e-3),
+    "paper-b": TrainSpec(steps=5000, batch_size=4096, lr=5e-4),
+}
+
+
+def default_data(arch: str) -> ds.DataSpec:
+    """The data set a preset trains on: paper-a one no-tape configuration, else tape layouts."""
+    if arch == "paper-a":
+        return ds.DataSpec(
+            base="paper-notape", n_configs=1, tape_count=(0, 0), n_nodes=None, paper_g1_test=False
+        )
+    return ds.DataSpec()
+
+
+def default_features(arch: str) -> str:
+    return "none" if arch == "paper-a" else "events"
+
+
+# ---------------------------------------------------------------- checkpoints
+
+
+def _save_checkpoint(path: Path, net, opt, gen: torch.Generator, state: dict[str, Any]) -> None:
+    from safetensors.torch import save_file
+
+    path.mkdir(parents=True, exist_ok=True)
+    tensors = {f"model.{k}": v.detach().contiguous() for k, v in net.state_dict().items()}
+    osd = opt.state_dict()
+    for i, st in osd["state"].items():
+        for k, v in st.items():
+            tensors[f"opt.{i}.{k}"] = torch.as_tensor(v).detach().contiguous().clone()
+    tensors["rng.batch"] = gen.get_state()
+    tmp = path / "ckpt.tmp.safetensors"
+    save_file(tensors, str(tmp))
+    tmp.replace(path / "ckpt.safetensors")
+    meta = {**state, "param_groups": osd["param_groups"]}
+    (path / "ckpt.tmp.json").write_text(json.dumps(meta, indent=1))
+    (path / "ckpt.tmp.json").replace(path / "ckpt.json")
+
+
+def _load_checkpoint(path: Path, net, opt, gen: torch.Generator) -> dict[str, Any]:
+    from safetensors.torch import load_file
+
+    from chuteline.surrogate.model_io import _check_safetensors
+
+    f = path / "ckpt.safetensors"
+    _check_safetensors(f)
+    tensors = load_file(str(f))
+    meta = json.loads((path / "ckpt.json").read_text())
+    net.load_state_dict({k[6:]: v for k, v in tensors.items() if k.startswith("model.")})
+    opt_state: dict[int, dict[str, torch.Tensor]] = {}
+    for k, v in tensors.items():
+        if k.startswith("opt."):
+            _, i, name = k.split(".", 2)
+            opt_state.setdefault(int(i), {})[name] = v
+    opt.load_state_dict({"state": opt_state, "param_groups": meta["param_groups"]})
+    gen.set_state(tensors["rng.batch"])
+    return meta
+
+
+# ---------------------------------------------------------------- training
+
+
+@torch.no_grad()
+def _val_metrics(net, pts: ds.PointSet, spec: ArchSpec, loss: LossSpec) -> dict[str, float]:
+    X = torch.from_numpy(pts.X)
+    C = torch.from_numpy(pts.context)
+    cfg = torch.from_numpy(pts.cfg)
+    Y = torch.from_numpy(pts.Y)
+    preds = []
+    for a in range(0, len(X), 65536):
+        ctx = C[cfg[a : a + 65536]] if C.shape[1] else None
+        preds.append(net(X[a : a + 65536], ctx))
+    P = torch.cat(preds)
+    total, parts = data_loss(P, Y, loss)
+    err = P - Y
+    return {
+        "val_loss": float(total),
+        "val_rms_alpha": float(err[:, 0].pow(2).mean().sqrt()),
+        "val_rms_T_N": float(err[:, 1].pow(2).mean().sqrt()) * spec.T_scale_N,
+        "val_rms_v_m_s": float(err[:, 2].pow(2).mean().sqrt()) * spec.v_scale_m_s,
+    }
+
+
+def train(
+    arch: str | ArchSpec,
+    out_dir: Path | str,
+    *,
+    data: ds.DataSpec | None = None,
+    features: str | None = None,
+    loss: LossSpec | None = None,
+    train_spec: TrainSpec | None = None,
+    arch_overrides: dict[str, Any] | None = None,
+    records: list[ds.ConfigRecord] | None = None,
+    split: dict[str, list[int]] | None = None,
+    simulate=None,
+    simulate_reduced=None,
+    resume: bool = True,
+    stop_after: int | None = None,
+    progress: bool = True,
+    init_seed: int | None = None,
+) -> dict[str, Any]:
+    """Train a surrogate and save it in ``out_dir``.
+
+    Parameters
+    ----------
+    arch : preset name (``paper-a``, ``paper-b``, ``cpu``) or an :class:`ArchSpec`.
+    out_dir : model directory (weights, model.json, checkpoints, data cache).
+    data : how to make the data (default per preset, :func:`default_data`).
+    features : tape feature kind (default ``events``; ``none`` for paper-a).
+    loss : loss weights and physics term (default: the paper's eq. 11, no physics).
+    train_spec : optimisation settings.
+    arch_overrides : fields of the preset to change (e.g. ``{"width": 64}``).
+    records, split : pre-built data (tests); otherwise :func:`dataset.generate`.
+    simulate, simulate_reduced : solver callables (default: the lumped and reduced models).
+    resume : continue from ``out_dir/checkpoint`` when present.
+    stop_after : stop (after checkpointing) at this step, without writing the final model.
+    progress : show a rich progress bar.
+    init_seed : seed of the initial weights (default ``train_spec.seed``).
+
+    Returns
+    -------
+    dict with ``model_dir``, ``steps``, ``params``, ``final_loss``, ``history``, ``val``,
+    ``seconds``.
+    """
+    out = Path(out_dir)
+    name = arch if isinstance(arch, str) else arch.name
+    data = data or default_data(name)
+    fspec = FeatureSpec(
+        kind=features or default_features(name), t_max_s=data.t_max_s, F_ref_N=data.strengths_N[1]
+    )
+    loss = loss or LossSpec()
+    tspec = train_spec or TrainSpec()
+    if records is None:
+        records, split = ds.generate(
+            data, out / "data", simulate=simulate, simulate_reduced=simulate_reduced, progress=progress
+        )
+    assert split is not None
+    n_lines = records[0].config.lines.n_lines
+    if isinstance(arch, str):
+        spec = arch_preset(arch, n_lines, **(arch_overrides or {}))
+    else:
+        spec = dataclasses.replace(arch, **(arch_overrides or {}))
+    if spec.n_context != fspec.n_context:
+        if spec.n_context == 0 or fspec.n_context == 0:
+            raise ChutelineError(
+                f"architecture {spec.name} takes {spec.n_context} context values but features "
+                f"{fspec.kind!r} give {fspec.n_context}"
+            )
+        spec = dataclasses.replace(spec, n_context=fspec.n_context)
+    torch.set_num_threads(tspec.threads)
+
+    train_pts = ds.build_points(
+        records, split, "train", data, fspec, spec.T_scale_N, spec.v_scale_m_s, all_points=data.single_config
+    )
+    val_pts = ds.build_points(
+        records,
+        split,
+        "val",
+        data,
+        fspec,
+        spec.T_scale_N,
+        spec.v_scale_m_s,
+        n_per_config=tspec.val_points_per_config,
+        all_points=data.single_config,
+    )
+    X = torch.from_numpy(train_pts.X)
+    Y = torch.from_numpy(train_pts.Y)
+    cfg = torch.from_numpy(train_pts.cfg)
+    C = torch.from_numpy(train_pts.context)
+    phys = (
+        PhysicsConstants.from_config(records[0].config, data.t_max_s) if loss.physics == "momentum" else None
+    )
+
+    net = build(spec, seed=tspec.seed if init_seed is None else init_seed)
+    decay = [p for n, p in net.named_parameters() if p.ndim >= 2]
+    no_decay = [p for n, p in net.named_parameters() if p.ndim < 2]
+    opt = torch.optim.AdamW(
+        [{"params": decay, "weight_decay": tspec.weight_decay}, {"params": no_decay, "weight_decay": 0.0}],
+        lr=tspec.lr,
+    )
+    gen = torch.Generator().manual_seed(tspec.seed + 1)
+    ckdir = out / "checkpoint"
+    step = 0
+    history: list[dict[str, float]] = []
+    if resume and (ckdir / "ckpt.json").is_file():
+        meta = _load_checkpoint(ckdir, net, opt, gen)
+        if meta.get("arch") != spec.to_dict() or meta.get("train") != tspec.to_dict():
+            raise ChutelineError(
+                f"{ckdir}: the checkpoint was made with other settings; remove it or use a new --out"
+            )
+        step = int(meta["step"])
+        history = meta["history"]
+
+    def ckpt_state() -> dict[str, Any]:
+        return {
+            "step": step,
+            "history": history,
+            "arch": spec.to_dict(),
+            "train": tspec.to_dict(),
+            "loss": loss.to_dict(),
+            "features": fspec.to_dict(),
+            "data": data.to_dict(),
+        }
+
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+
+    if step == 0 and not history:  # the untrained network, for the record (and the tests)
+        net.eval()
+        history.append({"step": 0, **_val_metrics(net, val_pts, spec, loss)})
+    t0 = time.perf_counter()
+    n_phys = int(round(tspec.batch_size * loss.physics_fraction)) if loss.physics != "none" else 0
+    running = float("nan")
+    net.train()
+    with Progress(
+        TextColumn("[bold]train {task.fields[arch]}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TextColumn("loss {task.fields[loss]:.3e}"),
+        TimeRemainingColumn(),
+        disable=not progress,
+        transient=False,
+    ) as bar:
+        task = bar.add_task("train", total=tspec.steps, completed=step, arch=spec.name, loss=running)
+        while step < tspec.steps:
+            for g in opt.param_groups:
+                g["lr"] = lr_at(step, tspec)
+            idx = torch.randint(0, len(X), (tspec.batch_size,), generator=gen)
+            xb, yb = X[idx], Y[idx]
+            cb = C[cfg[idx]] if C.shape[1] else None
+            pred = net(xb, cb)
+            total, parts = data_loss(pred, yb, loss)
+            if n_phys:
+                r = physics_residual(
+                    net, xb[:n_phys], None if cb is None else cb[:n_phys], yb[:n_phys, 0], loss.physics, phys
+                )
+                total = total + loss.w_physics * r
+                parts["physics"] = r.detach()
+            opt.zero_grad(set_to_none=True)
+            total.backward()
+            if tspec.grad_clip:
+                torch.nn.utils.clip_grad_norm_(net.parameters(), tspec.grad_clip)
+            opt.step()
+            step += 1
+            lv = float(total.detach())
+            running = lv if math.isnan(running) else 0.98 * running + 0.02 * lv
+            if not math.isfinite(lv):
+                raise ChutelineError(f"training diverged at step {step} (loss {lv}); lower --lr")
+            if step % tspec.eval_every == 0 or step == tspec.steps:
+                net.eval()
+                rec = {
+                    "step": step,
+                    "loss": lv,
+                    "loss_smooth": running,
+                    "lr": lr_at(step - 1, tspec),
+                    **{k: float(v) for k, v in parts.items()},
+                    **_val_metrics(net, val_pts, spec, loss),
+                }
+                net.train()
+                history.append(rec)
+            bar.update(task, completed=step, loss=running)
+            if step % tspec.checkpoint_every == 0 or step == tspec.steps or step == stop_after:
+                _save_checkpoint(ckdir, net, opt, gen, ckpt_state())
+            if stop_after is not None and step >= stop_after:
+                return {"model_dir": None, "steps": step, "stopped": True, "history": history}
+    net.eval()
+    seconds = time.perf_counter() - t0
+    val = _val_metrics(net, val_pts, spec, loss)
+    from chuteline.surrogate.model_io import save
+
+    meta = {
+        "features": fspec.to_dict(),
+        "normalisation": {
+            "t_max_s": data.t_max_s,
+            "T_scale_N": spec.T_scale_N,
+            "v_scale_m_s": spec.v_scale_m_s,
+        },
+        "training_range": ds.describe_range(data, records, split),
+        "base_config": {k: v for k, v in records[0].config.to_dict().items() if k != "name"},
+        "data": data.to_dict(),
+        "split": split,
+        "loss": loss.to_dict(),
+        "training": {**tspec.to_dict(), "seconds_last_session": seconds, "torch": torch.__version__},
+        "n_parameters": count_parameters(net),
+        "val": val,
+    }
+    save(out, net, meta)
+    (out / "train_log.json").write_text(json.dumps({"history": history, "val": val}, indent=1))
+    return {
+        "model_dir": str(out),
+        "steps": step,
+        "params": count_parameters(net),
+        "final_loss": running,
+        "history": history,
+        "val": val,
+        "seconds": seconds,
+    }

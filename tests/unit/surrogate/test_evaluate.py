@@ -1,0 +1,66 @@
+"""Evaluation: the Table 4 read-offs on a known field, and the end-to-end evaluation file."""
+
+import json
+
+import numpy as np
+import pytest
+from synthetic_fields import synthetic_reduced, synthetic_simulate
+
+from chuteline.config import config_from_dict
+from chuteline.surrogate import dataset as ds
+from chuteline.surrogate.evaluate import field_metrics, relative_errors_pct
+from chuteline.surrogate.features import TapeEvents
+
+
+def _hand_made_record():
+    """A field with known read-offs: 2 tapes, extraction at 1.0 s, snatch 4321 N."""
+    cfg = config_from_dict({"tapes": {"positions_m": [6.0, 12.0], "break_strength_N": [1200.0, 1800.0]}})
+    t = np.round(np.arange(0, 1.2 + 1e-9, 1e-3), 6)
+    s = np.linspace(0, 1, 41)  # s_tape 0.75 and 0.5 are nodes
+    T = np.zeros((t.size, s.size))
+    alpha = np.zeros_like(T)
+    alpha[:, 1:] = (t[:, None] >= 1.0 - 1e-9) | (s[None, 1:] > 0.5)
+    T[(t >= 0.2) & (t <= 0.25), 30] = 1190.0  # tape 1 at s = 0.75 (column 30): window [0.2, 0.25]
+    T[(t >= 0.5) & (t <= 0.55), 20] = 1790.0
+    T[t == 0.08, -1] = 900.0  # peak inflation at the pilot-chute end
+    T[t == 1.03, 17] = 4321.0  # snatch
+    T[t == 0.5, 5] = 5000.0  # before stretch: not a snatch
+    v_y = np.zeros_like(T)
+    v_y[:, 0] = -50.0
+    v_y[:, -1] = -30.0
+    ev = TapeEvents((0.2, 0.5), (0.25, 0.55), 1.0)
+    return ds.ConfigRecord(0, cfg, t, s, alpha, T, v_y, ev, ev, {})
+
+
+def test_read_offs_on_a_known_field():
+    rec = _hand_made_record()
+    m = field_metrics(rec.t, rec.s, rec.T, rec.alpha, rec.v_y, rec)
+    assert m["peak_inflation_tension_N"] == 900.0
+    assert m["mean_tension_at_tape_fracture_N"] == pytest.approx(1490.0)
+    assert m["extraction_time_s"] == pytest.approx(0.9995)  # 0 at 0.999 s, 1 at 1.000 s: linear
+    assert m["dv_m_s"] == pytest.approx(20.0)
+    assert m["peak_snatch_load_N"] == 4321.0
+    assert relative_errors_pct(m, m) == {k: 0.0 for k in m}
+    m2 = dict(m, peak_snatch_load_N=4321.0 * 1.01)
+    assert relative_errors_pct(m2, m)["peak_snatch_load_N"] == pytest.approx(1.0)
+
+
+def test_evaluate_writes_json_and_figure(tiny_model, tmp_path):
+    from chuteline.surrogate.evaluate import evaluate
+
+    out = tmp_path / "ev"
+    res = evaluate(
+        tiny_model.dir,
+        out,
+        data_dir=tiny_model.dir / "data",
+        simulate=synthetic_simulate,
+        simulate_reduced=synthetic_reduced,
+        progress=False,
+    )
+    data = json.loads((out / "evaluation.json").read_text())
+    assert (out / "evaluation_tension.png").stat().st_size > 10_000
+    assert data["held_out"] == "configurations"
+    assert len(data["per_config"]) == len(res["per_config"]) >= 1
+    for key in ("uncorrected", "corrected"):
+        assert data[key]["rms_T_N_pooled"] > 0
+        assert set(data[key]["relative_error_pct"]) >= {"peak_snatch_load_N", "dv_m_s"}

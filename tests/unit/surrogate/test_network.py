@@ -1,0 +1,80 @@
+"""Architectures: exact parameter counts, output ranges, the context shortcut."""
+
+import dataclasses
+
+import pytest
+
+torch = pytest.importorskip("torch")
+
+from chuteline.errors import ChutelineError  # noqa: E402
+from chuteline.surrogate.network import arch_preset, build, count_parameters  # noqa: E402
+
+
+def test_paper_a_has_the_papers_count():
+    net = build(arch_preset("paper-a"))
+    assert count_parameters(net) == 323_335  # paper Sect. 2.3: "323,335 trainable parameters"
+
+
+def test_paper_a_without_input_affine_is_one_linear_per_block():
+    spec = dataclasses.replace(arch_preset("paper-a"), input_affine=False)
+    assert count_parameters(build(spec)) == 323_331  # MODEL.md section 6
+
+
+def test_paper_a_two_linears_per_block():
+    spec = dataclasses.replace(arch_preset("paper-a"), input_affine=False, linears_per_block=2)
+    assert count_parameters(build(spec)) == 586_499  # MODEL.md section 6
+
+
+def test_paper_b_count():
+    assert count_parameters(build(arch_preset("paper-b"))) == 1_707_015
+
+
+def test_cpu_count():
+    assert count_parameters(build(arch_preset("cpu"))) == 36_967
+
+
+def test_fourier_matrix_is_a_fixed_buffer():
+    net = build(arch_preset("paper-a"))
+    names = [n for n, _ in net.named_parameters()]
+    assert not any("fourier" in n for n in names)
+    assert "fourier.B" in net.state_dict()
+    assert tuple(net.fourier.B.shape) == (2, 48)
+
+
+def test_head_scales_are_bundle_scales():
+    assert arch_preset("paper-a", n_lines=10).T_scale_N == 50_000.0  # 5000 N per line x 10
+    assert arch_preset("paper-a", n_lines=4).T_scale_N == 20_000.0
+    assert arch_preset("paper-a").v_scale_m_s == 50.0
+
+
+@pytest.mark.parametrize("name", ["paper-a", "cpu"])
+def test_output_ranges(name):
+    spec = arch_preset(name)
+    net = build(spec, seed=3)
+    with torch.no_grad():  # push the heads to extremes
+        for h in (net.head_alpha, net.head_T, net.head_v):
+            h.weight.mul_(200.0)
+            h.bias.add_(50.0 * torch.randn_like(h.bias))
+    g = torch.Generator().manual_seed(0)
+    x = torch.rand(5000, 2, generator=g) * 3 - 1
+    ctx = torch.randn(5000, spec.n_context, generator=g) if spec.n_context else None
+    out = net.physical(x, ctx)
+    a, T = out[:, 0], out[:, 1]
+    assert torch.all((a >= 0) & (a <= 1))
+    assert torch.all(T >= 0)
+    assert torch.isfinite(out).all()
+
+
+def test_context_vector_broadcasts_like_per_row_context():
+    spec = arch_preset("cpu")
+    net = build(spec, seed=1)
+    x = torch.rand(64, 2)
+    f = torch.randn(spec.n_context)
+    a = net(x, f)
+    b = net(x, f.expand(64, -1))
+    assert torch.allclose(a, b, atol=1e-6)
+
+
+def test_unknown_preset_is_a_one_line_error():
+    with pytest.raises(ChutelineError, match="unknown architecture"):
+        arch_preset("paper-z")

@@ -41,9 +41,7 @@ class Solver(Params):
     )
     rtol: float = Field(1e-8, gt=0, le=1e-2, description="relative tolerance of the reduced model's ODE")
     atol: float = Field(1e-9, gt=0, le=1e-2, description="absolute tolerance of the reduced model's ODE")
-    output_dt_s: float = Field(
-        2e-4, gt=0, le=0.1, description="time step of the written time series, s"
-    )
+    output_dt_s: float = Field(2e-4, gt=0, le=0.1, description="time step of the written time series, s")
     integrator: Literal["dopri5", "scipy"] = Field(
         "dopri5",
         description="reduced model's integrator: 'dopri5' (compiled Dormand-Prince 5(4) with "
@@ -108,9 +106,7 @@ class Config(Params):
                 f"({self.flight.initial_extracted_length_m} m)"
             )
         if not self.flight.initial_extracted_length_m < L:
-            raise ValueError(
-                f"flight.initial_extracted_length_m must be < lines.length_m = {L} m"
-            )
+            raise ValueError(f"flight.initial_extracted_length_m must be < lines.length_m = {L} m")
         return self
 
     def to_dict(self) -> dict[str, Any]:

@@ -24,7 +24,16 @@ def run_demo(out: str | Path, console: Console | None = None) -> list[Simulation
     console = console or Console()
     results: list[SimulationResult] = []
     table = Table(title="chuteline demo")
-    cols = ["preset", "model", "t_extract [s]", "dv [m/s]", "snatch [N]", "peak inflation [N]", "tapes", "stagnated"]
+    cols = [
+        "preset",
+        "model",
+        "t_extract [s]",
+        "dv [m/s]",
+        "snatch [N]",
+        "peak inflation [N]",
+        "tapes",
+        "stagnated",
+    ]
     for c in cols:
         table.add_column(c)
     lines = ["# chuteline demo", "", "| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]

@@ -22,9 +22,7 @@ class Flight(Params):
         description="flight-path angle below the horizontal, deg; 90 = vertical fall. Assumed: the "
         "paper omits it; its eq. 12-13 use the full g (vertical fall).",
     )
-    air_density_kg_m3: float = Field(
-        1.156, gt=0, le=2.0, description="air density, kg/m^3 (paper Table 2)"
-    )
+    air_density_kg_m3: float = Field(1.156, gt=0, le=2.0, description="air density, kg/m^3 (paper Table 2)")
     g_m_s2: float = Field(9.80665, ge=0, le=30, description="gravity, m/s^2 (standard gravity)")
     initial_extracted_length_m: float = Field(
         0.0, ge=0, description="extracted line length at t = 0, m (MODEL.md section 1: 0 by default)"

@@ -118,9 +118,7 @@ def strength_checks(config: Config, max_tension_N: float) -> tuple[float, float,
             f"{lines.rated_strength_N:.0f} N (margin {margin:+.2f})"
         )
     if strain > lines.strain_limit:
-        warns.append(
-            f"largest line strain {strain:.3f} exceeds lines.strain_limit = {lines.strain_limit}"
-        )
+        warns.append(f"largest line strain {strain:.3f} exceeds lines.strain_limit = {lines.strain_limit}")
     return t_line, strain, margin, warns
 
 

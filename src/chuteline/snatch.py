@@ -56,12 +56,17 @@ def peak_total_force_N(dv_m_s: float, k_N_m: float, c_Ns_m: float, m_eff_kg: flo
 
 
 def peak_spring_force_N(dv_m_s: float, k_N_m: float, c_Ns_m: float, m_eff_kg: float) -> float:
-    """Exact peak of the spring force alone, K x_max = dv sqrt(K M) exp(-zeta arccos(zeta)/sqrt(1-zeta^2)), N."""
+    """Exact peak of the spring force alone, N.
+
+    K x_max = dv sqrt(K M) exp(-zeta arccos(zeta) / sqrt(1 - zeta^2)) (MODEL.md section 2).
+    """
     zeta = damping_ratio(k_N_m, c_Ns_m, m_eff_kg)
     if zeta >= 1.0:
         raise ValueError(f"damping ratio {zeta:.3f} >= 1")
-    return dv_m_s * math.sqrt(k_N_m * m_eff_kg) * math.exp(
-        -zeta * math.acos(zeta) / math.sqrt(1.0 - zeta * zeta)
+    return (
+        dv_m_s
+        * math.sqrt(k_N_m * m_eff_kg)
+        * math.exp(-zeta * math.acos(zeta) / math.sqrt(1.0 - zeta * zeta))
     )
 
 

@@ -77,7 +77,11 @@ class Tapes(Params):
 
 def tape_s(position_m: float | np.ndarray, length_m: float) -> float | np.ndarray:
     """Normalised arc length of a tape, s = 1 - position / L (s = 0 at the payload end)."""
-    return 1.0 - np.asarray(position_m, dtype=float) / length_m if np.ndim(position_m) else 1.0 - float(position_m) / length_m
+    return (
+        1.0 - np.asarray(position_m, dtype=float) / length_m
+        if np.ndim(position_m)
+        else 1.0 - float(position_m) / length_m
+    )
 
 
 def tape_breaks(tension_N: float, break_strength_N: float) -> bool:

@@ -88,7 +88,10 @@ def test_snatch_matches_damped_mass_spring(zeta):
 
 def test_integrators_agree(tapes6):
     a = simulate_reduced(tapes6, record=False).summary
-    b = simulate_reduced(tapes6.model_copy(update={"solver": tapes6.solver.model_copy(update={"integrator": "scipy"})}), record=False).summary
+    b = simulate_reduced(
+        tapes6.model_copy(update={"solver": tapes6.solver.model_copy(update={"integrator": "scipy"})}),
+        record=False,
+    ).summary
     assert a.tapes_broken == b.tapes_broken and a.stagnated == b.stagnated
     for ea, eb in zip(a.tapes, b.tapes, strict=True):
         for x, y in ((ea.t_reach_s, eb.t_reach_s), (ea.t_break_s, eb.t_break_s)):
@@ -140,7 +143,7 @@ def test_energy_budget_closes(preset):
     b0, b = energy_budget(run, 0.0), energy_budget(run, run.t_final)
     lhs = b["kinetic_J"] + b["elastic_J"] + b["friction_J"] + b["pickup_J"] + b["damping_J"] + b["release_J"]
     rhs = b0["kinetic_J"] + b["work_gravity_J"] + b["work_drag_J"]
-    assert lhs == pytest.approx(rhs, rel=1e-3)
+    assert lhs == pytest.approx(rhs, rel=1e-6)  # the issue asks 0.1 %; the budget closes far tighter
     for k in ("friction_J", "pickup_J", "damping_J", "release_J"):
         assert b[k] >= -1e-9
     # the dissipations are not negligible: the check has teeth

@@ -89,7 +89,9 @@ def extracted(y: np.ndarray, stage: int, l: float) -> float:
 
 
 @njit(cache=True)
-def forces(t: float, y: np.ndarray, stage: int, l_held: float, taut: bool, p: np.ndarray, f: np.ndarray) -> None:
+def forces(
+    t: float, y: np.ndarray, stage: int, l_held: float, taut: bool, p: np.ndarray, f: np.ndarray
+) -> None:
     """Accelerations and line forces of the two bodies in one stage (MODEL.md section 4).
 
     Drogue side (pilot chute + extracted line, m_d = M_pc + mu l) and payload side
@@ -155,7 +157,9 @@ def forces(t: float, y: np.ndarray, stage: int, l_held: float, taut: bool, p: np
 
 
 @njit(cache=True)
-def rhs(t: float, y: np.ndarray, stage: int, l_held: float, taut: bool, p: np.ndarray, dy: np.ndarray) -> None:
+def rhs(
+    t: float, y: np.ndarray, stage: int, l_held: float, taut: bool, p: np.ndarray, dy: np.ndarray
+) -> None:
     """dy/dt of the state, including the energy and impulse budgets (J/s, N)."""
     f = np.empty(N_FORCES)
     forces(t, y, stage, l_held, taut, p, f)
@@ -187,7 +191,15 @@ def rhs(t: float, y: np.ndarray, stage: int, l_held: float, taut: bool, p: np.nd
 
 @njit(cache=True)
 def events(
-    t: float, y: np.ndarray, stage: int, l_held: float, taut: bool, stop: float, fb: float, p: np.ndarray, g: np.ndarray
+    t: float,
+    y: np.ndarray,
+    stage: int,
+    l_held: float,
+    taut: bool,
+    stop: float,
+    fb: float,
+    p: np.ndarray,
+    g: np.ndarray,
 ) -> None:
     """Event functions of a stage, in fixed slots (see :func:`event_spec`)."""
     f = np.empty(N_FORCES)
@@ -212,7 +224,9 @@ def events(
         g[3] = v_rel
 
 
-def event_spec(stage: int, taut: bool, has_tape: bool, l_held: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def event_spec(
+    stage: int, taut: bool, has_tape: bool, l_held: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Direction, terminal flag and activity of each event slot of a stage.
 
     - A:     0 sep = next stop (up, terminal); 1 v_rel = 0 (down, terminal)

@@ -41,7 +41,8 @@ limit of the release wave that the lumped model resolves (transit time l_i / sqr
 
 Every stage switch is an event located by root finding on the dense output of an adaptive
 Dormand-Prince 5(4) integrator (compiled, :mod:`chuteline.models._reduced_kernel`), or of
-``scipy.integrate.solve_ivp`` with ``solver.integrator = 'scipy'`` (the reference). The integrated state carries the work of gravity and drag, each
+``scipy.integrate.solve_ivp`` with ``solver.integrator = 'scipy'`` (the reference). The
+integrated state carries the work of gravity and drag, each
 dissipation, and the external impulse, so the energy and momentum budgets are exact checks.
 """
 
@@ -54,7 +55,6 @@ from dataclasses import dataclass, field
 import numpy as np
 import xarray as xr
 from scipy.integrate import solve_ivp
-from scipy.optimize import minimize_scalar
 
 from chuteline.config import Config
 from chuteline.errors import SimulationError
@@ -237,7 +237,10 @@ class _Integrator:
                 t_hit, y_hit, slot = float(sol.t_events[j][-1]), sol.y_events[j][-1], i
         for j, i in enumerate(slots):
             if not terminal[i]:
-                nts += [(float(te), i, np.asarray(ye)) for te, ye in zip(sol.t_events[j], sol.y_events[j], strict=False)]
+                nts += [
+                    (float(te), i, np.asarray(ye))
+                    for te, ye in zip(sol.t_events[j], sol.y_events[j], strict=False)
+                ]
         nts.sort(key=lambda e: e[0])
         dense = sol.sol
 
@@ -451,23 +454,24 @@ def _timeseries(run: Run) -> xr.Dataset:
 def _peak_inflation(run: Run) -> tuple[float, float]:
     """Largest pilot-chute-end tension in the inflation window [0, t_f + 3 sigma], N, and its time.
 
-    Found on a 0.2 ms grid, then refined by bounded scalar minimisation on the dense output.
+    Sought on a 0.2 ms grid plus the left limit of every stage switch in the window (the tension
+    can peak at a tape break), then refined on a grid 100 times finer around the best point.
     """
     cfg = run.config
     _, w1 = inflation_window_s(cfg.pilot_chute, run.p[K.P_TF])
     w1 = min(w1, run.t_final)
     grid = np.linspace(0.0, w1, max(int(w1 / 2e-4), 2) + 1)
-    tt = sample_run(run, grid)["tension_pilot_end_N"]
+    switches = np.array([sg.t1 - 1e-12 for sg in run.segments if 0.0 < sg.t1 <= w1])
+    cand = np.unique(np.concatenate([grid, switches]))
+    tt = sample_run(run, cand)["tension_pilot_end_N"]
     i = int(np.argmax(tt))
-    lo, hi = grid[max(i - 1, 0)], grid[min(i + 1, len(grid) - 1)]
-
-    def neg(t: float) -> float:
-        return -float(sample_run(run, np.array([t]))["tension_pilot_end_N"][0])
-
-    r = minimize_scalar(neg, bounds=(lo, hi), method="bounded", options={"xatol": 1e-8})
-    if -r.fun > tt[i]:
-        return float(-r.fun), float(r.x)
-    return float(tt[i]), float(grid[i])
+    lo, hi = cand[max(i - 1, 0)], cand[min(i + 1, len(cand) - 1)]
+    fine = np.linspace(lo, hi, 201)
+    tf = sample_run(run, fine)["tension_pilot_end_N"]
+    j = int(np.argmax(tf))
+    if tf[j] > tt[i]:
+        return float(tf[j]), float(fine[j])
+    return float(tt[i]), float(cand[i])
 
 
 def energy_budget(run: Run, t: float) -> dict[str, float]:

@@ -90,6 +90,34 @@ def demo(
         _fail(str(e))
 
 
+@app.command()
+def study(
+    name: Annotated[str, typer.Argument(help="tape-count, tape-position, tape-strength or particles")],
+    out: Annotated[Path, typer.Option("--out", help="output folder")],
+    model: Annotated[str, typer.Option("--model", help="reduced or lumped")] = "reduced",
+    base: Annotated[str, typer.Option("--base", help="preset or file the cases start from")] = "paper-tapes6",
+    set_: SetOpt = None,
+) -> None:
+    """Run one of the paper's studies; write table.csv/.parquet, findings.json, cases/ and figures."""
+    from chuteline.io import OutputDir
+    from chuteline.models import MODELS
+    from chuteline.prints.study import study_table
+    from chuteline.studies import STUDIES, write_study
+
+    if name not in STUDIES:
+        _fail(f"study: unknown study {name!r}; choose one of {', '.join(STUDIES)}")
+    if model not in MODELS:
+        _fail(f"--model: unknown model {model!r}; choose one of {', '.join(MODELS)}")
+    try:
+        res = STUDIES[name](base=base, model=model, overrides=set_ or [], console=err_console)
+        with OutputDir(out) as tmp:
+            write_study(res, tmp)
+    except ChutelineError as e:
+        _fail(str(e))
+    console.print(study_table(res))
+    console.print(f"wrote {out}/")
+
+
 def main() -> None:
     """Entry point of the ``chuteline`` command."""
     app()

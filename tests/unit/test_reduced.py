@@ -223,3 +223,11 @@ def test_random_valid_parameters(m_pc, fric, d, n_tapes, fb, payload):
     flags = [e.t_break_s is not None for e in s.tapes]
     assert flags == sorted(flags, reverse=True)
     assert s.stagnated == (s.tapes_broken < s.tapes_total and s.tapes[s.tapes_broken].t_reach_s is not None)
+
+
+def test_snatch_ends(tapes6):
+    s = simulate_reduced(tapes6, record=False).summary
+    # the spring tension is the payload-end value; the pilot-chute end is less by the force that
+    # accelerates the extracted line lumped with the drogue side
+    assert s.snatch_load_payload_end_N == s.snatch_load_N
+    assert 0 < s.snatch_load_pilot_end_N < s.snatch_load_N

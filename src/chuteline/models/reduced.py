@@ -544,7 +544,7 @@ def result_from_run(run: Run, record: bool = True) -> SimulationResult:
     if stagnated:
         d = run.tapes[held[0]]
         stag_time = d["t_stop"] if d["t_stop"] is not None else d["t_reach"]
-    snatch = snatch_t = closed = eq9 = None
+    snatch = snatch_t = closed = eq9 = snatch_pilot = None
     if run.t_stretch is not None and not stagnated:
         snatch_t, snatch = max(run.snatch_peaks, key=lambda q: q[1])
         k_l, c_l = p[K.P_EA] / p[K.P_L], p[K.P_BA] / p[K.P_L]
@@ -552,6 +552,9 @@ def result_from_run(run: Run, record: bool = True) -> SimulationResult:
         closed = peak_total_force_N(dv, k_l, c_l, m_eff)
         zeta = damping_ratio(k_l, c_l, m_eff)
         eq9 = paper_eq9_snatch_N(dv, cfg.lines.n_lines, k_l / cfg.lines.n_lines, m_eff, zeta)
+        # the pilot-chute end feels the spring minus the force that accelerates the extracted line
+        t_after = np.arange(run.t_stretch, min(run.t_final, run.t_stretch + 1.0), 1e-4)
+        snatch_pilot = float(np.max(sample_run(run, t_after)["tension_pilot_end_N"])) if len(t_after) else None
     peak_inf, peak_inf_t = _peak_inflation(run)
     ts = _timeseries(run) if record else xr.Dataset()
     candidates = [peak_inf] + [e.peak_tension_N or 0.0 for e in events]
@@ -569,7 +572,7 @@ def result_from_run(run: Run, record: bool = True) -> SimulationResult:
         snatch_load_N=snatch,
         snatch_time_s=snatch_t,
         snatch_load_payload_end_N=snatch,
-        snatch_load_pilot_end_N=snatch,
+        snatch_load_pilot_end_N=snatch_pilot,
         snatch_closed_form_N=closed,
         snatch_paper_eq9_N=eq9,
         peak_inflation_tension_N=peak_inf,

@@ -1,0 +1,99 @@
+"""What every study shares: running cases with a progress bar, the result rows, the output."""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+from rich.console import Console
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+from chuteline.config import Config, apply_overrides, config_from_dict, load_raw
+from chuteline.models import simulate
+from chuteline.results import SimulationResult
+from chuteline.studies.metrics import extraction_metrics
+
+
+@dataclass(frozen=True)
+class Case:
+    """One case of a study: an id, its label and its resolved config."""
+
+    case_id: str
+    label: str
+    config: Config
+
+
+@dataclass
+class StudyResult:
+    """A study's table (one row per case), its cases and results, and study-level findings."""
+
+    name: str
+    model: str
+    table: pd.DataFrame
+    cases: list[Case]
+    results: list[SimulationResult]
+    findings: dict[str, Any] = field(default_factory=dict)
+    figures: list[Callable[[Path], Path]] = field(default_factory=list)
+
+
+def make_cases(base: str, model_overrides: Sequence[str], variants: Sequence[tuple[str, str, list[str]]]) -> list[Case]:
+    """Cases from a base preset/file, overrides common to all, and (id, label, overrides) variants."""
+    raw = apply_overrides(load_raw(base), list(model_overrides))
+    return [Case(cid, label, config_from_dict(apply_overrides(raw, ov))) for cid, label, ov in variants]
+
+
+def run_cases(
+    cases: Sequence[Case], model: str, console: Console | None = None, title: str = "cases"
+) -> list[SimulationResult]:
+    """Run every case with a progress bar."""
+    console = console or Console(stderr=True)
+    out: list[SimulationResult] = []
+    with Progress(
+        TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+        console=console, transient=False,
+    ) as prog:  # fmt: skip
+        task = prog.add_task(title, total=len(cases))
+        for c in cases:
+            out.append(simulate(c.config, model))
+            prog.advance(task)
+    return out
+
+
+def base_row(case: Case, r: SimulationResult) -> dict[str, Any]:
+    """The columns every study table has."""
+    s = r.summary
+    m = extraction_metrics(r)
+    return {
+        "case": case.case_id,
+        "label": case.label,
+        "extraction_time_s": s.extraction_time_s,
+        "dv_m_s": s.straightening_dv_m_s,
+        "snatch_load_N": s.snatch_load_N,
+        "tapes_broken": s.tapes_broken,
+        "tapes_total": s.tapes_total,
+        "stagnated": s.stagnated,
+        "stagnation_time_s": s.stagnation_time_s,
+        "peak_inflation_tension_N": s.peak_inflation_tension_N,
+        "n_pulses": m.n_pulses,
+        "mean_pulse_amplitude_N": m.mean_pulse_amplitude_N,
+        "mean_tension_N": m.mean_tension_N,
+        "max_loading_rate_N_s": m.max_loading_rate_N_s,
+        "max_loading_rate_time_s": m.max_loading_rate_time_s,
+    }
+
+
+def write_study(res: StudyResult, folder: Path) -> None:
+    """Write table.csv, table.parquet, findings.json, cases/<id>.json (rerunnable) and figures."""
+    res.table.to_csv(folder / "table.csv", index=False)
+    res.table.to_parquet(folder / "table.parquet", index=False)
+    (folder / "findings.json").write_text(json.dumps(res.findings, indent=2, default=float))
+    cases = folder / "cases"
+    cases.mkdir(exist_ok=True)
+    for c in res.cases:
+        (cases / f"{c.case_id}.json").write_text(json.dumps({"config": c.config.to_dict()}, indent=1))
+    for fig in res.figures:
+        fig(folder)

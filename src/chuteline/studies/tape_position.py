@@ -1,0 +1,73 @@
+"""Tape-position study (paper Table 5, Fig. 7): the five six-tape layouts G1 to G5 at one strength."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pandas as pd
+from rich.console import Console
+
+from chuteline.config import load_config
+from chuteline.studies._common import StudyResult, base_row, make_cases, run_cases
+from chuteline.studies.metrics import extraction_metrics
+from chuteline.studies.paper import paper_tables
+
+
+def layouts() -> dict[str, list[float]]:
+    """The paper's Table 5 layouts, positions from the pilot-chute end, m."""
+    return {g["group"]: g["positions_m"] for g in paper_tables()["table5_tape_position"]}
+
+
+def run(base: str = "paper-tapes6", model: str = "reduced", overrides: list[str] | None = None,
+        console: Console | None = None) -> StudyResult:  # fmt: skip
+    """Run G1..G5 on ``base`` (its first break strength applies to every tape)."""
+    cfg0 = load_config(base, overrides or [])
+    fb = cfg0.tapes.break_strength_N[0] if cfg0.tapes.count else 1500.0
+    variants = [
+        (g, f"{g} {pos}", [f"tapes.positions_m={pos}", f"tapes.break_strength_N={fb}", f"name=tape-position-{g}"])
+        for g, pos in layouts().items()
+    ]
+    cases = make_cases(base, overrides or [], variants)
+    results = run_cases(cases, model, console, title=f"tape-position ({model})")
+    rows = []
+    for c, r in zip(cases, results, strict=True):
+        m = extraction_metrics(r)
+        rows.append({"group": c.case_id, "positions_m": list(c.config.tapes.positions_m), **base_row(c, r),
+                     "min_pulse_amplitude_N": m.min_pulse_amplitude_N,
+                     "max_pulse_amplitude_N": m.max_pulse_amplitude_N,
+                     "min_spacing_m": min(b - a for a, b in zip(c.config.tapes.positions_m,
+                                                                 c.config.tapes.positions_m[1:], strict=False))})  # fmt: skip
+    table = pd.DataFrame(rows)
+    findings = {"break_strength_N": fb,
+                "snatch_spread_N": float(table.snatch_load_N.max() - table.snatch_load_N.min()),
+                "extraction_time_spread_s": float(table.extraction_time_s.max() - table.extraction_time_s.min())}  # fmt: skip
+    res = StudyResult("tape-position", model, table, cases, results, findings)
+    res.figures = [lambda d: _figure(res, d)]
+    return res
+
+
+def _figure(res: StudyResult, folder: Path) -> Path:
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(13, 4.5), dpi=100)
+    for c, r in zip(res.cases, res.results, strict=True):
+        ts = r.timeseries
+        axes[0].plot(ts.time, ts.tension_pilot_end_N, lw=0.8, label=c.case_id)
+    axes[0].set_xlabel("time t [s]")
+    axes[0].set_ylabel("tension at pilot-chute end [N]")
+    axes[0].set_title("layouts G1-G5 (cf. paper Fig. 7)")
+    axes[0].legend(fontsize=8)
+    axes[0].grid(alpha=0.3)
+    ax = axes[1]
+    for i, c in enumerate(res.cases):
+        ax.plot(c.config.tapes.positions_m, [i] * c.config.tapes.count, "s", ms=6)
+    ax.set_yticks(range(len(res.cases)), [f"{c.case_id}: {s:.0f} N" for c, s in
+                                           zip(res.cases, res.table.snatch_load_N, strict=True)])  # fmt: skip
+    ax.set_xlabel("tape position from the pilot-chute end [m]")
+    ax.set_title("tape layouts and snatch load")
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    path = folder / "tape_position.png"
+    fig.savefig(path)
+    plt.close(fig)
+    return path

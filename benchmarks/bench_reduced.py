@@ -43,8 +43,14 @@ def main() -> None:
         table.add_column(col)
     for preset, ov, rec in CASES:
         dt, _ = bench(preset, ov, rec)
-        table.add_row(preset, " ".join(ov) or "-", "yes" if rec else "no", f"{1e3 * dt:.2f}",
-                      f"{1 / dt:.0f}", f"{154.7 / dt:.0f} x")  # fmt: skip
+        table.add_row(
+            preset,
+            " ".join(ov) or "-",
+            "yes" if rec else "no",
+            f"{1e3 * dt:.2f}",
+            f"{1 / dt:.0f}",
+            f"{154.7 / dt:.0f} x",
+        )
     Console().print(table)
 
 

@@ -32,15 +32,18 @@ def main() -> None:
     )
     print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for fb, te, dv, nb, b6 in TABLE6:
-        s = result_from_run(integrate(load_config("paper-tapes6", [f"tapes.break_strength_N={fb}"])),
-                            record=False).summary  # fmt: skip
+        s = result_from_run(
+            integrate(load_config("paper-tapes6", [f"tapes.break_strength_N={fb}"])), record=False
+        ).summary
         te_paper = "0.981 (stagnation)" if te is None else f"{te:.3f}"
         dv_paper = f"{dv:.2f}" + (" (stagnation)" if te is None else "")
-        print(f"| {fb} | {te_paper} | {_f(s.extraction_time_s, 3)} | {_rel(s.extraction_time_s, te)} | "
-              f"{dv_paper} | {_f(s.straightening_dv_m_s, 2)} | "
-              f"{_rel(s.straightening_dv_m_s, None if te is None else dv)} | "
-              f"{nb}/6 | {s.tapes_broken}/6 | {_f(b6, 2)} | {_f(s.tapes[5].substage_b_ms, 2)} | "
-              f"{_f(s.stagnation_time_s, 3)} |")  # fmt: skip
+        print(
+            f"| {fb} | {te_paper} | {_f(s.extraction_time_s, 3)} | {_rel(s.extraction_time_s, te)} | "
+            f"{dv_paper} | {_f(s.straightening_dv_m_s, 2)} | "
+            f"{_rel(s.straightening_dv_m_s, None if te is None else dv)} | "
+            f"{nb}/6 | {s.tapes_broken}/6 | {_f(b6, 2)} | {_f(s.tapes[5].substage_b_ms, 2)} | "
+            f"{_f(s.stagnation_time_s, 3)} |"
+        )
     print()
     print("| preset | energy term | J |")
     print("|---|---|---|")
@@ -48,15 +51,17 @@ def main() -> None:
         run = integrate(load_config(preset))
         b0, b = energy_budget(run, 0.0), energy_budget(run, run.t_final)
         rows = [
-            ("initial kinetic", b0["kinetic_J"]), ("work of gravity", b["work_gravity_J"]),
-            ("work of drag", b["work_drag_J"]), ("final kinetic", b["kinetic_J"]),
-            ("elastic (final)", b["elastic_J"]), ("pack friction", b["friction_J"]),
-            ("pickup (momentum flux)", b["pickup_J"]), ("line damping", b["damping_J"]),
+            ("initial kinetic", b0["kinetic_J"]),
+            ("work of gravity", b["work_gravity_J"]),
+            ("work of drag", b["work_drag_J"]),
+            ("final kinetic", b["kinetic_J"]),
+            ("elastic (final)", b["elastic_J"]),
+            ("pack friction", b["friction_J"]),
+            ("pickup (momentum flux)", b["pickup_J"]),
+            ("line damping", b["damping_J"]),
             ("release at tape breaks", b["release_J"]),
-        ]  # fmt: skip
-        lhs = sum(
-            b[k] for k in ("kinetic_J", "elastic_J", "friction_J", "pickup_J", "damping_J", "release_J")
-        )
+        ]
+        lhs = sum(b[k] for k in ("kinetic_J", "elastic_J", "friction_J", "pickup_J", "damping_J", "release_J"))
         rhs = b0["kinetic_J"] + b["work_gravity_J"] + b["work_drag_J"]
         for name, v in rows:
             print(f"| {preset} | {name} | {v:.1f} |")

@@ -118,6 +118,25 @@ def study(
     console.print(f"wrote {out}/")
 
 
+@app.command()
+def report(
+    out: Annotated[Path, typer.Option("--out", help="output folder (docs/)")] = Path("docs"),
+    model: Annotated[list[str] | None, typer.Option("--model", help="models to include (default: all)")] = None,
+) -> None:
+    """Write REPRODUCTION.md: the paper's tables and figures beside ours, with figures."""
+    from chuteline.models import MODELS
+    from chuteline.report import build_report
+
+    for m in model or []:
+        if m not in MODELS:
+            _fail(f"--model: unknown model {m!r}; choose one of {', '.join(MODELS)}")
+    try:
+        path = build_report(out, err_console, models=model or None)
+    except ChutelineError as e:
+        _fail(str(e))
+    console.print(f"wrote {path}")
+
+
 def main() -> None:
     """Entry point of the ``chuteline`` command."""
     app()

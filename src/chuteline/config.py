@@ -71,9 +71,7 @@ class Lumped(Params):
     dt_s: float | None = Field(
         None, gt=0, description="time step, s; default from the stability limit of the stiffest segment"
     )
-    dt_safety: float = Field(
-        0.5, gt=0, le=1, description="fraction of the stability limit used for the default step"
-    )
+    dt_safety: float = Field(0.5, gt=0, le=1, description="fraction of the stability limit used for the default step")
     output_dt_s: float = Field(1e-3, gt=0, le=0.1, description="time step of the written field, s")
 
 
@@ -97,8 +95,7 @@ class Config(Params):
         for i, p in enumerate(self.tapes.positions_m):
             if not p < L:
                 raise ValueError(
-                    f"tapes.positions_m[{i}] = {p} m is outside the line: allowed 0 < position < "
-                    f"lines.length_m = {L} m"
+                    f"tapes.positions_m[{i}] = {p} m is outside the line: allowed 0 < position < lines.length_m = {L} m"
                 )
         if self.tapes.positions_m and self.tapes.positions_m[0] <= self.flight.initial_extracted_length_m:
             raise ValueError(

@@ -48,10 +48,15 @@ def run_demo(out: str | Path, console: Console | None = None) -> list[Simulation
                 write_result_files(r, folder)
                 s = r.summary
                 row = [
-                    preset, model, _fmt(s.extraction_time_s, 4), _fmt(s.straightening_dv_m_s, 2),
-                    _fmt(s.snatch_load_N, 0), _fmt(s.peak_inflation_tension_N, 0),
-                    f"{s.tapes_broken}/{s.tapes_total}", "yes" if s.stagnated else "no",
-                ]  # fmt: skip
+                    preset,
+                    model,
+                    _fmt(s.extraction_time_s, 4),
+                    _fmt(s.straightening_dv_m_s, 2),
+                    _fmt(s.snatch_load_N, 0),
+                    _fmt(s.peak_inflation_tension_N, 0),
+                    f"{s.tapes_broken}/{s.tapes_total}",
+                    "yes" if s.stagnated else "no",
+                ]
                 table.add_row(*row)
                 lines.append("| " + " | ".join(row) + " |")
                 results.append(r)

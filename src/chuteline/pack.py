@@ -35,8 +35,7 @@ class Stowage(Params):
         0.01,
         gt=0,
         le=1,
-        description="spacing between neighbouring fold layers, m (assumed: ~ a few line diameters "
-        "of a 10-line bundle)",
+        description="spacing between neighbouring fold layers, m (assumed: ~ a few line diameters of a 10-line bundle)",
     )
 
     @model_validator(mode="after")

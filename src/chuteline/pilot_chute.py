@@ -33,9 +33,7 @@ class PilotChute(Params):
     )
     s0_m2: float = Field(0.34, gt=0, description="nominal area S0, m^2 (paper Table 2)")
     cds_steady_m2: float = Field(0.43, ge=0, description="steady drag area, m^2 (paper eq. 6)")
-    cds_peak_m2: float = Field(
-        6.0, ge=0, description="peak drag area of the opening overshoot, m^2 (paper eq. 6)"
-    )
+    cds_peak_m2: float = Field(6.0, ge=0, description="peak drag area of the opening overshoot, m^2 (paper eq. 6)")
     sigma_s: float = Field(0.025, gt=0, description="width of the Gaussian overshoot, s (paper eq. 6)")
     ramp_s: float = Field(0.010, gt=0, description="linear rise time of the steady part, s (paper eq. 6)")
     pflanz_k: float = Field(7.0, gt=0, description="Pflanz fill constant K (paper eq. 5)")

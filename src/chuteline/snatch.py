@@ -63,16 +63,10 @@ def peak_spring_force_N(dv_m_s: float, k_N_m: float, c_Ns_m: float, m_eff_kg: fl
     zeta = damping_ratio(k_N_m, c_Ns_m, m_eff_kg)
     if zeta >= 1.0:
         raise ValueError(f"damping ratio {zeta:.3f} >= 1")
-    return (
-        dv_m_s
-        * math.sqrt(k_N_m * m_eff_kg)
-        * math.exp(-zeta * math.acos(zeta) / math.sqrt(1.0 - zeta * zeta))
-    )
+    return dv_m_s * math.sqrt(k_N_m * m_eff_kg) * math.exp(-zeta * math.acos(zeta) / math.sqrt(1.0 - zeta * zeta))
 
 
-def paper_eq9_snatch_N(
-    dv_m_s: float, n_lines: int, k_single_N_m: float, m_eff_kg: float, zeta: float
-) -> float:
+def paper_eq9_snatch_N(dv_m_s: float, n_lines: int, k_single_N_m: float, m_eff_kg: float, zeta: float) -> float:
     """The paper's eq. 9, kept for comparison only: N dv D_zeta sqrt(k_single M_eff), N.
 
     D_zeta = exp(-pi zeta / (2 sqrt(1 - zeta^2))). It treats N parallel lines as N separate

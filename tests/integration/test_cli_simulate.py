@@ -30,8 +30,17 @@ def test_simulate_reduced_writes_outputs(tmp_path):
     s = json.loads((out / "summary.json").read_text())
     assert s["model"] == "reduced" and s["tapes_total"] == 6
     ds = xr.open_dataset(out / "timeseries.nc", engine="h5netcdf")
-    for v in ("x_payload_m", "v_payload_m_s", "x_pilot_chute_m", "v_pilot_chute_m_s", "extracted_length_m",
-              "tension_pilot_end_N", "tension_pack_mouth_N", "cds_m2", "stage"):  # fmt: skip
+    for v in (
+        "x_payload_m",
+        "v_payload_m_s",
+        "x_pilot_chute_m",
+        "v_pilot_chute_m_s",
+        "extracted_length_m",
+        "tension_pilot_end_N",
+        "tension_pack_mouth_N",
+        "cds_m2",
+        "stage",
+    ):
         assert v in ds and "units" in ds[v].attrs
     assert ds.time.attrs["units"] == "s"
     ds.close()
@@ -46,8 +55,17 @@ def test_simulate_reduced_writes_outputs(tmp_path):
 
 def test_set_overrides(tmp_path):
     out = tmp_path / "o"
-    r = chuteline("simulate", "paper-tapes6", "--set", "tapes.positions_m=[3, 8]", "--set",
-                  "tapes.break_strength_N=800", "--out", str(out), "--no-plots")  # fmt: skip
+    r = chuteline(
+        "simulate",
+        "paper-tapes6",
+        "--set",
+        "tapes.positions_m=[3, 8]",
+        "--set",
+        "tapes.break_strength_N=800",
+        "--out",
+        str(out),
+        "--no-plots",
+    )
     assert r.returncode == 0, r.stderr
     s = json.loads((out / "summary.json").read_text())
     assert [t["position_m"] for t in s["tapes"]] == [3.0, 8.0]

@@ -24,9 +24,12 @@ def _cfg(*ov, base="paper-notape"):
 
 def test_free_fall_without_drag_friction_or_tapes():
     c = _cfg(
-        "pilot_chute.cds_steady_m2=0", "pilot_chute.cds_peak_m2=0", "pack.friction_N=0",
-        "lines.cd_tangential=0", "solver.t_end_s=2.0",
-    )  # fmt: skip
+        "pilot_chute.cds_steady_m2=0",
+        "pilot_chute.cds_peak_m2=0",
+        "pack.friction_N=0",
+        "lines.cd_tangential=0",
+        "solver.t_end_s=2.0",
+    )
     r = simulate_reduced(c)
     ts = r.timeseries
     t = ts.time.values
@@ -41,10 +44,15 @@ def test_free_fall_without_drag_friction_or_tapes():
 def test_quadratic_drag_closed_form():
     """No gravity, no friction, massless line, constant drag area: x_d = (m/k) ln(1 + k v0 t / m)."""
     c = _cfg(
-        "flight.g_m_s2=0", "pack.friction_N=0", "lines.cd_tangential=0", MASSLESS,
-        "pilot_chute.cds_peak_m2=0.43", "pilot_chute.ramp_s=1e-9", "solver.t_end_s=0.8",
+        "flight.g_m_s2=0",
+        "pack.friction_N=0",
+        "lines.cd_tangential=0",
+        MASSLESS,
+        "pilot_chute.cds_peak_m2=0.43",
+        "pilot_chute.ramp_s=1e-9",
+        "solver.t_end_s=0.8",
         "pilot_chute.mass_kg=2.0",
-    )  # fmt: skip
+    )
     r = simulate_reduced(c)
     ts = r.timeseries
     t = ts.time.values
@@ -66,11 +74,20 @@ def _snatch_only(zeta: float, integrator: str = "dopri5"):
     m_eff = reduced_mass_kg(m_body, m_pc)
     ba_line = 2 * zeta * math.sqrt(k * m_eff) * L / base.lines.n_lines
     c = _cfg(
-        MASSLESS, "flight.g_m_s2=0", "pack.friction_N=0", "lines.cd_tangential=0",
-        "pilot_chute.cds_steady_m2=0", "pilot_chute.cds_peak_m2=3.0", "pilot_chute.sigma_s=0.004",
-        "pilot_chute.pflanz_k=2.0", f"pilot_chute.mass_kg={m_pc}", f"payload.mass_kg={m_body}",
-        f"lines.damping_BA_Ns={ba_line}", "solver.t_end_s=3.0", f"solver.integrator={integrator}",
-    )  # fmt: skip
+        MASSLESS,
+        "flight.g_m_s2=0",
+        "pack.friction_N=0",
+        "lines.cd_tangential=0",
+        "pilot_chute.cds_steady_m2=0",
+        "pilot_chute.cds_peak_m2=3.0",
+        "pilot_chute.sigma_s=0.004",
+        "pilot_chute.pflanz_k=2.0",
+        f"pilot_chute.mass_kg={m_pc}",
+        f"payload.mass_kg={m_body}",
+        f"lines.damping_BA_Ns={ba_line}",
+        "solver.t_end_s=3.0",
+        f"solver.integrator={integrator}",
+    )
     return c, k, ba_line * base.lines.n_lines / L, m_eff
 
 
@@ -166,11 +183,24 @@ def test_summary_round_trip(tapes6, tmp_path):
     p.write_text(json.dumps(d))
     assert load_config(str(p)) == tapes6
     for key in (
-        "extraction_time_s", "straightening_dv_m_s", "snatch_load_N", "snatch_closed_form_N",
-        "snatch_paper_eq9_N", "peak_inflation_tension_N", "peak_inflation_time_s", "stagnated",
-        "stagnation_time_s", "tapes_total", "tapes_broken", "tapes", "max_line_strain",
-        "line_strength_margin", "model", "chuteline_version", "config",
-    ):  # fmt: skip
+        "extraction_time_s",
+        "straightening_dv_m_s",
+        "snatch_load_N",
+        "snatch_closed_form_N",
+        "snatch_paper_eq9_N",
+        "peak_inflation_tension_N",
+        "peak_inflation_time_s",
+        "stagnated",
+        "stagnation_time_s",
+        "tapes_total",
+        "tapes_broken",
+        "tapes",
+        "max_line_strain",
+        "line_strength_margin",
+        "model",
+        "chuteline_version",
+        "config",
+    ):
         assert key in d
 
 
@@ -207,10 +237,14 @@ def test_tension_never_negative_and_stages(tapes6):
 def test_random_valid_parameters(m_pc, fric, d, n_tapes, fb, payload):
     pos = [round(24.0 * k / (n_tapes + 1), 6) for k in range(1, n_tapes + 1)]
     c = _cfg(
-        f"pilot_chute.mass_kg={m_pc}", f"pack.friction_N={fric}", f"lines.diameter_m={d}",
-        f"tapes.positions_m={pos}", f"tapes.break_strength_N={fb}", f"payload.mass_kg={payload}",
+        f"pilot_chute.mass_kg={m_pc}",
+        f"pack.friction_N={fric}",
+        f"lines.diameter_m={d}",
+        f"tapes.positions_m={pos}",
+        f"tapes.break_strength_N={fb}",
+        f"payload.mass_kg={payload}",
         base="paper-tapes6",
-    )  # fmt: skip
+    )
     run = integrate(c)
     r = result_from_run(run, record=True)
     s = r.summary

@@ -89,9 +89,7 @@ def extracted(y: np.ndarray, stage: int, l: float) -> float:
 
 
 @njit(cache=True)
-def forces(
-    t: float, y: np.ndarray, stage: int, l_held: float, taut: bool, p: np.ndarray, f: np.ndarray
-) -> None:
+def forces(t: float, y: np.ndarray, stage: int, l_held: float, taut: bool, p: np.ndarray, f: np.ndarray) -> None:
     """Accelerations and line forces of the two bodies in one stage (MODEL.md section 4).
 
     Drogue side (pilot chute + extracted line, m_d = M_pc + mu l) and payload side
@@ -157,9 +155,7 @@ def forces(
 
 
 @njit(cache=True)
-def rhs(
-    t: float, y: np.ndarray, stage: int, l_held: float, taut: bool, p: np.ndarray, dy: np.ndarray
-) -> None:
+def rhs(t: float, y: np.ndarray, stage: int, l_held: float, taut: bool, p: np.ndarray, dy: np.ndarray) -> None:
     """dy/dt of the state, including the energy and impulse budgets (J/s, N)."""
     f = np.empty(N_FORCES)
     forces(t, y, stage, l_held, taut, p, f)
@@ -224,9 +220,7 @@ def events(
         g[3] = v_rel
 
 
-def event_spec(
-    stage: int, taut: bool, has_tape: bool, l_held: float
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def event_spec(stage: int, taut: bool, has_tape: bool, l_held: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Direction, terminal flag and activity of each event slot of a stage.
 
     - A:     0 sep = next stop (up, terminal); 1 v_rel = 0 (down, terminal)

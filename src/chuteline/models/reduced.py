@@ -182,10 +182,30 @@ class _Integrator:
         if self.method == "dopri5":
             n0 = self.n_dense
             status, t_hit, y_hit, slot, n1, n_nt = K.integrate_segment(
-                t0, t_end, y0, mode.stage, mode.l, mode.taut, stop, fb, self.p, self.rtol, self.atol,
-                self.h_max, direction, terminal, active, self.dt, self.dh, self.dte, self.drc, n0,
-                self.nt_t, self.nt_i, self.nt_y,
-            )  # fmt: skip
+                t0,
+                t_end,
+                y0,
+                mode.stage,
+                mode.l,
+                mode.taut,
+                stop,
+                fb,
+                self.p,
+                self.rtol,
+                self.atol,
+                self.h_max,
+                direction,
+                terminal,
+                active,
+                self.dt,
+                self.dh,
+                self.dte,
+                self.drc,
+                n0,
+                self.nt_t,
+                self.nt_i,
+                self.nt_y,
+            )
             if status < 0:
                 raise SimulationError(
                     f"reduced model: step size underflow or too many steps at t = {t_hit:.6f} s "
@@ -225,9 +245,16 @@ class _Integrator:
             ev.direction = float(direction[i])  # type: ignore[attr-defined]
             evs.append(ev)
         sol = solve_ivp(
-            fun, (t0, t_end), y0, method="DOP853", rtol=self.rtol, atol=self.atol,
-            events=evs, dense_output=True, max_step=self.h_max,
-        )  # fmt: skip
+            fun,
+            (t0, t_end),
+            y0,
+            method="DOP853",
+            rtol=self.rtol,
+            atol=self.atol,
+            events=evs,
+            dense_output=True,
+            max_step=self.h_max,
+        )
         if sol.status < 0:
             raise SimulationError(f"reduced model integration failed at t = {t0:.6f} s: {sol.message}")
         nts = []
@@ -238,8 +265,7 @@ class _Integrator:
         for j, i in enumerate(slots):
             if not terminal[i]:
                 nts += [
-                    (float(te), i, np.asarray(ye))
-                    for te, ye in zip(sol.t_events[j], sol.y_events[j], strict=False)
+                    (float(te), i, np.asarray(ye)) for te, ye in zip(sol.t_events[j], sol.y_events[j], strict=False)
                 ]
         nts.sort(key=lambda e: e[0])
         dense = sol.sol
@@ -254,9 +280,11 @@ def integrate(config: Config) -> Run:
     """Integrate the reduced model through all its stages to ``solver.t_end_s``."""
     tapes = config.tapes
     p = parameter_vector(config)
-    run = Run(config=config, p=p, tapes=[
-        {"t_reach": None, "t_break": None, "peak": None, "t_stop": None} for _ in tapes.positions_m
-    ])  # fmt: skip
+    run = Run(
+        config=config,
+        p=p,
+        tapes=[{"t_reach": None, "t_break": None, "peak": None, "t_stop": None} for _ in tapes.positions_m],
+    )
     L, mu, EA = p[K.P_L], p[K.P_MU], p[K.P_EA]
     h_max = min(p[K.P_SIGMA] / 4.0, 0.02)
     integ = _Integrator(config.solver.integrator, p, config.solver.rtol, config.solver.atol, h_max)
@@ -443,10 +471,16 @@ def _timeseries(run: Run) -> xr.Dataset:
     ds = xr.Dataset(coords={"time": ("time", times, {"units": "s", "long_name": "time"})})
     for k, (unit, name) in _UNITS.items():
         ds[k] = ("time", data[k], {"units": unit, "long_name": name})
-    ds["stage"] = ("time", data["stage"], {
-        "units": "1", "long_name": "stage of the reduced model",
-        "flag_values": list(range(len(STAGES))), "flag_meanings": " ".join(STAGES),
-    })  # fmt: skip
+    ds["stage"] = (
+        "time",
+        data["stage"],
+        {
+            "units": "1",
+            "long_name": "stage of the reduced model",
+            "flag_values": list(range(len(STAGES))),
+            "flag_meanings": " ".join(STAGES),
+        },
+    )
     ds.attrs.update({"model": "reduced", "title": "chuteline reduced two-body model"})
     return ds
 

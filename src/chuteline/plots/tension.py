@@ -26,12 +26,15 @@ def plot_tension(result: SimulationResult, path: Path) -> Path:
         if e.t_break_s is not None:
             ax.axvline(e.t_break_s, color="tab:red", ls="-", lw=0.7, alpha=0.7)
             ax.annotate(
-                f"T{i + 1}", (e.t_break_s, e.break_strength_N), fontsize=7, color="tab:red",
-                xytext=(2, 2), textcoords="offset points",
-            )  # fmt: skip
+                f"T{i + 1}",
+                (e.t_break_s, e.break_strength_N),
+                fontsize=7,
+                color="tab:red",
+                xytext=(2, 2),
+                textcoords="offset points",
+            )
     if s.snatch_load_N is not None and s.snatch_time_s is not None:
-        ax.plot([s.snatch_time_s], [s.snatch_load_N], "o", color="k", ms=4,
-                label=f"snatch {s.snatch_load_N:.0f} N")  # fmt: skip
+        ax.plot([s.snatch_time_s], [s.snatch_load_N], "o", color="k", ms=4, label=f"snatch {s.snatch_load_N:.0f} N")
     if s.extraction_time_s is not None:
         ax.axvline(s.extraction_time_s, color="k", lw=0.8, ls=":", label="line stretch")
     title = f"{result.config.name}: {s.model} model, {s.tapes_broken}/{s.tapes_total} tapes broken"

@@ -30,8 +30,10 @@ def _cell(v, d):
 
 def study_table(res: StudyResult) -> Table:
     """One row per case, the columns every study has, and the findings as a caption."""
-    t = Table(title=f"{res.name} ({res.model} model)", caption=json.dumps(
-        {k: v for k, v in res.findings.items() if not isinstance(v, (dict, list))}, default=float))  # fmt: skip
+    t = Table(
+        title=f"{res.name} ({res.model} model)",
+        caption=json.dumps({k: v for k, v in res.findings.items() if not isinstance(v, (dict, list))}, default=float),
+    )
     for _, head, _d in _COLS:
         t.add_column(head)
     for _, row in res.table.iterrows():

@@ -53,9 +53,13 @@ def run_cases(
     console = console or Console(stderr=True)
     out: list[SimulationResult] = []
     with Progress(
-        TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
-        console=console, transient=False,
-    ) as prog:  # fmt: skip
+        TextColumn("[bold]{task.description}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeElapsedColumn(),
+        console=console,
+        transient=False,
+    ) as prog:
         task = prog.add_task(title, total=len(cases))
         for c in cases:
             out.append(simulate(c.config, model))

@@ -23,8 +23,12 @@ R2_LINEAR = 0.99
 
 def _fit(n: np.ndarray, y: np.ndarray) -> dict[str, float]:
     lr = linregress(n, y)
-    return {"slope": float(lr.slope), "slope_stderr": float(lr.stderr), "intercept": float(lr.intercept),
-            "r2": float(lr.rvalue**2)}  # fmt: skip
+    return {
+        "slope": float(lr.slope),
+        "slope_stderr": float(lr.stderr),
+        "intercept": float(lr.intercept),
+        "r2": float(lr.rvalue**2),
+    }
 
 
 def linear_law(n: np.ndarray, y: np.ndarray) -> dict[str, object]:
@@ -51,8 +55,13 @@ def linear_law(n: np.ndarray, y: np.ndarray) -> dict[str, object]:
     return {"fit": fit, "linear_from": linear_from, "fit_linear_part": tail, "r2_up_to": r2_up_to}
 
 
-def run(base: str = "paper-tapes6", model: str = "reduced", overrides: list[str] | None = None,
-        counts: range = range(0, 11), console: Console | None = None) -> StudyResult:  # fmt: skip
+def run(
+    base: str = "paper-tapes6",
+    model: str = "reduced",
+    overrides: list[str] | None = None,
+    counts: range = range(0, 11),
+    console: Console | None = None,
+) -> StudyResult:
     """Run the study on ``base`` (its break strength applies to every tape)."""
     cfg0 = load_config(base, overrides or [])
     L = cfg0.lines.length_m
@@ -78,10 +87,12 @@ def run(base: str = "paper-tapes6", model: str = "reduced", overrides: list[str]
         "snatch_vs_count": linear_law(ns, sn),
         "snatch_reduction_6_tapes_pct": _reduction(table, 6),
         "max_loading_rate_no_tapes_N_s": float(table.loc[table.n_tapes == 0, "max_loading_rate_N_s"].iloc[0])
-        if (table.n_tapes == 0).any() else None,
+        if (table.n_tapes == 0).any()
+        else None,
         "max_loading_rate_with_tapes_N_s": float(table.loc[table.n_tapes > 0, "max_loading_rate_N_s"].max())
-        if (table.n_tapes > 0).any() else None,
-    }  # fmt: skip
+        if (table.n_tapes > 0).any()
+        else None,
+    }
     res = StudyResult("tape-count", model, table, cases, results, findings)
     res.figures = [lambda d: _figure(res, d)]
     return res
@@ -109,14 +120,21 @@ def _figure(res: StudyResult, folder: Path) -> Path:
     ax.set_title("tension curves (cf. paper Fig. 6)")
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
-    for ax, col, key, unit in ((axes[1], "dv_m_s", "dv_vs_count", "m/s"),
-                               (axes[2], "snatch_load_N", "snatch_vs_count", "N")):  # fmt: skip
+    for ax, col, key, unit in (
+        (axes[1], "dv_m_s", "dv_vs_count", "m/s"),
+        (axes[2], "snatch_load_N", "snatch_vs_count", "N"),
+    ):
         ax.plot(res.table.n_tapes, res.table[col], "o", label=res.model)
         fit = res.findings[key]["fit"]
         if fit:
             n = np.arange(0, res.table.n_tapes.max() + 1)
-            ax.plot(n, fit["intercept"] + fit["slope"] * n, "-", lw=1,
-                    label=f"fit: {fit['slope']:+.3g} ± {fit['slope_stderr']:.2g} {unit}/tape")  # fmt: skip
+            ax.plot(
+                n,
+                fit["intercept"] + fit["slope"] * n,
+                "-",
+                lw=1,
+                label=f"fit: {fit['slope']:+.3g} ± {fit['slope_stderr']:.2g} {unit}/tape",
+            )
         ax.set_xlabel("number of tapes N")
         ax.set_ylabel(("dv at line stretch" if col == "dv_m_s" else "snatch load") + f" [{unit}]")
         ax.grid(alpha=0.3)

@@ -18,13 +18,21 @@ def layouts() -> dict[str, list[float]]:
     return {g["group"]: g["positions_m"] for g in paper_tables()["table5_tape_position"]}
 
 
-def run(base: str = "paper-tapes6", model: str = "reduced", overrides: list[str] | None = None,
-        console: Console | None = None) -> StudyResult:  # fmt: skip
+def run(
+    base: str = "paper-tapes6",
+    model: str = "reduced",
+    overrides: list[str] | None = None,
+    console: Console | None = None,
+) -> StudyResult:
     """Run G1..G5 on ``base`` (its first break strength applies to every tape)."""
     cfg0 = load_config(base, overrides or [])
     fb = cfg0.tapes.break_strength_N[0] if cfg0.tapes.count else 1500.0
     variants = [
-        (g, f"{g} {pos}", [f"tapes.positions_m={pos}", f"tapes.break_strength_N={fb}", f"name=tape-position-{g}"])
+        (
+            g,
+            f"{g} {pos}",
+            [f"tapes.positions_m={pos}", f"tapes.break_strength_N={fb}", f"name=tape-position-{g}"],
+        )
         for g, pos in layouts().items()
     ]
     cases = make_cases(base, overrides or [], variants)
@@ -32,15 +40,24 @@ def run(base: str = "paper-tapes6", model: str = "reduced", overrides: list[str]
     rows = []
     for c, r in zip(cases, results, strict=True):
         m = extraction_metrics(r)
-        rows.append({"group": c.case_id, "positions_m": list(c.config.tapes.positions_m), **base_row(c, r),
-                     "min_pulse_amplitude_N": m.min_pulse_amplitude_N,
-                     "max_pulse_amplitude_N": m.max_pulse_amplitude_N,
-                     "min_spacing_m": min(b - a for a, b in zip(c.config.tapes.positions_m,
-                                                                 c.config.tapes.positions_m[1:], strict=False))})  # fmt: skip
+        rows.append(
+            {
+                "group": c.case_id,
+                "positions_m": list(c.config.tapes.positions_m),
+                **base_row(c, r),
+                "min_pulse_amplitude_N": m.min_pulse_amplitude_N,
+                "max_pulse_amplitude_N": m.max_pulse_amplitude_N,
+                "min_spacing_m": min(
+                    b - a for a, b in zip(c.config.tapes.positions_m, c.config.tapes.positions_m[1:], strict=False)
+                ),
+            }
+        )
     table = pd.DataFrame(rows)
-    findings = {"break_strength_N": fb,
-                "snatch_spread_N": float(table.snatch_load_N.max() - table.snatch_load_N.min()),
-                "extraction_time_spread_s": float(table.extraction_time_s.max() - table.extraction_time_s.min())}  # fmt: skip
+    findings = {
+        "break_strength_N": fb,
+        "snatch_spread_N": float(table.snatch_load_N.max() - table.snatch_load_N.min()),
+        "extraction_time_spread_s": float(table.extraction_time_s.max() - table.extraction_time_s.min()),
+    }
     res = StudyResult("tape-position", model, table, cases, results, findings)
     res.figures = [lambda d: _figure(res, d)]
     return res
@@ -61,8 +78,10 @@ def _figure(res: StudyResult, folder: Path) -> Path:
     ax = axes[1]
     for i, c in enumerate(res.cases):
         ax.plot(c.config.tapes.positions_m, [i] * c.config.tapes.count, "s", ms=6)
-    ax.set_yticks(range(len(res.cases)), [f"{c.case_id}: {s:.0f} N" for c, s in
-                                           zip(res.cases, res.table.snatch_load_N, strict=True)])  # fmt: skip
+    ax.set_yticks(
+        range(len(res.cases)),
+        [f"{c.case_id}: {s:.0f} N" for c, s in zip(res.cases, res.table.snatch_load_N, strict=True)],
+    )
     ax.set_xlabel("tape position from the pilot-chute end [m]")
     ax.set_title("tape layouts and snatch load")
     ax.grid(alpha=0.3)

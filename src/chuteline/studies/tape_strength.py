@@ -43,21 +43,32 @@ def critical_strength(base_raw: dict, model: str, lo: float, hi: float, tol: flo
     return hi, points
 
 
-def run(base: str = "paper-tapes6", model: str = "reduced", overrides: list[str] | None = None,
-        strengths: tuple[float, ...] = STRENGTHS_N, console: Console | None = None) -> StudyResult:  # fmt: skip
+def run(
+    base: str = "paper-tapes6",
+    model: str = "reduced",
+    overrides: list[str] | None = None,
+    strengths: tuple[float, ...] = STRENGTHS_N,
+    console: Console | None = None,
+) -> StudyResult:
     """Run the Table 6 strengths on ``base`` and locate F_crit."""
-    variants = [(f"F{int(f)}", f"{f:.0f} N", [f"tapes.break_strength_N={f}", f"name=tape-strength-{f:.0f}"])
-                for f in strengths]  # fmt: skip
+    variants = [
+        (f"F{int(f)}", f"{f:.0f} N", [f"tapes.break_strength_N={f}", f"name=tape-strength-{f:.0f}"]) for f in strengths
+    ]
     cases = make_cases(base, overrides or [], variants)
     results = run_cases(cases, model, console, title=f"tape-strength ({model})")
     rows = []
     for f, c, r in zip(strengths, cases, results, strict=True):
         s = r.summary
         last = s.tapes[-1] if s.tapes else None
-        rows.append({"break_strength_N": f, **base_row(c, r),
-                     "straightening_tension_N": s.snatch_load_N,
-                     "substage_b_last_tape_ms": last.substage_b_ms if last else None,
-                     "tapes_left": s.tapes_total - s.tapes_broken})  # fmt: skip
+        rows.append(
+            {
+                "break_strength_N": f,
+                **base_row(c, r),
+                "straightening_tension_N": s.snatch_load_N,
+                "substage_b_last_tape_ms": last.substage_b_ms if last else None,
+                "tapes_left": s.tapes_total - s.tapes_broken,
+            }
+        )
     table = pd.DataFrame(rows)
     raw = apply_overrides(load_raw(base), overrides or [])
     broke = [bool(t == n) for t, n in zip(table.tapes_broken, table.tapes_total, strict=True)]
@@ -74,9 +85,14 @@ def run(base: str = "paper-tapes6", model: str = "reduced", overrides: list[str]
             hi, lo = lo, lo / 2
     if lo is not None and hi is not None:
         f_crit, points = critical_strength(raw, model, lo, hi)
-        findings.update({"F_crit_N": f_crit, "F_crit_tol_N": BISECTION_TOL_N,
-                         "design_band_N": [0.5 * f_crit, 0.8 * f_crit],
-                         "bisection": [{"strength_N": p, "all_broken": b} for p, b in points]})  # fmt: skip
+        findings.update(
+            {
+                "F_crit_N": f_crit,
+                "F_crit_tol_N": BISECTION_TOL_N,
+                "design_band_N": [0.5 * f_crit, 0.8 * f_crit],
+                "bisection": [{"strength_N": p, "all_broken": b} for p, b in points],
+            }
+        )
     res = StudyResult("tape-strength", model, table, cases, results, findings)
     res.figures = [lambda d: _figure(res, d)]
     return res

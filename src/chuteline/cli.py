@@ -137,6 +137,14 @@ def report(
     console.print(f"wrote {path}")
 
 
+# the surrogate's commands (torch is imported only when one runs)
+from chuteline.surrogate.cli import evaluate_cmd, query_cmd, train_cmd  # noqa: E402
+
+app.command("train", help="Train the surrogate on solver fields (resumable, seeded).")(train_cmd)
+app.command("query", help="Ask a trained surrogate for alpha, tension_N and v_y at (t, s).")(query_cmd)
+app.command("evaluate", help="Held-out accuracy of a surrogate (the paper's Table 4 metrics).")(evaluate_cmd)
+
+
 def main() -> None:
     """Entry point of the ``chuteline`` command."""
     app()

@@ -40,6 +40,11 @@ def _rel(ours: Any, paper: Any) -> str:
         return "-"
 
 
+def _compare(model: str, label: str, paper: Any, ours: Any, digits: int = 3) -> list[Any]:
+    """A report row: model, quantity, paper value, ours, relative difference."""
+    return [model, label, paper, _f(ours, digits), _rel(ours, paper)]
+
+
 def _row(*cells: Any) -> str:
     return "| " + " | ".join(str(c) for c in cells) + " |"
 
@@ -311,33 +316,13 @@ def _tape_count(d: _Doc, P: dict, studies: dict, models: list[str], figdir: Path
                 f"dv: {dvf['linear_from']}, snatch: {snf['linear_from']}",
                 "-",
             ],
-            [
-                model,
-                "mean pulse amplitude, N = 2 [N]",
-                tc["mean_pulse_amplitude_N"]["2"],
-                _f(at(2, "mean_pulse_amplitude_N"), 0),
-                _rel(at(2, "mean_pulse_amplitude_N"), tc["mean_pulse_amplitude_N"]["2"]),
-            ],
-            [
-                model,
-                "mean pulse amplitude, N = 10 [N]",
-                tc["mean_pulse_amplitude_N"]["10"],
-                _f(at(10, "mean_pulse_amplitude_N"), 0),
-                _rel(at(10, "mean_pulse_amplitude_N"), tc["mean_pulse_amplitude_N"]["10"]),
-            ],
-            [
-                model,
-                "mean tension, N = 2 [N]",
-                tc["mean_tension_N"]["2"],
-                _f(at(2, "mean_tension_N"), 0),
-                _rel(at(2, "mean_tension_N"), tc["mean_tension_N"]["2"]),
-            ],
-            [
-                model,
-                "mean tension, N = 10 [N]",
-                tc["mean_tension_N"]["10"],
-                _f(at(10, "mean_tension_N"), 0),
-                _rel(at(10, "mean_tension_N"), tc["mean_tension_N"]["10"]),
+            *[
+                _compare(model, f"{what}, N = {n} [N]", tc[key][str(n)], at(n, col), 0)
+                for what, key, col in (
+                    ("mean pulse amplitude", "mean_pulse_amplitude_N", "mean_pulse_amplitude_N"),
+                    ("mean tension", "mean_tension_N", "mean_tension_N"),
+                )
+                for n in (2, 10)
             ],
             [
                 model,
@@ -373,21 +358,9 @@ def _particles(d: _Doc, P: dict, models: list[str], figdir: Path, console: Conso
             a, b = s.snatch_load_payload_end_N, s.snatch_load_pilot_end_N
             diff_ends = 100 * abs(a - b) / max(a, b)
         rows += [
-            [
-                model,
-                "line straight (stretch) time [s]",
-                p9["straight_time_s"],
-                _f(s.extraction_time_s),
-                _rel(s.extraction_time_s, p9["straight_time_s"]),
-            ],
-            [
-                model,
-                "snatch peak time [s]",
-                p9["peak_time_s"],
-                _f(s.snatch_time_s),
-                _rel(s.snatch_time_s, p9["peak_time_s"]),
-            ],
-            [model, "snatch peak [N]", p9["peak_N"], _f(s.snatch_load_N, 0), _rel(s.snatch_load_N, p9["peak_N"])],
+            _compare(model, "line straight (stretch) time [s]", p9["straight_time_s"], s.extraction_time_s),
+            _compare(model, "snatch peak time [s]", p9["peak_time_s"], s.snatch_time_s),
+            _compare(model, "snatch peak [N]", p9["peak_N"], s.snatch_load_N, 0),
             [
                 model,
                 "difference of the two ends' peaks [%]",

@@ -49,9 +49,9 @@ STICK, A, SLACK, B, S = 0, 1, 2, 3, 4
 ) = range(17)
 N_PAR = 17
 
-# forces output layout
-F_AP, F_AD, F_TB, F_TMOUTH, F_TTOP, F_FRIC, F_TC = range(7)
-N_FORCES = 7
+# forces output layout (the last five are reused by the right-hand side)
+F_AP, F_AD, F_TB, F_TMOUTH, F_TTOP, F_FRIC, F_TC, F_DPC, F_DLINE, F_DPAY, F_MD, F_MP = range(12)
+N_FORCES = 12
 
 N_EV = 4
 MAX_NT = 4096
@@ -152,6 +152,11 @@ def forces(t: float, y: np.ndarray, stage: int, l_held: float, taut: bool, p: np
     f[F_TTOP] = d_pc - p[P_MPC] * (g - a_d)
     f[F_FRIC] = ff
     f[F_TC] = tc
+    f[F_DPC] = d_pc
+    f[F_DLINE] = d_line
+    f[F_DPAY] = d_pay
+    f[F_MD] = m_d
+    f[F_MP] = m_p
 
 
 @njit(cache=True)
@@ -164,11 +169,8 @@ def rhs(t: float, y: np.ndarray, stage: int, l_held: float, taut: bool, p: np.nd
     sep = y[XP] - y[XD]
     v_rel = v_p - v_d
     l = sep if stage == A else l_held
-    m_d = p[P_MPC] + p[P_MU] * l
-    m_p = p[P_MBODY] + p[P_MU] * (p[P_L] - l)
-    d_pc = 0.5 * p[P_RHO] * abs(v_d) * v_d * cds(t, p)
-    d_line = p[P_FT] * l * abs(v_d) * v_d
-    d_pay = 0.5 * p[P_RHO] * abs(v_p) * v_p * p[P_CDSPAY]
+    m_d, m_p = f[F_MD], f[F_MP]
+    d_pc, d_line, d_pay = f[F_DPC], f[F_DLINE], f[F_DPAY]
     dy[XP] = v_p
     dy[VP] = f[F_AP]
     dy[XD] = v_d

@@ -587,8 +587,9 @@ def result_from_run(run: Run, record: bool = True) -> SimulationResult:
         zeta = damping_ratio(k_l, c_l, m_eff)
         eq9 = paper_eq9_snatch_N(dv, cfg.lines.n_lines, k_l / cfg.lines.n_lines, m_eff, zeta)
         # the pilot-chute end feels the spring minus the force that accelerates the extracted line
-        t_after = np.arange(run.t_stretch, min(run.t_final, run.t_stretch + 1.0), 1e-4)
-        snatch_pilot = float(np.max(sample_run(run, t_after)["tension_pilot_end_N"])) if len(t_after) else None
+        # (sought over twice the rise time of the spring's peak, on 2001 points)
+        t_after = np.linspace(run.t_stretch, min(run.t_final, snatch_t + (snatch_t - run.t_stretch) + 1e-3), 2001)
+        snatch_pilot = float(np.max(sample_run(run, t_after)["tension_pilot_end_N"]))
     peak_inf, peak_inf_t = _peak_inflation(run)
     ts = _timeseries(run) if record else xr.Dataset()
     candidates = [peak_inf] + [e.peak_tension_N or 0.0 for e in events]

@@ -7,14 +7,13 @@ count k0 whose fit over N >= k0 has R^2 >= 0.99 (see :func:`linear_law`).
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pandas as pd
 from rich.console import Console
 from scipy.stats import linregress
 
 from chuteline.config import load_config
+from chuteline.plots import studies as plots
 from chuteline.studies._common import StudyResult, base_row, make_cases, run_cases
 from chuteline.tapes import evenly_spaced_positions_m
 
@@ -94,7 +93,7 @@ def run(
         else None,
     }
     res = StudyResult("tape-count", model, table, cases, results, findings)
-    res.figures = [lambda d: _figure(res, d)]
+    res.figures = [lambda d: plots.tape_count_figure(res, d)]
     return res
 
 
@@ -104,43 +103,3 @@ def _reduction(table: pd.DataFrame, n: int) -> float | None:
     if a.empty or b.empty or pd.isna(a.iloc[0]) or pd.isna(b.iloc[0]):
         return None
     return float(100 * (a.iloc[0] - b.iloc[0]) / a.iloc[0])
-
-
-def _figure(res: StudyResult, folder: Path) -> Path:
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(1, 3, figsize=(15, 4.5), dpi=100)
-    ax = axes[0]
-    for n, r in zip(res.table.n_tapes, res.results, strict=True):
-        if n in (0, 2, 6, 10):
-            ts = r.timeseries
-            ax.plot(ts.time, ts.tension_pilot_end_N, lw=0.8, label=f"{n} tapes")
-    ax.set_xlabel("time t [s]")
-    ax.set_ylabel("tension at pilot-chute end [N]")
-    ax.set_title("tension curves (cf. paper Fig. 6)")
-    ax.legend(fontsize=8)
-    ax.grid(alpha=0.3)
-    for ax, col, key, unit in (
-        (axes[1], "dv_m_s", "dv_vs_count", "m/s"),
-        (axes[2], "snatch_load_N", "snatch_vs_count", "N"),
-    ):
-        ax.plot(res.table.n_tapes, res.table[col], "o", label=res.model)
-        fit = res.findings[key]["fit"]
-        if fit:
-            n = np.arange(0, res.table.n_tapes.max() + 1)
-            ax.plot(
-                n,
-                fit["intercept"] + fit["slope"] * n,
-                "-",
-                lw=1,
-                label=f"fit: {fit['slope']:+.3g} ± {fit['slope_stderr']:.2g} {unit}/tape",
-            )
-        ax.set_xlabel("number of tapes N")
-        ax.set_ylabel(("dv at line stretch" if col == "dv_m_s" else "snatch load") + f" [{unit}]")
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
-    fig.tight_layout()
-    path = folder / "tape_count.png"
-    fig.savefig(path)
-    plt.close(fig)
-    return path

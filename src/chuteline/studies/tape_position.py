@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import pandas as pd
 from rich.console import Console
 
 from chuteline.config import load_config
+from chuteline.plots import studies as plots
 from chuteline.studies._common import StudyResult, base_row, make_cases, run_cases
 from chuteline.studies.metrics import extraction_metrics
 from chuteline.studies.paper import paper_tables
@@ -59,34 +58,5 @@ def run(
         "extraction_time_spread_s": float(table.extraction_time_s.max() - table.extraction_time_s.min()),
     }
     res = StudyResult("tape-position", model, table, cases, results, findings)
-    res.figures = [lambda d: _figure(res, d)]
+    res.figures = [lambda d: plots.tape_position_figure(res, d)]
     return res
-
-
-def _figure(res: StudyResult, folder: Path) -> Path:
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(1, 2, figsize=(13, 4.5), dpi=100)
-    for c, r in zip(res.cases, res.results, strict=True):
-        ts = r.timeseries
-        axes[0].plot(ts.time, ts.tension_pilot_end_N, lw=0.8, label=c.case_id)
-    axes[0].set_xlabel("time t [s]")
-    axes[0].set_ylabel("tension at pilot-chute end [N]")
-    axes[0].set_title("layouts G1-G5 (cf. paper Fig. 7)")
-    axes[0].legend(fontsize=8)
-    axes[0].grid(alpha=0.3)
-    ax = axes[1]
-    for i, c in enumerate(res.cases):
-        ax.plot(c.config.tapes.positions_m, [i] * c.config.tapes.count, "s", ms=6)
-    ax.set_yticks(
-        range(len(res.cases)),
-        [f"{c.case_id}: {s:.0f} N" for c, s in zip(res.cases, res.table.snatch_load_N, strict=True)],
-    )
-    ax.set_xlabel("tape position from the pilot-chute end [m]")
-    ax.set_title("tape layouts and snatch load")
-    ax.grid(alpha=0.3)
-    fig.tight_layout()
-    path = folder / "tape_position.png"
-    fig.savefig(path)
-    plt.close(fig)
-    return path

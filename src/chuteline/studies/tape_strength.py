@@ -9,13 +9,12 @@ paper's design advice, 50-80 % of F_crit, is reported as a band.
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import pandas as pd
 from rich.console import Console
 
 from chuteline.config import apply_overrides, config_from_dict, load_raw
 from chuteline.models import simulate
+from chuteline.plots import studies as plots
 from chuteline.studies._common import StudyResult, base_row, make_cases, run_cases
 
 STRENGTHS_N = (500.0, 1500.0, 2500.0, 3500.0)
@@ -94,36 +93,5 @@ def run(
             }
         )
     res = StudyResult("tape-strength", model, table, cases, results, findings)
-    res.figures = [lambda d: _figure(res, d)]
+    res.figures = [lambda d: plots.tape_strength_figure(res, d)]
     return res
-
-
-def _figure(res: StudyResult, folder: Path) -> Path:
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(1, 2, figsize=(13, 4.5), dpi=100)
-    for c, r in zip(res.cases, res.results, strict=True):
-        ts = r.timeseries
-        lab = c.label + (" (stagnated)" if r.summary.stagnated else "")
-        axes[0].plot(ts.time, ts.tension_pilot_end_N, lw=0.8, label=lab)
-    axes[0].set_xlabel("time t [s]")
-    axes[0].set_ylabel("tension at pilot-chute end [N]")
-    axes[0].set_title("break strength (cf. paper Table 6)")
-    axes[0].legend(fontsize=8)
-    axes[0].grid(alpha=0.3)
-    ax = axes[1]
-    t = res.table
-    ax.plot(t.break_strength_N, t.dv_m_s, "o-", label="dv at line stretch [m/s]")
-    ax.set_xlabel("tape break strength F_break [N]")
-    ax.set_ylabel("dv at line stretch [m/s]")
-    if "F_crit_N" in res.findings:
-        fc = res.findings["F_crit_N"]
-        ax.axvline(fc, color="tab:red", lw=1, label=f"F_crit = {fc:.0f} N")
-        ax.axvspan(0.5 * fc, 0.8 * fc, color="tab:green", alpha=0.15, label="design band 50-80 % F_crit")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    path = folder / "tape_strength.png"
-    fig.savefig(path)
-    plt.close(fig)
-    return path

@@ -1,0 +1,725 @@
+"""Lumped-mass line model: the tension field T(t, s) (MODEL.md section 5).
+
+The bundle (bundle totals, :mod:`chuteline.line_bundle`) is n nodes at normalised arc lengths
+s_i = i / (n - 1) joined by n - 1 tension-only spring-dampers, in 2-D (x along the ground
+track, y up). Equations, SI units:
+
+Masses
+    interior node m_i = mu l0 (l0 = L / (n - 1)), end nodes mu l0 / 2; node n-1 carries the
+    pilot chute M_pc; node 0 is the payload attachment and belongs to the *body*: payload +
+    pack + every node still stowed, one rigid translating body.
+Segment j (nodes j, j+1), length l, unit vector u from j to j+1 (MODEL.md section 2)
+    T_j = max(0, (EA / l0) (l - l0) + (BA / l0) dl/dt) for l > l0, else 0     [N]
+    node j gets +T_j u, node j+1 gets -T_j u (Newton's third law, the paper's eq. 1-2
+    corrected: both terms carry k and c, and a line never pushes).
+Drag of a deployed segment (both ends out of the pack; MODEL.md section 2, erratum on eq. 4)
+    D = -f_t l |v_t| v_t - f_n l |v_n| v_n,  f_t = 0.5 rho Cd_t pi N d,  f_n = 0.5 rho Cd_n N d
+    with v the mean of its end velocities (still air), v_t = (v.u) u, v_n = v - v_t; half
+    of D to each end node.
+Pilot chute (MODEL.md section 3, paper eq. 5-6)
+    D_pc = -0.5 rho CdS(t) |v| v on node n-1; payload drag -0.5 rho CdS_pay |v| v on the body.
+Gravity
+    m g on every node and on the body (g along -y).
+Pack
+    Stowed nodes sit on the stowage geometry (:mod:`chuteline.stowage`) and move with the
+    body. The lowest free node is *in the mouth*: the line between it and the last stowed
+    node is passing through the mouth, and the pack friction F_fric (``pack.friction_N``,
+    ``pack.friction_law``) acts on it as Coulomb friction against its velocity relative to
+    the pack while it pays out, with the reaction on the body. It holds the line still
+    (static friction up to F_fric, as the reduced model's ``stick`` stage) and resists
+    extraction with F_fric while it slides (the reduced model's substage A).
+Release
+    The stowed node at the mouth leaves the body when the tension of the segment above it
+    exceeds its holding force: F_break if a tape sits at it (the tape breaks), else 0 (loose
+    line in the pack leaves as soon as it is pulled taut; its resistance is the friction
+    above). Its mass leaves the body at the body's velocity, so momentum and energy are
+    continuous. Node 0 never leaves: its segment turning taut is line stretch.
+
+Integrator (:mod:`chuteline.models._lumped_kernel`): symplectic Euler (kick-drift, the
+velocity-dependent forces from the previous half step, the friction implicit), fixed step.
+The highest mode of the chain has omega_max = 2 sqrt(EA / mu) / l0 (segment period
+P = pi l0 / sqrt(EA / mu)); the scheme is stable for dt < (2 / omega)(sqrt(1 + zeta^2) - zeta)
+with zeta = BA / (l0 sqrt(EA mu)) that mode's damping ratio (von Neumann analysis of
+x'' + 2 zeta omega x' + omega^2 x = 0 under kick-drift). :func:`stability_limit_s` evaluates
+it node by node (Gershgorin bound omega_i^2 <= 2 (k_{i-1} + k_i) / m_i); the default step is
+``lumped.dt_safety`` times the limit, and a ``lumped.dt_s`` above it is refused.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time as _time
+from dataclasses import dataclass
+
+import numpy as np
+import xarray as xr
+
+from chuteline.config import Config
+from chuteline.errors import ConfigError, SimulationError
+from chuteline.line_bundle import (
+    axial_stiffness_N,
+    internal_damping_Ns,
+    mass_per_length_kg_m,
+    normal_drag_factor_kg_m2,
+    tangential_drag_factor_kg_m2,
+)
+from chuteline.models import _lumped_kernel as K
+from chuteline.pilot_chute import inflation_time_s, inflation_window_s
+from chuteline.results import SimulationResult, Summary, TapeEvent, strength_checks
+from chuteline.snatch import damping_ratio, paper_eq9_snatch_N, peak_total_force_N, reduced_mass_kg
+from chuteline.stowage import stowed_positions
+from chuteline.tapes import tape_s
+
+#: Ramp of the deployment factor alpha after a node's release, s (output only; no force
+#: depends on alpha).
+ALPHA_RAMP_S = 0.002
+#: A run whose kinetic + elastic energy exceeds this factor times (initial kinetic energy +
+#: work of gravity + work of a prescribed motion) has blown up: every other force dissipates.
+BLOWUP_FACTOR = 1.05
+#: Node counts used when ``lumped.n_nodes`` is not set (paper Table 2 / Sect. 2.1).
+DEFAULT_NODES_TAPES = 122
+DEFAULT_NODES_NO_TAPES = 100
+
+
+@dataclass(frozen=True)
+class LumpedProblem:
+    """Plain-data description of one lumped run (SI). Built by :func:`build_problem`.
+
+    Tests may alter it with :func:`dataclasses.replace` (e.g. switch drag off); the config it
+    came from is kept for the summary.
+    """
+
+    config: Config
+    p: np.ndarray  # kernel parameter vector (see _lumped_kernel.P_*)
+    s: np.ndarray  # normalised arc length of the nodes
+    m_node: np.ndarray  # node masses, kg (node 0's is part of the body)
+    l0: np.ndarray  # segment rest lengths, m
+    offx: np.ndarray  # stowed offsets from node 0, world frame, m
+    offy: np.ndarray
+    hold: np.ndarray  # holding force of each node while stowed, N
+    tape_of_node: np.ndarray  # tape index at each node, -1 if none
+    x0: np.ndarray  # initial node states, m and m/s
+    y0: np.ndarray
+    vx0: np.ndarray
+    vy0: np.ndarray
+    body_v0: tuple[float, float]
+    mi0: int  # lowest free node at t = 0
+    dt_s: float
+    dt_limit_s: float
+    t_end_s: float
+    ts_dt_s: float
+    field_dt_s: float
+    alpha_ramp_s: float = ALPHA_RAMP_S
+
+    @property
+    def n(self) -> int:
+        return len(self.s)
+
+    @property
+    def n_steps(self) -> int:
+        return int(round(self.t_end_s / self.dt_s))
+
+
+def default_n_nodes(config: Config) -> int:
+    """``lumped.n_nodes``, or 122 with tapes and 100 without (paper Table 2)."""
+    if config.lumped.n_nodes is not None:
+        return config.lumped.n_nodes
+    return DEFAULT_NODES_TAPES if config.tapes.count else DEFAULT_NODES_NO_TAPES
+
+
+def effective_damping_Ns(config: Config, l_seg_m: float) -> float:
+    """Bundle damping used by the segments, BA + zeta_num l_seg sqrt(EA mu), N s.
+
+    BA is the line's internal damping (:func:`chuteline.line_bundle.internal_damping_Ns`);
+    zeta_num = ``lumped.numerical_damping_ratio`` adds that damping ratio to the chain's
+    highest mode (whose ratio from BA is BA / (l_seg sqrt(EA mu))). The addition vanishes as
+    l_seg -> 0, so the continuum limit is unchanged.
+    """
+    lines = config.lines
+    z = math.sqrt(axial_stiffness_N(lines) * mass_per_length_kg_m(lines))
+    return internal_damping_Ns(lines) + config.lumped.numerical_damping_ratio * l_seg_m * z
+
+
+def stability_limit_s(m_node: np.ndarray, l0: np.ndarray, EA_N: float, BA_Ns: float) -> float:
+    """Largest stable step of kick-drift symplectic Euler for the chain, s.
+
+    For node i (1..n-1; node 0 is the heavy body) omega_i^2 = 2 (k_{i-1} + k_i) / m_i bounds
+    the local highest frequency (Gershgorin), 2 zeta_i omega_i = 2 (c_{i-1} + c_i) / m_i, and
+    dt_i = (2 / omega_i)(sqrt(1 + zeta_i^2) - zeta_i). For a uniform line this is
+    (l0 / sqrt(EA / mu))(sqrt(1 + zeta^2) - zeta) = (P / pi)(...), P = pi l0 / sqrt(EA / mu)
+    the segment period of MODEL.md section 5.
+    """
+    k = EA_N / l0
+    c = BA_Ns / l0
+    ks = np.zeros(len(m_node))
+    cs = np.zeros(len(m_node))
+    ks[:-1] += k
+    ks[1:] += k
+    cs[:-1] += c
+    cs[1:] += c
+    w = np.sqrt(2.0 * ks[1:] / m_node[1:])
+    z = cs[1:] / (m_node[1:] * w)
+    dt = (2.0 / w) * (np.sqrt(1.0 + z * z) - z)
+    return float(np.min(dt))
+
+
+def segment_period_s(l_seg_m: float, EA_N: float, mu_kg_m: float) -> float:
+    """Period of a segment's highest mode, pi l_seg / sqrt(EA / mu), s (MODEL.md section 5)."""
+    return math.pi * l_seg_m / math.sqrt(EA_N / mu_kg_m)
+
+
+def tape_nodes(config: Config, n: int) -> list[int]:
+    """Node index of each tape: round(s_tape (n - 1)), s_tape from :func:`chuteline.tapes.tape_s`.
+
+    Raises ConfigError (naming ``tapes.positions_m``) when a tape falls on the payload node,
+    on the pilot-chute node, or on the same node as another tape.
+    """
+    L = config.lines.length_m
+    l0 = L / (n - 1)
+    out: list[int] = []
+    for i, pos in enumerate(config.tapes.positions_m):
+        j = int(round(float(tape_s(pos, L)) * (n - 1)))
+        if j <= 0:
+            raise ConfigError(
+                f"tapes.positions_m[{i}] = {pos} m falls on the payload node (node 0) of the "
+                f"lumped line (segment {l0:.3g} m): allowed position < {L - 0.5 * l0:.4g} m"
+            )
+        if j >= n - 1:
+            raise ConfigError(
+                f"tapes.positions_m[{i}] = {pos} m falls on the pilot-chute node of the lumped "
+                f"line (segment {l0:.3g} m): allowed position > {0.5 * l0:.4g} m"
+            )
+        if j in out:
+            k = out.index(j)
+            raise ConfigError(
+                f"tapes.positions_m[{k}] = {config.tapes.positions_m[k]} m and "
+                f"tapes.positions_m[{i}] = {pos} m fall on the same node ({j}) of the lumped line "
+                f"(segment {l0:.3g} m): move them more than one segment apart or raise lumped.n_nodes"
+            )
+        out.append(j)
+    return out
+
+
+def build_problem(config: Config) -> LumpedProblem:
+    """Nodes, masses, stowed geometry, holding forces, the step and the kernel parameters."""
+    lines, pc, fl, pack = config.lines, config.pilot_chute, config.flight, config.pack
+    n = default_n_nodes(config)
+    if n < 10:
+        raise ConfigError(f"lumped.n_nodes = {n}: allowed >= 10")
+    L = lines.length_m
+    mu = mass_per_length_kg_m(lines)
+    EA = axial_stiffness_N(lines)
+    s = np.linspace(0.0, 1.0, n)
+    l0 = np.full(n - 1, L / (n - 1))
+    BA = effective_damping_Ns(config, float(l0[0]))
+    m_node = np.zeros(n)
+    m_node[:-1] += 0.5 * mu * l0
+    m_node[1:] += 0.5 * mu * l0
+    m_node[-1] += pc.mass_kg
+
+    # directions: e along the initial flight path, a out of the mouth (= -e), b across
+    gam = math.radians(fl.flight_path_angle_deg)
+    ex, ey = math.cos(gam), -math.sin(gam)
+    ax, ay = -ex, -ey
+    bx, by = -ey, ex
+    st = pack.stowage
+    a, b = stowed_positions(s, L, st.folded_s_start, st.folded_s_end, st.fold_height_m, st.fold_spacing_m)
+    offx = a * ax + b * bx  # where each stowed node lies (output), from node 0
+    offy = a * ay + b * by
+    # initially extracted line: straight behind the mouth (node 0's point)
+    l_init = fl.initial_extracted_length_m
+    dist_pc = (n - 1 - np.arange(n)) * l0[0]
+    free0 = dist_pc < l_init - 1e-12
+    free0[-1] = True
+    free0[0] = False
+    a_free = np.where(free0, l_init - dist_pc, 0.0)
+    x0 = a_free * ax
+    y0 = a_free * ay
+    mi0 = int(np.argmax(free0))
+    if not free0[mi0:].all():
+        raise ConfigError("flight.initial_extracted_length_m: the extracted line must be one piece")
+    if mi0 < 1:
+        raise ConfigError(f"flight.initial_extracted_length_m = {l_init} m leaves no line in the pack: allowed < {L} m")
+
+    hold = np.zeros(n)
+    tape_of_node = np.full(n, -1, dtype=np.int64)
+    for i, j in enumerate(tape_nodes(config, n)):
+        if free0[j]:
+            raise ConfigError(
+                f"tapes.positions_m[{i}] = {config.tapes.positions_m[i]} m lies on the line already "
+                "extracted at t = 0 (flight.initial_extracted_length_m)"
+            )
+        hold[j] = config.tapes.break_strength_N[i]
+        tape_of_node[j] = i
+
+    v0 = fl.v0_m_s
+    vx0 = np.full(n, v0 * ex)
+    vy0 = np.full(n, v0 * ey)
+
+    dt_lim = stability_limit_s(m_node, l0, EA, BA)
+    if config.lumped.dt_s is not None:
+        if config.lumped.dt_s > dt_lim:
+            raise ConfigError(
+                f"lumped.dt_s = {config.lumped.dt_s:.4g} s is above the stability limit "
+                f"{dt_lim:.4g} s of the stiffest segment (l0 = {l0[0]:.4g} m, segment period "
+                f"pi l0 / sqrt(EA/mu) = {segment_period_s(l0[0], EA, mu):.4g} s): allowed <= "
+                f"{dt_lim:.4g} s, or leave lumped.dt_s unset"
+            )
+        dt_req = config.lumped.dt_s
+    else:
+        dt_req = config.lumped.dt_safety * dt_lim
+    t_end = config.solver.t_end_s
+    n_steps = max(1, math.ceil(t_end / dt_req - 1e-9))
+    dt = t_end / n_steps
+
+    p = np.zeros(K.N_PAR)
+    p[K.P_GX] = 0.0
+    p[K.P_GY] = -fl.g_m_s2
+    p[K.P_RHO] = fl.air_density_kg_m3
+    p[K.P_EA] = EA
+    p[K.P_BA] = BA
+    p[K.P_FT] = tangential_drag_factor_kg_m2(lines, fl.air_density_kg_m3)
+    p[K.P_FN] = normal_drag_factor_kg_m2(lines, fl.air_density_kg_m3)
+    p[K.P_MBODY] = config.payload.mass_kg + pack.mass_kg
+    p[K.P_CDSPAY] = config.payload.cds_m2
+    p[K.P_CDS0] = pc.cds_steady_m2
+    p[K.P_CDSPK] = pc.cds_peak_m2
+    p[K.P_RAMP] = pc.ramp_s
+    p[K.P_SIGMA] = pc.sigma_s
+    t_f = inflation_time_s(pc, v0)
+    p[K.P_TF] = t_f
+    p[K.P_FRIC] = pack.friction_N
+    p[K.P_FRICLAW] = 0.0 if pack.friction_law == "constant" else 1.0
+    p[K.P_L] = L
+    p[K.P_EX] = ex
+    p[K.P_EY] = ey
+    p[K.P_TWIN] = inflation_window_s(pc, t_f)[1]
+    p[K.P_BLOWUP] = BLOWUP_FACTOR
+    m_d = pc.mass_kg + mu * L
+    m_p = p[K.P_MBODY]
+    p[K.P_SNWIN] = math.pi * math.sqrt(reduced_mass_kg(m_p, m_d) / (EA / L))
+
+    return LumpedProblem(
+        config=config,
+        p=p,
+        s=s,
+        m_node=m_node,
+        l0=l0,
+        offx=offx,
+        offy=offy,
+        hold=hold,
+        tape_of_node=tape_of_node,
+        x0=x0,
+        y0=y0,
+        vx0=vx0,
+        vy0=vy0,
+        body_v0=(v0 * ex, v0 * ey),
+        mi0=mi0,
+        dt_s=dt,
+        dt_limit_s=dt_lim,
+        t_end_s=t_end,
+        ts_dt_s=config.solver.output_dt_s,
+        field_dt_s=config.lumped.output_dt_s,
+    )
+
+
+@dataclass
+class LumpedRun:
+    """Raw outputs of the kernel for one problem."""
+
+    problem: LumpedProblem
+    ts: np.ndarray  # (n_ts, N_TS)
+    fields: dict[str, np.ndarray]  # (n_f, n) each
+    t_field: np.ndarray
+    t_release: np.ndarray
+    tape_rec: np.ndarray
+    res: np.ndarray
+    x_end: np.ndarray
+    y_end: np.ndarray
+    vx_end: np.ndarray
+    vy_end: np.ndarray
+    wall_s: float
+
+
+def run_problem(prob: LumpedProblem) -> LumpedRun:
+    """Integrate a problem; raise :class:`SimulationError` if it went unstable."""
+    n = prob.n
+    dt = prob.dt_s
+    n_steps = prob.n_steps
+    ts_every = max(1, int(round(prob.ts_dt_s / dt)))
+    fd_every = max(1, int(round(prob.field_dt_s / dt)))
+    n_ts = n_steps // ts_every + 1
+    n_fd = n_steps // fd_every + 1
+    ts = np.full((n_ts, K.N_TS), np.nan)
+    names = ("x", "y", "vx", "vy", "T", "Tmean", "alpha")
+    fields = {k: np.full((n_fd, n), np.nan) for k in names}
+    tape_rec = np.full((max(1, int(prob.tape_of_node.max()) + 1), K.N_TP), np.nan)
+    tape_rec[:, K.TP_PEAK] = 0.0
+    res = np.zeros(K.N_RES)
+    t_release = np.empty(n)
+    X, Y = prob.x0.astype(float).copy(), prob.y0.astype(float).copy()
+    VX, VY = prob.vx0.astype(float).copy(), prob.vy0.astype(float).copy()
+    t0 = _time.perf_counter()
+    K.integrate(
+        prob.p, prob.m_node, prob.l0, prob.offx, prob.offy, prob.hold, prob.tape_of_node,
+        X, Y, VX, VY, prob.mi0, float(prob.body_v0[0]), float(prob.body_v0[1]), dt, n_steps,
+        ts_every, fd_every, ts, fields["x"], fields["y"], fields["vx"], fields["vy"], fields["T"],
+        fields["Tmean"], fields["alpha"], t_release, prob.alpha_ramp_s, tape_rec, res,
+    )  # fmt: skip
+    wall = _time.perf_counter() - t0
+    status = int(res[K.R_STATUS])
+    if status != 0:
+        why = "NaN in the state" if status == 1 else "kinetic + elastic energy grew beyond the energy supplied"
+        raise SimulationError(
+            f"lumped model went unstable at t = {res[K.R_TFAIL]:.5f} s ({why}) with dt = {dt:.4g} s "
+            f"(stability limit {prob.dt_limit_s:.4g} s): set a smaller lumped.dt_safety (now "
+            f"{prob.config.lumped.dt_safety}) or lumped.dt_s, or check the line and pilot-chute "
+            "parameters; no result was written"
+        )
+    t_field = np.arange(n_fd) * fd_every * dt
+    return LumpedRun(
+        problem=prob, ts=ts, fields=fields, t_field=t_field, t_release=t_release,
+        tape_rec=tape_rec[: max(0, int(prob.tape_of_node.max()) + 1)], res=res,
+        x_end=X, y_end=Y, vx_end=VX, vy_end=VY, wall_s=wall,
+    )  # fmt: skip
+
+
+# ---------------------------------------------------------------------- outputs
+
+_TS_UNITS = {
+    "x_payload_m": ("m", "payload position along the initial flight path"),
+    "v_payload_m_s": ("m/s", "payload velocity along the initial flight path"),
+    "x_pilot_chute_m": ("m", "pilot-chute position along the initial flight path"),
+    "v_pilot_chute_m_s": ("m/s", "pilot-chute velocity along the initial flight path"),
+    "extracted_length_m": ("m", "extracted (paid-out, unstretched) line length"),
+    "tension_pilot_end_N": ("N", "bundle tension at the pilot-chute end (last segment)"),
+    "tension_pack_mouth_N": ("N", "bundle tension just outside the pack mouth (payload end after stretch)"),
+    "cds_m2": ("m^2", "pilot-chute drag area"),
+}
+
+
+def nan_to_none(v: float) -> float | None:
+    """A float, or None where it is nan."""
+    return None if v is None or not math.isfinite(v) else float(v)
+
+
+def timeseries_dataset(run: LumpedRun) -> xr.Dataset:
+    """Time series (dim time): the reduced model's variables plus 2-D states and budgets."""
+    prob = run.problem
+    ts = run.ts[~np.isnan(run.ts[:, K.TS_T])]
+    p = prob.p
+    ex, ey = p[K.P_EX], p[K.P_EY]
+    # along-path coordinates measured from the pilot chute's start, as the reduced model
+    x_pc0 = prob.x0[-1] * ex + prob.y0[-1] * ey
+    data = {
+        "x_payload_m": ts[:, K.TS_BX] * ex + ts[:, K.TS_BY] * ey - x_pc0,
+        "v_payload_m_s": ts[:, K.TS_BVX] * ex + ts[:, K.TS_BVY] * ey,
+        "x_pilot_chute_m": ts[:, K.TS_PX] * ex + ts[:, K.TS_PY] * ey - x_pc0,
+        "v_pilot_chute_m_s": ts[:, K.TS_PVX] * ex + ts[:, K.TS_PVY] * ey,
+        "extracted_length_m": ts[:, K.TS_EXTR],
+        "tension_pilot_end_N": ts[:, K.TS_TTOP],
+        "tension_pack_mouth_N": ts[:, K.TS_TMOUTH],
+        "cds_m2": ts[:, K.TS_CDS],
+    }
+    ds = xr.Dataset(coords={"time": ("time", ts[:, K.TS_T], {"units": "s", "long_name": "time"})})
+    for k, (unit, name) in _TS_UNITS.items():
+        ds[k] = ("time", data[k], {"units": unit, "long_name": name})
+    extra = {
+        "payload_x_m": (K.TS_BX, "m", "payload (node 0) x, horizontal"),
+        "payload_y_m": (K.TS_BY, "m", "payload (node 0) y, up"),
+        "payload_v_x_m_s": (K.TS_BVX, "m/s", "payload velocity, x"),
+        "payload_v_y_m_s": (K.TS_BVY, "m/s", "payload velocity, y"),
+        "pilot_chute_x_m": (K.TS_PX, "m", "pilot-chute x, horizontal"),
+        "pilot_chute_y_m": (K.TS_PY, "m", "pilot-chute y, up"),
+        "pilot_chute_v_x_m_s": (K.TS_PVX, "m/s", "pilot-chute velocity, x"),
+        "pilot_chute_v_y_m_s": (K.TS_PVY, "m/s", "pilot-chute velocity, y"),
+        "kinetic_J": (K.TS_KE, "J", "kinetic energy of all masses"),
+        "elastic_J": (K.TS_EEL, "J", "elastic energy of the segments"),
+        "work_gravity_J": (K.TS_WG, "J", "work of gravity since t = 0"),
+        "damping_J": (K.TS_DDAMP, "J", "dissipated by the line's internal damping"),
+        "drag_J": (K.TS_DDRAG, "J", "dissipated by drag (line, pilot chute, payload)"),
+        "friction_J": (K.TS_DFRIC, "J", "dissipated by pack friction"),
+        "work_drive_J": (K.TS_WDRIVE, "J", "work of a prescribed payload motion (verification runs)"),
+        "momentum_x_kg_m_s": (K.TS_PMX, "kg m/s", "total momentum, x"),
+        "momentum_y_kg_m_s": (K.TS_PMY, "kg m/s", "total momentum, y"),
+        "external_impulse_x_N_s": (K.TS_IMPX, "N s", "impulse of the external forces since t = 0, x"),
+        "external_impulse_y_N_s": (K.TS_IMPY, "N s", "impulse of the external forces since t = 0, y"),
+        "work_springs_J": (K.TS_WSPR, "J", "work of the springs on the nodes since t = 0"),
+        "pickup_J": (K.TS_DPICK, "J", "dissipated by the pickup of line at the mouth (inelastic accretion)"),
+        "mouth_node": (K.TS_MI, "1", "index of the lowest free node (the node in the mouth)"),
+    }
+    for k, (col, unit, name) in extra.items():
+        ds[k] = ("time", ts[:, col], {"units": unit, "long_name": name})
+    ds.attrs.update({"model": "lumped", "title": "chuteline lumped-mass line model"})
+    return ds
+
+
+def fields_dataset(run: LumpedRun) -> xr.Dataset:
+    """The field (dims time, s): tension_N, alpha, v_x, v_y, x, y, dT_dt.
+
+    Node tension = mean of the two adjacent segments' tensions (the end segment's at the ends).
+    dT_dt at t_k is (Tbar(t_k, t_k+1) - Tbar(t_k-1, t_k)) / dt_out, Tbar the mean of the node
+    tension over the interval (every step): the rate smoothed by a triangle of half-width
+    dt_out = lumped.output_dt_s. The step-level rate has no converged value (the damper jumps
+    by c dv when a segment turns taut).
+    """
+    f = run.fields
+    nt = len(run.t_field)
+    tm = f["Tmean"][:nt]
+    dtf = run.t_field[1] - run.t_field[0] if nt > 1 else 1.0
+    rate = np.full_like(tm, np.nan)
+    if nt > 2:
+        rate[1:-1] = (tm[2:] - tm[1:-1]) / dtf
+    ds = xr.Dataset(
+        coords={
+            "time": ("time", run.t_field, {"units": "s", "long_name": "time"}),
+            "s": ("s", run.problem.s, {"units": "1", "long_name": "normalised arc length, 0 payload, 1 pilot chute"}),
+        }
+    )
+    spec = {
+        "tension_N": ("T", "N", "bundle tension at the node (mean of the adjacent segments)"),
+        "alpha": ("alpha", "1", f"deployment: 0 stowed, ramps to 1 over {ALPHA_RAMP_S * 1e3:g} ms after release"),
+        "v_x": ("vx", "m/s", "velocity, x (horizontal)"),
+        "v_y": ("vy", "m/s", "velocity, y (up)"),
+        "x": ("x", "m", "position, x (horizontal, from the payload's start)"),
+        "y": ("y", "m", "position, y (up, from the payload's start)"),
+    }
+    for k, (src, unit, name) in spec.items():
+        ds[k] = (("time", "s"), f[src][:nt], {"units": unit, "long_name": name})
+    ds["dT_dt"] = (
+        ("time", "s"),
+        rate,
+        {"units": "N/s", "long_name": f"tension rate, smoothed over {dtf * 1e3:.3g} ms (see docs/LUMPED_MODEL.md)"},
+    )
+    ds.attrs.update({"model": "lumped", "title": "chuteline lumped-mass line field"})
+    return ds
+
+
+def _summary(run: LumpedRun, fields: xr.Dataset) -> Summary:
+    prob = run.problem
+    cfg = prob.config
+    res = run.res
+    tapes = cfg.tapes
+    lines = cfg.lines
+    events = []
+    for i in range(tapes.count):
+        r = run.tape_rec[i]
+        reached = math.isfinite(r[K.TP_REACH])
+        events.append(
+            TapeEvent(
+                position_m=tapes.positions_m[i],
+                break_strength_N=tapes.break_strength_N[i],
+                t_reach_s=nan_to_none(r[K.TP_REACH]),
+                t_break_s=nan_to_none(r[K.TP_BREAK]),
+                peak_tension_N=float(r[K.TP_PEAK]) if reached else None,
+            )
+        )
+    broken = sum(1 for e in events if e.t_break_s is not None)
+    held = [i for i, e in enumerate(events) if e.t_reach_s is not None and e.t_break_s is None]
+    stagnated = bool(held)
+    stag_time = None
+    if stagnated:
+        r = run.tape_rec[held[0]]
+        stag_time = nan_to_none(r[K.TP_STOP]) or nan_to_none(r[K.TP_REACH])
+    t_st = nan_to_none(res[K.R_TSTRETCH])
+    dv = nan_to_none(res[K.R_DV])
+    mu = mass_per_length_kg_m(lines)
+    EA, BA, L = axial_stiffness_N(lines), internal_damping_Ns(lines), lines.length_m
+    warns: list[str] = []
+    snatch = snatch_t = s_pay = s_top = closed = eq9 = None
+    extra: dict = {}
+    if t_st is not None and not stagnated and dv is not None:
+        snatch = float(res[K.R_SNATCH])
+        snatch_t = float(res[K.R_SNATCH_T])
+        s_pay, s_top = float(res[K.R_SNATCH_PAY]), float(res[K.R_SNATCH_TOP])
+        m_eff = reduced_mass_kg(cfg.payload.mass_kg + cfg.pack.mass_kg, cfg.pilot_chute.mass_kg + mu * L)
+        k_l, c_l = EA / L, BA / L
+        closed = peak_total_force_N(dv, k_l, c_l, m_eff)
+        eq9 = paper_eq9_snatch_N(dv, lines.n_lines, k_l / lines.n_lines, m_eff, damping_ratio(k_l, c_l, m_eff))
+        extra["first_snatch_peak_N"] = float(res[K.R_SNATCH1])
+        extra["first_snatch_peak_time_s"] = float(res[K.R_SNATCH1_T])
+        extra["snatch_over_closed_form"] = float(res[K.R_SNATCH1]) / closed if closed else None
+        extra["snatch_location_s"] = float(prob.s[int(res[K.R_SNATCH_J])] + 0.5 * (prob.s[1] - prob.s[0]))
+    elif t_st is None and not stagnated:
+        warns.append(
+            f"the line did not stretch by solver.t_end_s = {cfg.solver.t_end_s} s and no tape holds "
+            "it: extraction is stalled or slow (pack.friction_N against the pilot-chute drag)"
+        )
+    # largest loading rate in the field
+    rate = fields["dT_dt"].values
+    if np.isfinite(rate).any():
+        q = int(np.nanargmax(rate))
+        it, js = np.unravel_index(q, rate.shape)
+        extra["max_dT_dt_N_s"] = float(rate[it, js])
+        extra["max_dT_dt_s"] = float(prob.s[js])
+        extra["max_dT_dt_time_s"] = float(fields["time"].values[it])
+    t_max = float(res[K.R_TMAX])
+    t_line, strain, margin, w2 = strength_checks(cfg, t_max)
+    warns += w2
+    extra.update(
+        {
+            "n_nodes": prob.n,
+            "dt_s": prob.dt_s,
+            "dt_limit_s": prob.dt_limit_s,
+            "max_tension_time_s": float(res[K.R_TMAX_T]),
+            "max_tension_s": float(prob.s[int(res[K.R_TMAX_J])] + 0.5 * (prob.s[1] - prob.s[0])),
+            "kernel_wall_s": run.wall_s,
+        }
+    )
+    ts = run.ts[~np.isnan(run.ts[:, K.TS_T])]
+    last = ts[-1]
+    e_in = ts[0, K.TS_KE] + ts[0, K.TS_EEL] + last[K.TS_WG] + last[K.TS_WDRIVE]
+    e_out = last[K.TS_KE] + last[K.TS_EEL] + last[K.TS_DDAMP] + last[K.TS_DDRAG] + last[K.TS_DFRIC] + last[K.TS_DPICK]
+    extra["energy_residual_J"] = float(e_out - e_in)
+    extra["dissipated_J"] = {
+        "damping": float(last[K.TS_DDAMP]),
+        "drag": float(last[K.TS_DDRAG]),
+        "friction": float(last[K.TS_DFRIC]),
+        "pickup": float(last[K.TS_DPICK]),
+    }
+    return Summary(
+        model="lumped",
+        extraction_time_s=None if stagnated else t_st,
+        straightening_dv_m_s=None if stagnated else dv,
+        snatch_load_N=snatch,
+        snatch_time_s=snatch_t,
+        snatch_load_payload_end_N=s_pay,
+        snatch_load_pilot_end_N=s_top,
+        snatch_closed_form_N=closed,
+        snatch_paper_eq9_N=eq9,
+        peak_inflation_tension_N=float(res[K.R_PINF]),
+        peak_inflation_time_s=float(res[K.R_PINF_T]),
+        stagnated=stagnated,
+        stagnation_time_s=stag_time,
+        tapes_total=tapes.count,
+        tapes_broken=broken,
+        tapes=tuple(events),
+        max_tension_N=t_max,
+        max_line_tension_N=t_line,
+        max_line_strain=strain,
+        line_strength_margin=margin,
+        warnings=tuple(warns),
+        extra=extra,
+    )
+
+
+def result_from_run(run: LumpedRun) -> SimulationResult:
+    """Summary, time series and field of a finished run."""
+    fields = fields_dataset(run)
+    summary = _summary(run, fields)
+    return SimulationResult(
+        config=run.problem.config, summary=summary, timeseries=timeseries_dataset(run), fields=fields
+    )
+
+
+def simulate_lumped(config: Config) -> SimulationResult:
+    """Run the lumped-mass line model of MODEL.md section 5.
+
+    Parameters
+    ----------
+    config
+        The resolved parameters (``lumped.*`` for the node count, step and field output).
+
+    Returns
+    -------
+    SimulationResult
+        Summary (the reduced model's keys, events from the field, plus ``extra``: the largest
+        dT/dt with its s and time, the first snatch peak, step, budgets), the time series
+        (dim time) and the field (dims time, s).
+
+    Raises
+    ------
+    ConfigError
+        Bad node count, tapes off the line or two on one node, a step above the stability limit.
+    SimulationError
+        The run went unstable (NaN or energy blow-up); nothing is returned.
+    """
+    return result_from_run(run_problem(build_problem(config)))
+
+
+def taut_line_problem(
+    *,
+    EA_N: float,
+    mu_kg_m: float,
+    length_m: float,
+    n: int,
+    m_end_kg: float,
+    m_body_kg: float | None,
+    dv_m_s: float,
+    t_end_s: float,
+    BA_Ns: float = 0.0,
+    onset_s: float = 0.0,
+    dt_safety: float = 0.5,
+    field_dt_s: float | None = None,
+) -> LumpedProblem:
+    """A straight, taut, unstressed line for the textbook checks (MODEL.md section 5).
+
+    The line lies along +y from node 0 (the body) to node n-1, all of it out of the pack and
+    elastic, at rest; node n-1 carries ``m_end_kg`` (plus half a segment). The body (node 0)
+    either is a free mass ``m_body_kg`` starting at -dv along the line (a sudden onset), or,
+    with ``m_body_kg=None``, is driven at -dv S(t / onset_s) (S the smoothstep; a step if
+    onset_s = 0). No gravity, no drag, no friction. The step is ``dt_safety`` times the
+    stability limit of :func:`stability_limit_s` for damping ``BA_Ns``.
+    """
+    cfg = Config()
+    s = np.linspace(0.0, 1.0, n)
+    l0 = np.full(n - 1, length_m / (n - 1))
+    m_node = np.zeros(n)
+    m_node[:-1] += 0.5 * mu_kg_m * l0
+    m_node[1:] += 0.5 * mu_kg_m * l0
+    m_node[-1] += m_end_kg
+    y = np.concatenate([[0.0], np.cumsum(l0)])
+    drive = m_body_kg is None
+    p = np.zeros(K.N_PAR)
+    p[K.P_EA] = EA_N
+    p[K.P_BA] = BA_Ns
+    p[K.P_MBODY] = 1.0 if drive else m_body_kg
+    p[K.P_RAMP] = 1.0
+    p[K.P_SIGMA] = 1.0
+    p[K.P_TF] = 1.0
+    p[K.P_L] = length_m
+    p[K.P_EX] = 0.0
+    p[K.P_EY] = -1.0
+    p[K.P_TWIN] = -1.0
+    p[K.P_BLOWUP] = BLOWUP_FACTOR
+    p[K.P_SNWIN] = t_end_s
+    p[K.P_TAUT0] = 1.0
+    if drive:
+        p[K.P_DRIVE] = 1.0
+        p[K.P_DRIVE_DVY] = -dv_m_s
+        p[K.P_DRIVE_T] = onset_s
+    lim = stability_limit_s(m_node, l0, EA_N, BA_Ns)
+    n_steps = max(1, math.ceil(t_end_s / (dt_safety * lim)))
+    dt = t_end_s / n_steps
+    vy0 = np.zeros(n)
+    return LumpedProblem(
+        config=cfg,
+        p=p,
+        s=s,
+        m_node=m_node,
+        l0=l0,
+        offx=np.zeros(n),
+        offy=np.zeros(n),
+        hold=np.zeros(n),
+        tape_of_node=np.full(n, -1, dtype=np.int64),
+        x0=np.zeros(n),
+        y0=y,
+        vx0=np.zeros(n),
+        vy0=vy0,
+        body_v0=(0.0, 0.0 if drive else -dv_m_s),
+        mi0=1,
+        dt_s=dt,
+        dt_limit_s=lim,
+        t_end_s=t_end_s,
+        ts_dt_s=dt,
+        field_dt_s=field_dt_s if field_dt_s is not None else dt,
+    )
+
+
+def with_changes(prob: LumpedProblem, **params: float) -> LumpedProblem:
+    """A copy of a problem with kernel parameters changed by name (e.g. ``RHO=0.0``)."""
+    p = prob.p.copy()
+    for k, v in params.items():
+        p[getattr(K, "P_" + k)] = v
+    return dataclasses.replace(prob, p=p)

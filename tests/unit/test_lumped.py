@@ -1,0 +1,327 @@
+"""Verification of the lumped-mass line model (issue 3, MODEL.md section 5)."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from chuteline.config import Config, load_config
+from chuteline.continuous_line import snatch_characteristics
+from chuteline.errors import ConfigError, SimulationError
+from chuteline.line_bundle import axial_stiffness_N, mass_per_length_kg_m
+from chuteline.models import lumped as LM
+from chuteline.models._lumped_kernel import R_SNATCH
+from chuteline.models.lumped import (
+    build_problem,
+    effective_damping_Ns,
+    run_problem,
+    simulate_lumped,
+    stability_limit_s,
+    taut_line_problem,
+    with_changes,
+)
+from chuteline.models.reduced import simulate_reduced
+
+# the default line bundle (EA, mu from chuteline.line_bundle's defaults)
+CFG = Config()
+EA = axial_stiffness_N(CFG.lines)
+MU = mass_per_length_kg_m(CFG.lines)
+L = CFG.lines.length_m
+C_WAVE = math.sqrt(EA / MU)
+Z = math.sqrt(EA * MU)
+TAU = L / C_WAVE
+
+
+def default_ba(n: int) -> float:
+    return effective_damping_Ns(CFG, L / (n - 1))
+
+
+def peak_tension(n, m_end, dv, t_end, ba, onset, m_body=None):
+    prob = taut_line_problem(
+        EA_N=EA, mu_kg_m=MU, length_m=L, n=n, m_end_kg=m_end, m_body_kg=m_body, dv_m_s=dv,
+        t_end_s=t_end, BA_Ns=ba, onset_s=onset, field_dt_s=t_end,
+    )  # fmt: skip
+    return run_problem(prob).res[R_SNATCH]
+
+
+# ---------------------------------------------------------------- textbook checks
+
+
+def test_elastic_wave_speed_and_impact_tension():
+    """A taut line fixed at the far end, its near end pulled suddenly at v (n = 200)."""
+    n, v = 200, 5.0
+    prob = taut_line_problem(
+        EA_N=EA, mu_kg_m=MU, length_m=L, n=n, m_end_kg=1e9, m_body_kg=None, dv_m_s=v,
+        t_end_s=1.8 * TAU, BA_Ns=default_ba(n), onset_s=0.0, field_dt_s=TAU / 500,
+    )  # fmt: skip
+    run = run_problem(prob)
+    f = LM.fields_dataset(run)
+    t = f["time"].values
+    T = f["tension_N"].values
+    plateau = v * Z
+    arrivals = []
+    for s_at in (0.25, 0.75):
+        i = int(round(s_at * (n - 1)))
+        k = int(np.argmax(T[:, i] >= 0.5 * plateau))
+        arrivals.append(t[k])
+    speed = 0.5 * L / (arrivals[1] - arrivals[0])
+    assert speed == pytest.approx(C_WAVE, rel=0.02)
+    # plateau behind the front, before the reflection from the fixed end comes back
+    i = int(round(0.25 * (n - 1)))
+    window = (t > 0.5 * TAU) & (t < 1.6 * TAU)
+    assert np.mean(T[window, i]) == pytest.approx(plateau, rel=0.03)
+
+
+def test_momentum_conserved_through_releases_and_breaks():
+    """No gravity, no drag; the pilot chute 30 m/s slower; tapes on: momentum to 1e-9."""
+    cfg = load_config(
+        "paper-tapes6",
+        ["flight.g_m_s2=0", "pack.friction_N=20", "tapes.break_strength_N=80", "solver.t_end_s=1.5"],
+    )
+    prob = with_changes(build_problem(cfg), RHO=0.0, FT=0.0, FN=0.0)
+    vy0 = prob.vy0.copy()
+    vy0[-1] += 30.0  # falling: +y is slower
+    prob = dataclasses.replace(prob, vy0=vy0)
+    res = LM.result_from_run(run_problem(prob))
+    s = res.summary
+    assert s.extraction_time_s is not None, "the line must snap taut for the test to mean anything"
+    assert s.tapes_broken == cfg.tapes.count
+    ts = res.timeseries
+    px, py = ts["momentum_x_kg_m_s"].values, ts["momentum_y_kg_m_s"].values
+    assert np.max(np.abs(ts["external_impulse_y_N_s"].values)) == 0.0
+    p0 = math.hypot(px[0], py[0])
+    drift = np.max(np.hypot(px - px[0], py - py[0]))
+    assert drift / p0 < 1e-9
+    # and relative to the momentum the line exchanged (pilot chute 30 m/s)
+    assert drift / (cfg.pilot_chute.mass_kg * 30.0) < 1e-9
+    # the tapes really took load (releases and breaks happened under tension)
+    assert all(e.peak_tension_N is not None and e.peak_tension_N >= 80.0 for e in s.tapes)
+
+
+@pytest.fixture(scope="module")
+def tapes6_short():
+    return simulate_lumped(load_config("paper-tapes6", ["solver.t_end_s=1.4"]))
+
+
+def test_energy_balance_everything_on(tapes6_short):
+    """kinetic + elastic + dissipated (damping, drag, friction, pickup) = work of gravity."""
+    ts = tapes6_short.timeseries
+    gained = (ts["kinetic_J"] + ts["elastic_J"] - ts["kinetic_J"][0] - ts["elastic_J"][0]).values
+    lost = (ts["damping_J"] + ts["drag_J"] + ts["friction_J"] + ts["pickup_J"]).values
+    wg = ts["work_gravity_J"].values
+    resid = gained + lost - wg
+    assert abs(resid[-1]) < 0.01 * wg[-1]
+    # stricter: within 1 % of what the line itself dissipated (drag, mostly the pilot
+    # chute's, is 10 x larger and would hide a missing term)
+    own = (ts["damping_J"] + ts["friction_J"] + ts["pickup_J"]).values
+    assert np.max(np.abs(resid)) < 0.01 * own[-1]
+    assert ts["friction_J"].values[-1] > 0 and ts["pickup_J"].values[-1] > 0
+
+
+# ---------------------------------------------------------------- snatch of a line with mass
+
+
+@pytest.mark.parametrize("ratio", [0.01, 0.1])
+def test_snatch_smooth_onset_matches_characteristics(ratio):
+    """Damping off, relative velocity ramped over 3 transits: the exact peak within 3 %."""
+    m_end = MU * L / ratio
+    dv = 10.0
+    t_end = 1.6 * 0.5 * math.pi * math.sqrt(m_end * L / EA)
+    exact = snatch_characteristics(EA, MU, L, None, m_end, dv, t_end, onset_s=3 * TAU, n_per_transit=800)
+    errs = [abs(peak_tension(n, m_end, dv, t_end, 0.0, 3 * TAU) / exact.peak_N - 1) for n in (50, 200)]
+    assert errs[1] < 0.03
+    assert errs[1] <= errs[0]
+
+
+def test_sudden_onset_undamped_overshoots_and_does_not_converge():
+    ratio, dv = 0.1, 10.0
+    m_end = MU * L / ratio
+    t_end = 1.6 * 0.5 * math.pi * math.sqrt(m_end * L / EA)
+    exact = snatch_characteristics(EA, MU, L, None, m_end, dv, t_end, n_per_transit=800).peak_N
+    over = [peak_tension(n, m_end, dv, t_end, 0.0, 0.0) / exact - 1 for n in (50, 100, 200)]
+    assert min(over) > 0.05  # dispersive ringing at the front
+    assert over[2] >= over[0]  # refining does not help
+
+
+def test_sudden_onset_peak_converges_at_default_damping():
+    ratio, dv = 0.01, 10.0
+    m_end = MU * L / ratio
+    t_end = 1.6 * 0.5 * math.pi * math.sqrt(m_end * L / EA)
+    peaks = [peak_tension(n, m_end, dv, t_end, default_ba(n), 0.0) for n in (50, 100, 200, 400)]
+    d = np.abs(np.diff(peaks)) / peaks[-1]
+    assert d[2] < d[1] < d[0]
+    assert d[2] < 0.01
+    exact = snatch_characteristics(EA, MU, L, None, m_end, dv, t_end, n_per_transit=800).peak_N
+    assert peaks[-1] == pytest.approx(exact, rel=0.03)  # the damping takes little off the peak
+
+
+# ---------------------------------------------------------------- convergence and stability
+
+
+def test_convergence_in_nodes_and_step():
+    out = {}
+    for n, safety in ((122, 0.5), (244, 0.5), (122, 0.25)):
+        s = simulate_lumped(
+            load_config("paper-tapes6", [f"lumped.n_nodes={n}", f"lumped.dt_safety={safety}", "solver.t_end_s=1.2"])
+        ).summary
+        out[(n, safety)] = (s.extraction_time_s, s.snatch_load_N)
+    (t1, f1), (t2, f2), (t3, f3) = out[(122, 0.5)], out[(244, 0.5)], out[(122, 0.25)]
+    assert abs(t2 / t1 - 1) < 0.01
+    assert abs(f2 / f1 - 1) < 0.03
+    assert abs(t3 / t1 - 1) < 0.005
+    assert abs(f3 / f1 - 1) < 0.005
+
+
+def _chain_energy(x, v, m, k):
+    return 0.5 * np.sum(m * v * v) + 0.5 * np.sum(k * np.diff(np.concatenate([[0.0], x, [0.0]])) ** 2)
+
+
+def _rk2_chain(n, dt, steps, c_seg, rng):
+    """Explicit RK2 (Heun) on the linear chain of the line, both ends fixed; energy growth."""
+    l0 = L / (n - 1)
+    m = np.full(n - 2, MU * l0)
+    k = EA / l0
+
+    def acc(x, v):
+        xe = np.concatenate([[0.0], x, [0.0]])
+        ve = np.concatenate([[0.0], v, [0.0]])
+        f = k * (xe[2:] - 2 * xe[1:-1] + xe[:-2]) + c_seg * (ve[2:] - 2 * ve[1:-1] + ve[:-2])
+        return f / m
+
+    x = 1e-4 * rng.standard_normal(n - 2)
+    v = np.zeros(n - 2)
+    e0 = _chain_energy(x, v, m, k)
+    for _ in range(steps):
+        a1 = acc(x, v)
+        x1, v1 = x + dt * v, v + dt * a1
+        a2 = acc(x1, v1)
+        x, v = x + 0.5 * dt * (v + v1), v + 0.5 * dt * (a1 + a2)
+        if not np.isfinite(x).all():
+            return math.inf
+    return _chain_energy(x, v, m, k) / e0
+
+
+def test_symplectic_step_stable_where_rk2_blows_up():
+    n = 122
+    l0 = L / (n - 1)
+    ba = default_ba(n)
+    period = math.pi * l0 / C_WAVE  # the segment period of MODEL.md section 5
+    m_node = np.full(n, MU * l0)
+    dt_default = 0.5 * stability_limit_s(m_node, np.full(n - 1, l0), EA, ba)
+    rng = np.random.default_rng(1)
+    # explicit RK2 with the line's own damping BA: blows up at a tenth of the segment period
+    # (and at our step, which is longer), is fine at a twentieth
+    c_line = CFG.lines.damping_BA_Ns * CFG.lines.n_lines / l0
+    assert _rk2_chain(n, period / 10, 3000, c_line, rng) > 1e6
+    assert _rk2_chain(n, dt_default, 3000, c_line, rng) > 1e6
+    assert _rk2_chain(n, period / 20, 3000, c_line, rng) < 1.0
+    assert dt_default > period / 10
+    # the production kernel at its default step, pre-stretched line (all segments taut),
+    # every mode excited, no damping at all: energy stays bounded (symplectic)
+    prob = taut_line_problem(
+        EA_N=EA, mu_kg_m=MU, length_m=L, n=n, m_end_kg=1e9, m_body_kg=None, dv_m_s=0.0,
+        t_end_s=4000 * dt_default, BA_Ns=0.0, field_dt_s=1.0,
+    )  # fmt: skip
+    prob = dataclasses.replace(
+        prob,
+        dt_s=dt_default,
+        y0=prob.y0 * 1.01,
+        vy0=0.05 * rng.standard_normal(n) * (np.arange(n) > 0),
+    )
+    ts = LM.timeseries_dataset(run_problem(prob))
+    # energy of the perturbation: the uniform pre-strain's elastic energy is a constant
+    # (fixed ends: the perturbation changes no total length, so no cross term)
+    e_static = ts["elastic_J"].values[0]
+    e = (ts["kinetic_J"] + ts["elastic_J"]).values - e_static
+    assert np.all(np.isfinite(e))
+    assert 0.5 < e.min() / e[0] and e.max() / e[0] < 1.5
+
+
+# ---------------------------------------------------------------- tapes, stagnation, events
+
+
+def test_strong_tape_keeps_its_node_and_stagnates():
+    ov = ["tapes.positions_m=[6.9]", "tapes.break_strength_N=1.0e6", "solver.t_end_s=1.5"]
+    cfg = load_config("paper-tapes6", ov)
+    res = simulate_lumped(cfg)
+    s = res.summary
+    e = s.tapes[0]
+    assert e.t_reach_s is not None and e.t_break_s is None
+    assert s.stagnated and s.stagnation_time_s is not None and s.stagnation_time_s >= e.t_reach_s
+    assert s.extraction_time_s is None and s.straightening_dv_m_s is None and s.snatch_load_N is None
+    # the tape's node and everything below it never left the pack
+    j = LM.tape_nodes(cfg, res.fields.sizes["s"])[0]
+    assert np.all(res.fields["alpha"].values[:, : j + 1] == 0.0)
+    assert e.peak_tension_N < 1.0e6
+    # same verdict as the reduced model
+    assert simulate_reduced(cfg).summary.stagnated
+
+
+def test_summary_keys_fields_and_units(tapes6_short):
+    res = tapes6_short
+    red = simulate_reduced(load_config("paper-tapes6", ["solver.t_end_s=1.4"]))
+    assert set(red.summary_dict()) - {"release_loss_J", "stages"} <= set(res.summary_dict())
+    assert set(red.timeseries.data_vars) - {"stage"} <= set(res.timeseries.data_vars)
+    f = res.fields
+    assert f["tension_N"].dims == ("time", "s")
+    assert f["s"].values[0] == 0.0 and f["s"].values[-1] == 1.0
+    for name in ("tension_N", "alpha", "v_x", "v_y", "x", "y", "dT_dt"):
+        assert "units" in f[name].attrs
+    for name in res.timeseries.data_vars:
+        assert "units" in res.timeseries[name].attrs
+    a = f["alpha"].values
+    assert a.min() >= 0.0 and a.max() <= 1.0
+    assert np.all(np.diff(a, axis=0) >= 0)  # deployment never reverses
+    s = res.summary
+    assert s.tapes_broken == 6 and not s.stagnated
+    assert s.snatch_load_N >= max(s.snatch_load_payload_end_N, s.snatch_load_pilot_end_N)
+    assert {"max_dT_dt_N_s", "max_dT_dt_s", "max_dT_dt_time_s"} <= set(s.extra)
+    # the tapes break in order, each after it was reached
+    times = [(e.t_reach_s, e.t_break_s) for e in s.tapes]
+    assert all(r <= b for r, b in times)
+    assert all(b1 < r2 for (_, b1), (r2, _) in zip(times, times[1:], strict=False))
+    # extracted length reaches the line length at stretch
+    ts = res.timeseries
+    assert float(ts["extracted_length_m"].sel(time=s.extraction_time_s + 0.01, method="nearest")) == pytest.approx(L)
+
+
+def test_default_node_counts():
+    assert LM.default_n_nodes(load_config("paper-tapes6")) == 122
+    assert LM.default_n_nodes(load_config("paper-notape")) == 100
+
+
+# ---------------------------------------------------------------- bad input
+
+
+def test_bad_input_messages_name_the_field():
+    with pytest.raises(ConfigError, match="lumped.n_nodes"):
+        load_config("paper-tapes6", ["lumped.n_nodes=9"])
+    with pytest.raises(ConfigError, match=r"lumped\.dt_s .*stability limit"):
+        build_problem(load_config("paper-tapes6", ["lumped.dt_s=0.01"]))
+    with pytest.raises(ConfigError, match="tapes.positions_m"):
+        load_config("paper-tapes6", ["tapes.positions_m=[3.4, 30.0]", "tapes.break_strength_N=1500"])
+    with pytest.raises(ConfigError, match=r"tapes\.positions_m\[0\].*same node"):
+        build_problem(load_config("paper-tapes6", ["tapes.positions_m=[10.1, 10.15]", "tapes.break_strength_N=1500"]))
+
+
+def test_unstable_step_stops_with_a_clear_error():
+    prob = build_problem(load_config("paper-tapes6", ["solver.t_end_s=0.3"]))
+    prob = dataclasses.replace(prob, dt_s=3.0 * prob.dt_limit_s)
+    with pytest.raises(SimulationError, match=r"unstable.*lumped\.dt_safety"):
+        run_problem(prob)
+
+
+def test_cli_exit_2_for_a_step_above_the_limit(tmp_path):
+    r = subprocess.run(
+        [sys.executable, "-m", "chuteline.cli", "simulate", "paper-tapes6", "--model", "lumped",
+         "--out", str(tmp_path / "o"), "--set", "lumped.dt_s=0.01"],
+        capture_output=True, text=True, timeout=300,
+    )  # fmt: skip
+    assert r.returncode == 2
+    assert "lumped.dt_s" in r.stderr and "stability limit" in r.stderr
+    assert not (tmp_path / "o").exists()

@@ -73,6 +73,17 @@ class Lumped(Params):
     )
     dt_safety: float = Field(0.5, gt=0, le=1, description="fraction of the stability limit used for the default step")
     output_dt_s: float = Field(1e-3, gt=0, le=0.1, description="time step of the written field, s")
+    numerical_damping_ratio: float = Field(
+        0.1,
+        ge=0,
+        le=2,
+        description="extra damping ratio of the chain's highest mode, zeta_num: the segments get "
+        "BA + zeta_num l_seg sqrt(EA mu), which vanishes as l_seg -> 0 (MoorDyn's damping-ratio "
+        "form of BA). It suppresses the dispersive overshoot of a lumped line at a sudden wave "
+        "front (MODEL.md section 5). 0.1: the paper-tapes6 snatch changes by 0.7 % from 122 to "
+        "244 nodes and by 0.24 % when the step is halved (4.0 % and 0.6 % with 0; "
+        "docs/LUMPED_MODEL.md); 0 leaves the line's damping alone",
+    )
 
 
 class Config(Params):

@@ -160,3 +160,31 @@ def test_read_trace_checks_columns_and_window(tmp_path):
     tr = read_trace(spec.trace, tmp_path)
     np.testing.assert_allclose(tr.t_s, [0.501, 0.502, 0.503])
     assert tr.window_s == pytest.approx(0.001) and not tr.sigma_given
+
+
+def test_calibrate_command_writes_config_and_report(tmp_path):
+    import json
+
+    from typer.testing import CliRunner
+
+    from chuteline.sweep.cli import app
+
+    spec = tmp_path / "cal.yaml"
+    spec.write_text(
+        "base: paper-tapes6\n"
+        "parameters:\n  pack.friction_N: {initial: 420.0, low: 100.0, high: 700.0}\n"
+        "targets:\n  extraction_time_s: {value: 1.0415, sigma: 0.002}\n"
+        "  tapes[5].t_break_s: {value: 0.9143, sigma: 0.002}\n"
+    )
+    out = tmp_path / "out"
+    r = CliRunner().invoke(app, ["calibrate", str(spec), "--out", str(out)])
+    assert r.exit_code == 0, r.output
+    assert "pack.friction_N" in r.output and "tapes[5].t_break_s" in r.output
+    rep = json.loads((out / "calibration.json").read_text())
+    assert rep["parameters"]["pack.friction_N"]["value"] == pytest.approx(390.0, abs=2.0)
+    assert load_config(out / "calibrated.yaml").pack.friction_N == pytest.approx(
+        rep["parameters"]["pack.friction_N"]["value"]
+    )
+    spec.write_text("base: paper-tapes6\nparameters: {pack.friction_N: {}}\ntargetz: {}\n")
+    bad = CliRunner().invoke(app, ["calibrate", str(spec), "--out", str(tmp_path / "o2")])
+    assert bad.exit_code == 2 and not (tmp_path / "o2").exists()

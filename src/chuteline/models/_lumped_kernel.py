@@ -177,8 +177,9 @@ def _tension(dx, dy, dvx, dvy, rest, ea, ba, inv_l0):
     """
     ln = math.sqrt(dx * dx + dy * dy)
     if ln > 0.0:
-        ux = dx / ln
-        uy = dy / ln
+        il = 1.0 / ln
+        ux = dx * il
+        uy = dy * il
     else:
         ux = 0.0
         uy = 0.0

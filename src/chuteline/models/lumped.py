@@ -20,20 +20,27 @@ Pilot chute (MODEL.md section 3, paper eq. 5-6)
     D_pc = -0.5 rho CdS(t) |v| v on node n-1; payload drag -0.5 rho CdS_pay |v| v on the body.
 Gravity
     m g on every node and on the body (g along -y).
-Pack
-    Stowed nodes sit on the stowage geometry (:mod:`chuteline.stowage`) and move with the
-    body. The lowest free node is *in the mouth*: the line between it and the last stowed
-    node is passing through the mouth, and the pack friction F_fric (``pack.friction_N``,
-    ``pack.friction_law``) acts on it as Coulomb friction against its velocity relative to
-    the pack while it pays out, with the reaction on the body. It holds the line still
-    (static friction up to F_fric, as the reduced model's ``stick`` stage) and resists
-    extraction with F_fric while it slides (the reduced model's substage A).
-Release
-    The stowed node at the mouth leaves the body when the tension of the segment above it
-    exceeds its holding force: F_break if a tape sits at it (the tape breaks), else 0 (loose
-    line in the pack leaves as soon as it is pulled taut; its resistance is the friction
-    above). Its mass leaves the body at the body's velocity, so momentum and energy are
-    continuous. Node 0 never leaves: its segment turning taut is line stretch.
+Pack: the line still stowed, and the mouth (MODEL.md section 5; docs/LUMPED_MODEL.md)
+    Stowed nodes ride with the body. Where each lies in the pack (the Z-fold and the two
+    straight runs, :mod:`chuteline.stowage`) is output; for the forces the stowed line sits at
+    the mouth M (node 0's point), as the reduced model's pack does. The lowest free node mi
+    is *in the mouth*; the segment from M to it, the *junction*, is the line being drawn out:
+    while its chord c is shorter than l0 + F / k it is not elastic, and
+    - the pack friction F (``pack.friction_N``, ``pack.friction_law``) acts on node mi along
+      the junction, against the pay-out, reaction on the body: Coulomb, so it holds the line
+      still up to F (the reduced model's ``stick`` stage) and resists with F while the line
+      slides (substage A); its work is F per metre paid out at any node count;
+    - node mi takes up (accretes) the drawn line, mass m_{mi-1} dc / l0, which arrives at
+      the body's velocity: the momentum flux mu v_rel^2 of the reduced model, with its energy
+      loss (``pickup_J``).
+Release (the node at the mouth against its holding force)
+    At c = l0 + F / k the drawn segment carries exactly F elastically, the holding force of
+    plain line: node mi-1 is spawned on the junction with the accreted mass and node mi's
+    velocity (momentum, position and tension continuous, no impact), and the next segment is
+    drawn. Where a tape holds node mi-1 the junction stays elastic instead, and the tape
+    breaks when its tension reaches F_break (then the node is spawned at M). Node 0 never
+    leaves: its junction turning elastic is line stretch. No force is ever scaled without
+    its reaction, so momentum is conserved to round-off.
 
 Integrator (:mod:`chuteline.models._lumped_kernel`): symplectic Euler (kick-drift, the
 velocity-dependent forces from the previous half step, the friction implicit), fixed step.
@@ -95,9 +102,9 @@ class LumpedProblem:
     s: np.ndarray  # normalised arc length of the nodes
     m_node: np.ndarray  # node masses, kg (node 0's is part of the body)
     l0: np.ndarray  # segment rest lengths, m
-    offx: np.ndarray  # stowed offsets from node 0, world frame, m
+    offx: np.ndarray  # where each stowed node lies, from node 0, world frame, m (output)
     offy: np.ndarray
-    hold: np.ndarray  # holding force of each node while stowed, N
+    hold: np.ndarray  # F_break of a tape at the node, N (0: plain line, held by the friction)
     tape_of_node: np.ndarray  # tape index at each node, -1 if none
     x0: np.ndarray  # initial node states, m and m/s
     y0: np.ndarray
@@ -422,9 +429,7 @@ def timeseries_dataset(run: LumpedRun) -> xr.Dataset:
         "tension_pack_mouth_N": ts[:, K.TS_TMOUTH],
         "cds_m2": ts[:, K.TS_CDS],
     }
-    ds = xr.Dataset(coords={"time": ("time", ts[:, K.TS_T], {"units": "s", "long_name": "time"})})
-    for k, (unit, name) in _TS_UNITS.items():
-        ds[k] = ("time", data[k], {"units": unit, "long_name": name})
+    dv = {k: ("time", data[k], {"units": unit, "long_name": name}) for k, (unit, name) in _TS_UNITS.items()}
     extra = {
         "payload_x_m": (K.TS_BX, "m", "payload (node 0) x, horizontal"),
         "payload_y_m": (K.TS_BY, "m", "payload (node 0) y, up"),
@@ -450,9 +455,12 @@ def timeseries_dataset(run: LumpedRun) -> xr.Dataset:
         "mouth_node": (K.TS_MI, "1", "index of the lowest free node (the node in the mouth)"),
     }
     for k, (col, unit, name) in extra.items():
-        ds[k] = ("time", ts[:, col], {"units": unit, "long_name": name})
-    ds.attrs.update({"model": "lumped", "title": "chuteline lumped-mass line model"})
-    return ds
+        dv[k] = ("time", ts[:, col], {"units": unit, "long_name": name})
+    return xr.Dataset(
+        dv,
+        coords={"time": ("time", ts[:, K.TS_T], {"units": "s", "long_name": "time"})},
+        attrs={"model": "lumped", "title": "chuteline lumped-mass line model"},
+    )
 
 
 def fields_dataset(run: LumpedRun) -> xr.Dataset:
@@ -471,12 +479,6 @@ def fields_dataset(run: LumpedRun) -> xr.Dataset:
     rate = np.full_like(tm, np.nan)
     if nt > 2:
         rate[1:-1] = (tm[2:] - tm[1:-1]) / dtf
-    ds = xr.Dataset(
-        coords={
-            "time": ("time", run.t_field, {"units": "s", "long_name": "time"}),
-            "s": ("s", run.problem.s, {"units": "1", "long_name": "normalised arc length, 0 payload, 1 pilot chute"}),
-        }
-    )
     spec = {
         "tension_N": ("T", "N", "bundle tension at the node (mean of the adjacent segments)"),
         "alpha": ("alpha", "1", f"deployment: 0 stowed, ramps to 1 over {ALPHA_RAMP_S * 1e3:g} ms after release"),
@@ -485,15 +487,17 @@ def fields_dataset(run: LumpedRun) -> xr.Dataset:
         "x": ("x", "m", "position, x (horizontal, from the payload's start)"),
         "y": ("y", "m", "position, y (up, from the payload's start)"),
     }
-    for k, (src, unit, name) in spec.items():
-        ds[k] = (("time", "s"), f[src][:nt], {"units": unit, "long_name": name})
-    ds["dT_dt"] = (
+    dv = {k: (("time", "s"), f[src][:nt], {"units": unit, "long_name": name}) for k, (src, unit, name) in spec.items()}
+    dv["dT_dt"] = (
         ("time", "s"),
         rate,
         {"units": "N/s", "long_name": f"tension rate, smoothed over {dtf * 1e3:.3g} ms (see docs/LUMPED_MODEL.md)"},
     )
-    ds.attrs.update({"model": "lumped", "title": "chuteline lumped-mass line field"})
-    return ds
+    coords = {
+        "time": ("time", run.t_field, {"units": "s", "long_name": "time"}),
+        "s": ("s", run.problem.s, {"units": "1", "long_name": "normalised arc length, 0 payload, 1 pilot chute"}),
+    }
+    return xr.Dataset(dv, coords=coords, attrs={"model": "lumped", "title": "chuteline lumped-mass line field"})
 
 
 def _summary(run: LumpedRun, fields: xr.Dataset) -> Summary:

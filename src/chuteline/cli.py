@@ -144,6 +144,12 @@ app.command("train", help="Train the surrogate on solver fields (resumable, seed
 app.command("query", help="Ask a trained surrogate for alpha, tension_N and v_y at (t, s).")(query_cmd)
 app.command("evaluate", help="Held-out accuracy of a surrogate (the paper's Table 4 metrics).")(evaluate_cmd)
 
+# sweeps, Monte Carlo and calibration (dask is imported only when a sweep runs)
+from chuteline.sweep.cli import calibrate_cmd, sweep_cmd  # noqa: E402
+
+app.command("sweep", help="Grid or Monte Carlo sweep on Dask; Parquet table, percentiles, histograms.")(sweep_cmd)
+app.command("calibrate", help="Fit unknown parameters to scalar targets or a tension trace.")(calibrate_cmd)
+
 
 def main() -> None:
     """Entry point of the ``chuteline`` command."""

@@ -117,7 +117,8 @@ def build_report(out: str | Path, console: Console | None = None, models: list[s
             "(it reports the model's peak inflation 0.02 s early and line stretch 0.01 s early). We "
             "cannot reproduce that comparison. A user with a measured trace fits the unknown "
             "parameters to it instead: `chuteline calibrate SPEC.yaml` with a CSV of (t, tension_N) "
-            "at the pilot-chute end (docs/SWEEPS.md, when that command is installed).",
+            "at the pilot-chute end (docs/SWEEPS.md; `examples/calibrate_trace.yaml` recovers known "
+            "parameters from a synthetic noisy trace).",
             "",
         )
         (tmp / "REPRODUCTION.md").write_text("\n".join(d.lines) + "\n")

@@ -348,12 +348,16 @@ def _tape_count(d: _Doc, P: dict, studies: dict, models: list[str], figdir: Path
 
 
 def _particles(d: _Doc, P: dict, models: list[str], figdir: Path, console: Console) -> None:
-    p9 = P["particles_no_tape_fig9"]
-    d("## Fig. 9 and 10: force analysis of particles", "")
+    p9, p10 = P["particles_no_tape_fig9"], P["particles_tapes_fig10"]
+    d(
+        "## Fig. 9 and 10: force analysis of particles",
+        "",
+        "`chuteline study particles --model lumped --out DIR` (a field model only).",
+        "",
+    )
     rows = []
     for model in models:
-        r = simulate(load_config("paper-notape"), model)
-        s = r.summary
+        s = simulate(load_config("paper-notape"), model).summary
         diff_ends = None
         if s.snatch_load_payload_end_N and s.snatch_load_pilot_end_N:
             a, b = s.snatch_load_payload_end_N, s.snatch_load_pilot_end_N
@@ -370,21 +374,62 @@ def _particles(d: _Doc, P: dict, models: list[str], figdir: Path, console: Conso
                 "-",
             ],
         ]
-        if r.fields is not None:
-            from chuteline.plots import plot_result
-
-            for pth in plot_result(r, figdir):
-                dest = figdir / f"{pth.stem}_notape_{model}.png"
-                pth.replace(dest)
-                d(f"![{model} no tapes](figures/{dest.name})")
-    d.table(["model", "quantity", "paper (no tapes, Fig. 9)", "ours", "diff"], rows)
+    field_models = [m for m in models if m != "reduced"]
+    study = None
+    for model in field_models:
+        study = STUDIES["particles"](model=model, console=console)
+        f0, f1 = study.findings["no-tapes"], study.findings.get("tapes", {})
+        lo, hi = p9["fold_bend_load_N"]
+        rows += [
+            [
+                model,
+                "largest tension at the Z-fold bends during extraction, no tapes [N]",
+                f"{lo}-{hi}",
+                _f(f0["max_tension_at_bends_N"], 0),
+                "-",
+            ],
+            [
+                model,
+                "largest dT/dt at the bends / elsewhere, no tapes [N/s]",
+                "largest at the bends",
+                f"{_f(f0['max_dT_dt_at_bends_N_s'], 0)} / {_f(f0['max_dT_dt_elsewhere_N_s'], 0)}",
+                "-",
+            ],
+        ]
+        if f1:
+            rows += [
+                _compare(
+                    model,
+                    "time of the peak at the nearest tape [s] (Fig. 10b)",
+                    p10["nearest_tape_peak_time_s"],
+                    f1.get("nearest_tape_peak_time_s"),
+                ),
+                [
+                    model,
+                    "largest dT/dt at tapes / bends / elsewhere, tapes [N/s]",
+                    "largest at tape breaks",
+                    " / ".join(
+                        _f(f1.get(k), 0)
+                        for k in ("max_dT_dt_at_tapes_N_s", "max_dT_dt_at_bends_N_s", "max_dT_dt_elsewhere_N_s")
+                    ),
+                    "-",
+                ],
+            ]
+    d.table(["model", "quantity", "paper", "ours", "diff"], rows)
     d(
         "The reduced model has no field: its two ends differ by the force that accelerates the "
-        "extracted line (lumped with the drogue side). The fold-bend loads (paper: 500-700 N in "
-        "~30 ms) and the node tensions of Fig. 9a/10a need the lumped-mass model "
-        "(`chuteline study particles --model lumped` when it is installed).",
+        "extracted line, lumped with the drogue side. "
+        + (
+            "The lumped rows read the node tensions of the field (docs/STUDIES.md); each figure "
+            "shows the node tensions at s = 0, 0.1, ..., 1 against time (Fig. 9a/10a) and the tension "
+            "along s at chosen times (Fig. 9b/10b)."
+            if field_models
+            else "The fold-bend loads and node tensions of Fig. 9a/10a need the lumped-mass model."
+        ),
         "",
     )
+    if study is not None:
+        d(_fig(study, figdir, f"pt{study.model}"), "")
 
 
 def _speed(d: _Doc, P: dict, models: list[str]) -> None:

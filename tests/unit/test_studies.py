@@ -89,3 +89,39 @@ def test_tape_strength_study_reduced():
     # a stagnated case has no extraction time
     stag = t[t.stagnated]
     assert stag.extraction_time_s.isna().all() and stag.stagnation_time_s.notna().all()
+
+
+def test_fold_bends_lie_in_the_folded_part(tapes6):
+    from chuteline.stowage import fold_layout
+    from chuteline.studies.particles import fold_bend_s
+
+    st = tapes6.pack.stowage
+    b = fold_bend_s(tapes6)
+    lay = fold_layout(tapes6.lines.length_m, st.folded_s_start, st.folded_s_end, st.fold_height_m, st.fold_spacing_m)
+    assert len(b) == lay.n_bights
+    assert np.all((b > st.folded_s_start) & (b < st.folded_s_end))
+    assert np.all(np.diff(b) > 0)
+
+
+def test_particles_needs_a_field_model():
+    from chuteline.errors import ConfigError
+    from chuteline.studies import particles
+
+    with pytest.raises(ConfigError, match="--model lumped"):
+        particles.run(model="reduced", console=None)
+
+
+def test_particles_study_lumped():
+    from chuteline.studies import particles
+
+    res = particles.run(model="lumped", console=None)
+    t = res.table
+    assert set(t.case) == {"no-tapes", "tapes"}
+    assert len(t) == 2 * len(particles.S_TARGETS)
+    # the peak after stretch is the snatch: every node's is above its extraction peak
+    assert (t.peak_after_stretch_N > t.peak_extraction_N).all()
+    assert max(t[t.case == "tapes"].peak_after_stretch_N) == pytest.approx(
+        res.results[1].summary.snatch_load_N, rel=0.05
+    )
+    f = res.findings["tapes"]
+    assert f["max_dT_dt_at_tapes_N_s"] is not None and f["nearest_tape_peak_time_s"] > 0

@@ -1,0 +1,143 @@
+"""Particle-force study (paper Fig. 9 and 10): node tensions of the lumped-mass field.
+
+Needs a field model (``--model lumped``). For paper-notape and paper-tapes6 (or ``--base`` with
+and without its tapes) it tabulates, for the nodes nearest s = 0.0, 0.1, ..., 1.0, the peak
+tension during extraction and after line stretch with their times; and the loading at the
+Z-fold bends and at the tapes: the largest tension and the largest dT/dt during extraction
+at the nodes nearest each bend (the turns of the fold, :func:`fold_bend_s`) and each tape,
+against the largest dT/dt at the other nodes (paper conclusion 3).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from rich.console import Console
+
+from chuteline.config import Config
+from chuteline.errors import ConfigError
+from chuteline.results import SimulationResult
+from chuteline.stowage import fold_layout
+from chuteline.studies._common import Case, StudyResult, make_cases, run_cases
+from chuteline.studies.metrics import extraction_window_end_s
+from chuteline.tapes import tape_s
+
+S_TARGETS = tuple(round(0.1 * k, 1) for k in range(11))
+
+
+def fold_bend_s(config: Config) -> np.ndarray:
+    """Normalised arc length of each turn of the Z-fold (bight ends), s = s_f0 + k (H + w) / L."""
+    st, L = config.pack.stowage, config.lines.length_m
+    lay = fold_layout(L, st.folded_s_start, st.folded_s_end, st.fold_height_m, st.fold_spacing_m)
+    k = np.arange(1, lay.n_bights + 1)
+    return st.folded_s_start + k * (lay.bight_height_m + lay.spacing_m) / L
+
+
+def _nearest(s_grid: np.ndarray, targets: np.ndarray) -> np.ndarray:
+    return np.unique(np.abs(s_grid[None, :] - np.asarray(targets)[:, None]).argmin(axis=1))
+
+
+def node_rows(case: Case, r: SimulationResult) -> list[dict]:
+    """Peak tension of the nodes nearest s = 0.0 ... 1.0, during extraction and after stretch."""
+    f = r.fields
+    t, s, T = f["time"].values, f["s"].values, f["tension_N"].values
+    t_x = extraction_window_end_s(r)
+    during, after = t <= t_x, t > t_x
+    rows = []
+    for st in S_TARGETS:
+        j = int(np.abs(s - st).argmin())
+        row = {"case": case.case_id, "s_target": st, "s_node": float(s[j])}
+        for name, w in (("extraction", during), ("after_stretch", after)):
+            if w.any():
+                i = int(np.nanargmax(T[w, j]))
+                row[f"peak_{name}_N"] = float(T[w, j][i])
+                row[f"peak_{name}_time_s"] = float(t[w][i])
+            else:
+                row[f"peak_{name}_N"] = row[f"peak_{name}_time_s"] = None
+        rows.append(row)
+    return rows
+
+
+def loading_findings(r: SimulationResult) -> dict:
+    """Largest tension and dT/dt during extraction at fold bends, at tapes, and elsewhere."""
+    f, cfg = r.fields, r.config
+    t, s = f["time"].values, f["s"].values
+    T, dT = f["tension_N"].values, f["dT_dt"].values
+    w = t <= extraction_window_end_s(r)
+    bends = _nearest(s, fold_bend_s(cfg))
+    tapes = _nearest(s, tape_s(np.array(cfg.tapes.positions_m), cfg.lines.length_m)) if cfg.tapes.count else []
+    other = np.setdiff1d(np.arange(len(s)), np.union1d(bends, tapes))
+
+    def peak(nodes, arr):
+        if len(nodes) == 0:
+            return None
+        with np.errstate(all="ignore"):
+            v = np.nanmax(arr[w][:, nodes]) if np.isfinite(arr[w][:, nodes]).any() else None
+        return None if v is None else float(v)
+
+    out = {
+        "n_fold_bends": len(fold_bend_s(cfg)),
+        "fold_bends_s_range": [float(fold_bend_s(cfg)[0]), float(fold_bend_s(cfg)[-1])],
+        "max_tension_at_bends_N": peak(bends, T),
+        "max_dT_dt_at_bends_N_s": peak(bends, dT),
+        "max_dT_dt_elsewhere_N_s": peak(other, dT),
+    }
+    if cfg.tapes.count:
+        j = int(_nearest(s, [tape_s(cfg.tapes.positions_m[0], cfg.lines.length_m)])[0])
+        i = int(np.nanargmax(np.where(w, T[:, j], -np.inf)))
+        out.update(
+            {
+                "max_dT_dt_at_tapes_N_s": peak(tapes, dT),
+                "nearest_tape_peak_time_s": float(t[i]),
+                "nearest_tape_peak_N": float(T[i, j]),
+            }
+        )
+    s_sum = r.summary
+    if s_sum.snatch_load_payload_end_N and s_sum.snatch_load_pilot_end_N:
+        a, b = s_sum.snatch_load_payload_end_N, s_sum.snatch_load_pilot_end_N
+        out["end_to_end_difference_pct"] = 100 * abs(a - b) / max(a, b)
+    return out
+
+
+def run(
+    base: str = "paper-tapes6",
+    model: str = "lumped",
+    overrides: list[str] | None = None,
+    console: Console | None = None,
+) -> StudyResult:
+    """Run ``base`` without and with its tapes on a field model."""
+    cases = make_cases(
+        base,
+        overrides or [],
+        [
+            ("no-tapes", "no tapes", ["tapes.positions_m=[]", "tapes.break_strength_N=[]", "name=particles-no-tapes"]),
+            ("tapes", "with tapes", ["name=particles-tapes"]),
+        ],
+    )
+    if cases[1].config.tapes.count == 0:
+        cases = cases[:1]
+    results = run_cases(cases, model, console, title=f"particles ({model})")
+    if any(r.fields is None for r in results):
+        raise ConfigError(f"study particles: --model {model} gives no field; use --model lumped")
+    rows = [row for c, r in zip(cases, results, strict=True) for row in node_rows(c, r)]
+    findings = {c.case_id: loading_findings(r) for c, r in zip(cases, results, strict=True)}
+    for c, r in zip(cases, results, strict=True):
+        s = r.summary
+        findings[c.case_id].update(
+            {
+                "extraction_time_s": s.extraction_time_s,
+                "snatch_load_N": s.snatch_load_N,
+                "snatch_time_s": s.snatch_time_s,
+            }
+        )
+    res = StudyResult("particles", model, pd.DataFrame(rows), cases, results, findings)
+    res.figures = [lambda d, c=c, r=r: _figure(c, r, d) for c, r in zip(cases, results, strict=True)]
+    return res
+
+
+def _figure(case: Case, r: SimulationResult, folder: Path) -> Path:
+    from chuteline.plots.particles import plot_particles
+
+    return plot_particles(r, folder / f"particles_{case.case_id}.png")

@@ -38,9 +38,9 @@ def _need_torch() -> None:
 
 def train_cmd(
     arch: Annotated[str, typer.Option("--arch", help="architecture preset: cpu, paper-a or paper-b")] = "cpu",
-    out: Annotated[
-        Path, typer.Option("--out", help="model directory (weights, model.json, checkpoints, data)")
-    ] = Path("surrogate-model"),
+    out: Annotated[Path, typer.Option("--out", help="model directory (weights, model.json, checkpoints, data)")] = Path(
+        "surrogate-model"
+    ),
     steps: Annotated[int | None, typer.Option(help="optimiser steps (default: the preset's)")] = None,
     batch_size: Annotated[int | None, typer.Option(help="points per batch")] = None,
     lr: Annotated[float | None, typer.Option(help="peak learning rate")] = None,
@@ -50,9 +50,7 @@ def train_cmd(
     ] = None,
     physics: Annotated[str, typer.Option(help="physics residual: none, momentum or monotone")] = "none",
     physics_weight: Annotated[float, typer.Option(help="weight of the physics residual")] = 1.0,
-    n_configs: Annotated[
-        int | None, typer.Option(help="number of solver configurations (tape models)")
-    ] = None,
+    n_configs: Annotated[int | None, typer.Option(help="number of solver configurations (tape models)")] = None,
     threads: Annotated[int, typer.Option(help="torch CPU threads")] = 2,
     checkpoint_every: Annotated[int, typer.Option(help="steps between checkpoints")] = 500,
     resume: Annotated[bool, typer.Option(help="continue from OUT/checkpoint when present")] = True,
@@ -101,18 +99,12 @@ def query_cmd(
     model_dir: Annotated[str, typer.Argument(help="model directory, or the name of a shipped model (cpu)")],
     config: Annotated[str, typer.Option("--config", help="preset name, YAML file or summary.json")],
     t: Annotated[list[float], typer.Option("--t", help="time, s (repeatable; paired with --s)")],
-    s: Annotated[
-        list[float], typer.Option("--s", help="arc length, 0 payload .. 1 pilot chute (repeatable)")
-    ],
-    set_: Annotated[
-        list[str] | None, typer.Option("--set", help="override a parameter: dotted.path=value")
-    ] = None,
+    s: Annotated[list[float], typer.Option("--s", help="arc length, 0 payload .. 1 pilot chute (repeatable)")],
+    set_: Annotated[list[str] | None, typer.Option("--set", help="override a parameter: dotted.path=value")] = None,
     allow_extrapolation: Annotated[
         bool, typer.Option(help="answer outside the trained range (with a warning)")
     ] = False,
-    correction: Annotated[
-        bool, typer.Option(help="apply the max() correction of eq. 18 (tape models)")
-    ] = True,
+    correction: Annotated[bool, typer.Option(help="apply the max() correction of eq. 18 (tape models)")] = True,
 ) -> None:
     """Print the surrogate's JSON {alpha, tension_N, v_y_m_s} at (t, s) for a configuration."""
     _need_torch()
@@ -142,19 +134,23 @@ def query_cmd(
 def evaluate_cmd(
     model_dir: Annotated[str, typer.Argument(help="model directory, or the name of a shipped model (cpu)")],
     out: Annotated[
-        Path | None, typer.Option("--out", help="where evaluation.json goes (default: the model directory)")
+        Path | None,
+        typer.Option(
+            "--out",
+            help="where evaluation.json goes (default: the model directory; ./evaluation-NAME for a shipped model)",
+        ),
     ] = None,
     figure: Annotated[bool, typer.Option(help="write the tension figure")] = True,
 ) -> None:
     """Evaluate on the held-out data: Table 4 metrics, RMS field errors, a tension figure."""
     _need_torch()
     from chuteline.surrogate.evaluate import METRICS, evaluate
-    from chuteline.surrogate.query import resolve_model_dir
+    from chuteline.surrogate.query import pretrained_dir, resolve_model_dir
 
     try:
         d = resolve_model_dir(model_dir)
-        if out is None and not _writable(d):
-            out = Path("evaluation-" + d.name)
+        if out is None and (not _writable(d) or d.resolve().parent == pretrained_dir("x").resolve().parent):
+            out = Path("evaluation-" + d.name)  # never write into the installed package
         res = evaluate(d, out, figure=figure)
     except ChutelineError as e:
         _fail(str(e))
@@ -168,8 +164,7 @@ def evaluate_cmd(
         for m in METRICS:
             e = agg["relative_error_pct"][m]
             print(
-                f"  {m:34s} "
-                + ("n/a" if e is None else f"mean {e['mean']:.2f} %  max {e['max']:.2f} %  (n={e['n']})")
+                f"  {m:34s} " + ("n/a" if e is None else f"mean {e['mean']:.2f} %  max {e['max']:.2f} %  (n={e['n']})")
             )
     print(f"wrote {(out or d) / 'evaluation.json'}")
 

@@ -3,8 +3,9 @@ r"""Training data: tape configurations, solver fields (cached as .npz), point sa
 Configurations. A base configuration (a preset) is fixed; only the tapes vary. Each sampled
 configuration draws (with a seeded generator):
 
-- a tape count from ``tape_count`` (default 0 to 6), each count in turn (configuration i has
-  ``lo + (i - 1) mod (hi - lo + 1)`` tapes) so that every count is represented;
+- a tape count from ``tape_count`` (default 0 to 6), each count in turn so that every count is
+  represented: configuration 0 has no tapes (the only one: copies of it would leak into the
+  held-out set), configuration i >= 1 has ``1 + (i - 1) mod hi`` tapes;
 - positions (m from the pilot-chute end) uniformly in ``positions_m`` with at least
   ``min_spacing_m`` between neighbours (default 2 m, the paper's advice, Sect. 3.3), by the
   gap trick: n sorted uniform draws on [0, span - (n - 1) d], plus k d;
@@ -17,7 +18,8 @@ layout (6 tapes at k L / 7, 1500 N, Table 5) is added to the held-out test set.
 Fields. Each configuration is run once with the lumped-mass model (its fields tension_N, alpha,
 v_y on (time, s), MODEL.md section 5) up to ``t_max_s`` and once with the reduced model (its
 tape events, the features of :mod:`chuteline.surrogate.features`). Results are cached per
-configuration as ``cfg_<index>_<hash>.npz`` (float32 fields, JSON metadata; no pickles).
+configuration as ``cfg_<index>_<hash>.npz`` (float32 fields, JSON metadata; no pickles); the
+hash covers the configuration and the solvers' source, so a changed solver is run again.
 
 Splits. The tape models are split by configuration into train / validation / test, never by
 point. A single-configuration data set (``paper-a``: one configuration, no tapes) is split by
@@ -27,7 +29,8 @@ Points. Training points are grid points of the solver field (no interpolation er
 fraction uniformly over the (t, s) grid and the rest near the known events (the lumped run's
 tape reach and break times, line stretch, snatch and peak inflation times): t = t_event + N(0,
 ``event_width_s``^2) snapped to the grid, s uniform, or for tape events half of them within
-+-0.05 of the tape.
++-0.05 of the tape, and for line events 30 % of them in s >= 0.9 (the pilot-chute end, where
+the peak inflation tension is read).
 """
 
 from __future__ import annotations
@@ -172,8 +175,9 @@ def sample_configs(spec: DataSpec) -> tuple[list[Config], dict[str, list[int]]]:
     rng = np.random.default_rng(spec.seed)
     configs = [with_tapes(base, [], [], "cfg000-notape")]
     lo_n, hi_n = spec.tape_count
+    lo_c = max(lo_n, 1) if hi_n > 0 else 0  # configuration 0 is the one without tapes
     for i in range(1, spec.n_configs):
-        n = lo_n + (i - 1) % (hi_n - lo_n + 1)  # every count in turn: all are covered
+        n = lo_c + (i - 1) % (hi_n - lo_c + 1)  # every count in turn: all are covered
         pos = sample_positions(rng, n, *spec.positions_m, spec.min_spacing_m)
         if rng.random() < 0.5:
             fb = [round(float(rng.uniform(*spec.strengths_N)), -1)] * n
@@ -200,11 +204,22 @@ def sample_configs(spec: DataSpec) -> tuple[list[Config], dict[str, list[int]]]:
     return configs, split
 
 
-def config_hash(config: Config) -> str:
-    """Short hash of a configuration's resolved parameters (cache key)."""
+def solver_fingerprint() -> str:
+    """Hash of the solvers' source files, so that a changed solver invalidates the cache."""
+    from importlib import resources
+
+    h = hashlib.sha1()
+    for name in ("lumped.py", "_lumped_kernel.py", "reduced.py", "_reduced_kernel.py"):
+        f = resources.files("chuteline.models").joinpath(name)
+        h.update(f.read_bytes() if f.is_file() else b"")
+    return h.hexdigest()[:10]
+
+
+def config_hash(config: Config, salt: str = "") -> str:
+    """Short hash of a configuration's resolved parameters and ``salt`` (cache key)."""
     d = config.to_dict()
     d.pop("name", None)
-    return hashlib.sha1(json.dumps(d, sort_keys=True).encode()).hexdigest()[:10]
+    return hashlib.sha1((json.dumps(d, sort_keys=True) + salt).encode()).hexdigest()[:10]
 
 
 # ---------------------------------------------------------------- solver runs and cache
@@ -289,9 +304,7 @@ def save_record(path: Path, rec: ConfigRecord) -> None:
         "summary": rec.summary,
     }
     tmp = path.with_suffix(".tmp.npz")
-    np.savez_compressed(
-        tmp, t=rec.t, s=rec.s, alpha=rec.alpha, T=rec.T, v_y=rec.v_y, meta=np.array(json.dumps(meta))
-    )
+    np.savez_compressed(tmp, t=rec.t, s=rec.s, alpha=rec.alpha, T=rec.T, v_y=rec.v_y, meta=np.array(json.dumps(meta)))
     tmp.replace(path)
 
 
@@ -335,10 +348,11 @@ def generate(
     cache.mkdir(parents=True, exist_ok=True)
     configs, split = sample_configs(spec)
     want = list(range(len(configs))) if indices is None else list(indices)
+    salt = solver_fingerprint() if simulate is None and simulate_reduced is None else "custom"
     records: list[ConfigRecord] = []
     todo = []
     for i in want:
-        path = cache / f"cfg_{i:03d}_{config_hash(configs[i])}.npz"
+        path = cache / f"cfg_{i:03d}_{config_hash(configs[i], salt)}.npz"
         if path.is_file():
             records.append(load_record(path))
         else:
@@ -426,8 +440,11 @@ def sample_points(
         it_e = np.clip(np.searchsorted(rec.t, te), 0, nt - 1)
         s_e = rng.random(n_ev)
         tape_s_arr = np.array([np.nan if w is None else w for w in where])[k]
-        near = ~np.isnan(tape_s_arr) & (rng.random(n_ev) < 0.5)
+        u = rng.random(n_ev)
+        near = ~np.isnan(tape_s_arr) & (u < 0.5)
         s_e[near] = np.clip(tape_s_arr[near] + rng.uniform(-0.05, 0.05, size=near.sum()), 0.0, 1.0)
+        top = np.isnan(tape_s_arr) & (u < 0.3)  # line events: the pilot-chute end, where peaks are read
+        s_e[top] = rng.uniform(0.9, 1.0, size=top.sum())
         js_e = np.clip(np.searchsorted(rec.s, s_e), 0, ns - 1)
         it = np.concatenate([it, it_e])
         js = np.concatenate([js, js_e])
@@ -439,9 +456,7 @@ def sample_points(
 
 def targets(rec: ConfigRecord, it: np.ndarray, js: np.ndarray, T_scale: float, v_scale: float) -> np.ndarray:
     """Normalised targets (alpha, T / T_scale, v_y / v_scale) at grid indices, float32."""
-    return np.stack([rec.alpha[it, js], rec.T[it, js] / T_scale, rec.v_y[it, js] / v_scale], axis=1).astype(
-        np.float32
-    )
+    return np.stack([rec.alpha[it, js], rec.T[it, js] / T_scale, rec.v_y[it, js] / v_scale], axis=1).astype(np.float32)
 
 
 def build_points(

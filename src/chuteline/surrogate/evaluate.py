@@ -8,9 +8,11 @@ for like (paper eq. 19: relative error = |surrogate - reference| / |reference| x
     :math:`\max_t T(t, s = 1)` over the inflation window [0, t_f + 3 sigma]
     (:func:`chuteline.pilot_chute.inflation_window_s`; MODEL.md section 1).
 ``mean_tension_at_tape_fracture``
-    For each tape that broke in the reference run: the largest T at the first grid node at or
-    above the tape (s >= s_tape, the loaded side) over [t_reach - 2 ms, t_break + 2 ms] of the
-    reference run's events; the mean over those tapes.
+    For each tape that broke in the reference run: the largest T on the loaded side just above
+    the tape (s_tape < s <= s_tape + 0.05, about 1.2 m) over [t_reach - 2 ms, t_break + 5 ms]
+    of the reference run's events; the mean over those tapes. (The node *at* the tape carries
+    the mean of a loaded and a stowed segment, and a tape that breaks on contact is seen only
+    as the release pulse passing the next nodes in the 1 ms output: hence a band, not a node.)
 ``extraction_time``
     The first time alpha at the lowest free node (grid index 1, the last to leave the pack)
     reaches 0.5, linearly interpolated between output steps.
@@ -59,6 +61,12 @@ PAPER_TABLE4_PCT = {
 }
 
 
+#: The loaded side of a tape read for its fracture tension: s_tape < s <= s_tape + this.
+FRACTURE_BAND_S = 0.05
+#: ... and times up to this after the break, s (the release pulse at 1 ms output).
+FRACTURE_AFTER_S = 5e-3
+
+
 def _crossing(t: np.ndarray, y: np.ndarray, level: float) -> float | None:
     """First time y reaches ``level`` (linear interpolation), or None."""
     above = np.nonzero(y >= level)[0]
@@ -92,10 +100,10 @@ def field_metrics(
         if tr is None or tb is None:
             continue
         st = float(tape_s(cfg.tapes.positions_m[j], cfg.lines.length_m))
-        col = min(int(np.searchsorted(s, st - 1e-9)), len(s) - 1)
-        w = (t >= tr - 2e-3) & (t <= tb + 2e-3)
-        if w.any():
-            fr.append(float(T[w, col].max()))
+        band = (s > st + 1e-9) & (s <= st + FRACTURE_BAND_S)
+        w = (t >= tr - 2e-3) & (t <= tb + FRACTURE_AFTER_S)
+        if w.any() and band.any():
+            fr.append(float(T[np.ix_(w, band)].max()))
     out["mean_tension_at_tape_fracture_N"] = float(np.mean(fr)) if fr else None
     t_e = _crossing(t, alpha[:, 1], 0.5)
     out["extraction_time_s"] = t_e
@@ -196,9 +204,7 @@ def _aggregate(per: list[dict[str, Any]], key: str) -> dict[str, Any]:
         agg[k] = {"mean": float(vals.mean()), "max": float(vals.max())}
     # pooled RMS over all held-out points
     n = np.array([r[key]["n_points"] for r in per], dtype=float)
-    agg["rms_T_N_pooled"] = float(
-        np.sqrt(np.sum(n * np.array([r[key]["rms_T_N"] for r in per]) ** 2) / n.sum())
-    )
+    agg["rms_T_N_pooled"] = float(np.sqrt(np.sum(n * np.array([r[key]["rms_T_N"] for r in per]) ** 2) / n.sum()))
     return agg
 
 
@@ -242,11 +248,16 @@ def evaluate(
     simulate_reduced=None,
     figure: bool = True,
     progress: bool = True,
+    records: list[ds.ConfigRecord] | None = None,
 ) -> dict[str, Any]:
     """Evaluate a model on its held-out data; writes ``evaluation.json`` (and the figure).
 
-    The held-out configurations are remade from the model's ``data`` spec (and cached in
-    ``data_dir``, default ``<model_dir>/data`` or, if that is not writable, ``<out_dir>/data``).
+    ``records`` gives the solver data directly (its test-split members are used) instead of
+    remaking them.
+
+    The held-out configurations are remade from the model's ``data`` spec with the solvers (and
+    cached in ``data_dir``, default ``<out_dir>/data``; for a model trained in ``out_dir`` that is
+    its training cache, so nothing is solved again).
     """
     from chuteline.surrogate.query import Surrogate
 
@@ -258,15 +269,18 @@ def evaluate(
     spec = ds.DataSpec.from_dict(sur.meta["data"])
     split = sur.meta["split"]
     if data_dir is None:
-        data_dir = model_path / "data" if _writable(model_path) else out / "data"
-    records, _ = ds.generate(
-        spec,
-        data_dir,
-        indices=split["test"],
-        simulate=simulate,
-        simulate_reduced=simulate_reduced,
-        progress=progress,
-    )
+        data_dir = out / "data"
+    if records is None:
+        records, _ = ds.generate(
+            spec,
+            data_dir,
+            indices=split["test"],
+            simulate=simulate,
+            simulate_reduced=simulate_reduced,
+            progress=progress,
+        )
+    else:
+        records = [r for r in records if r.index in split["test"]]
     per = []
     for rec in records:
         mask = ds.grid_split_masks(rec, spec.point_split, spec.seed)["test"] if spec.single_config else None
@@ -290,12 +304,6 @@ def evaluate(
         pick = next((r for r in records if r.config.name == "paper-G1"), records[0])
         result["figure"] = str(tension_figure(sur, pick, out / "evaluation_tension.png"))
     return result
-
-
-def _writable(p: Path) -> bool:
-    import os
-
-    return os.access(p, os.W_OK)
 
 
 def _finite(obj: Any) -> Any:

@@ -116,9 +116,7 @@ def _tnorm(t: float | None, t_max: float) -> float:
     return NEVER if t is None else float(t) / t_max
 
 
-def tape_features(
-    config: Config, spec: FeatureSpec, events: TapeEvents | None = None
-) -> tuple[np.ndarray, np.ndarray]:
+def tape_features(config: Config, spec: FeatureSpec, events: TapeEvents | None = None) -> tuple[np.ndarray, np.ndarray]:
     """The context vector of a configuration and the mask of real tape slots.
 
     Parameters

@@ -129,12 +129,7 @@ def physics_residual(
     v = out[:, 2] * spec.v_scale_m_s
     dv_dt = gv[:, 0] * spec.v_scale_m_s / const.t_max_s
     dT_dsigma = gT[:, 1] * spec.T_scale_N / const.length_m
-    r = (
-        const.mu_kg_m * dv_dt
-        - dT_dsigma
-        + const.mu_kg_m * const.g_path_m_s2
-        + const.drag_f_kg_m2 * v.abs() * v
-    )
+    r = const.mu_kg_m * dv_dt - dT_dsigma + const.mu_kg_m * const.g_path_m_s2 + const.drag_f_kg_m2 * v.abs() * v
     r = r / (spec.T_scale_N / const.length_m)
     keep = (alpha_ref >= 0.99) & (x[:, 1] >= 0.02) & (x[:, 1] <= 0.98)
     if not bool(keep.any()):

@@ -66,6 +66,10 @@ class ArchSpec:
     raw_inputs : also feed (t_norm, s_norm) linearly to the projection, so that the first layer
         can form ``t - t_break`` and ``s - s_tape`` exactly.
     input_affine : learned per-axis scale and shift of (t_norm, s_norm) (4 parameters).
+    event_basis : add event-relative point features computed from (t, s) and the tape event
+        times in the context (``events`` feature kinds only; see :func:`event_features`).
+    event_tau_s, stretch_tau_s : decay times of those features, s.
+    t_max_s : the time normalisation T_max, s (to express the decay times in t_norm).
     width, n_blocks, linears_per_block : the residual trunk.
     bottleneck : width of the bottleneck before the heads (0: none, heads read the trunk).
     T_scale_N : tension head scale (bundle), N.
@@ -79,6 +83,10 @@ class ArchSpec:
     n_context: int = 0
     raw_inputs: bool = False
     input_affine: bool = True
+    event_basis: bool = False
+    event_tau_s: tuple[float, float] = (0.003, 0.015)
+    stretch_tau_s: tuple[float, float] = (0.015, 0.06)
+    t_max_s: float = 1.5
     width: int = 256
     n_blocks: int = 4
     linears_per_block: int = 1
@@ -89,7 +97,8 @@ class ArchSpec:
 
     def to_dict(self) -> dict[str, Any]:
         d = dataclasses.asdict(self)
-        d["fourier_sigma"] = list(self.fourier_sigma)
+        for k in ("fourier_sigma", "event_tau_s", "stretch_tau_s"):
+            d[k] = list(d[k])
         return d
 
     @classmethod
@@ -99,8 +108,9 @@ class ArchSpec:
         if unknown:
             raise ChutelineError(f"model.json architecture: unknown keys {sorted(unknown)}")
         d = dict(d)
-        if "fourier_sigma" in d:
-            d["fourier_sigma"] = tuple(float(x) for x in d["fourier_sigma"])
+        for k in ("fourier_sigma", "event_tau_s", "stretch_tau_s"):
+            if k in d:
+                d[k] = tuple(float(x) for x in d[k])
         return cls(**d)
 
 
@@ -187,6 +197,59 @@ class FourierFeatures(nn.Module):
         return torch.cat([torch.sin(p), torch.cos(p)], dim=-1)
 
 
+#: Width of the above-the-tape mask of the event features, normalised s.
+EVENT_MASK_WIDTH = 0.01
+
+
+def n_event_features(spec: ArchSpec) -> int:
+    """Number of event-relative point features: 4 per tape slot, 3 for the stretch time."""
+    if not spec.event_basis:
+        return 0
+    return 4 * 6 + (3 if spec.n_context == 19 else 0)
+
+
+def event_features(x: torch.Tensor, context: torch.Tensor, spec: ArchSpec) -> torch.Tensor:
+    r"""Event-relative point features from (t_norm, s) and the ``events`` context.
+
+    For tape slot k with normalised (s_k, t_reach,k, t_break,k) (absent slots are zeros and give
+    zeros), with the loading progress of the paper's eq. 18,
+    :math:`l_k = \mathrm{clip}((t - t_{reach,k}) / (t_{break,k} - t_{reach,k}), 0, 1)`, and
+    :math:`a_k = \sigma((s - s_k) / 0.01)`:
+
+    .. math::
+
+        e_{k,j} = l_k \exp(-\max(0, t - t_{break,k}) / \tau_j),\qquad
+        [e_{k,1}, e_{k,2}, a_k e_{k,1}, a_k e_{k,2}]
+
+    with the decay times ``event_tau_s``; and, with the stretch time t_e in the context
+    (``events+stretch``), :math:`[h, h e^{-\max(0, t - t_e)/\tau_1}, h e^{-\max(0, t - t_e)/\tau_2}]`,
+    :math:`h = \sigma((t - t_e) / \tau_1)`, decay times ``stretch_tau_s``. They give the network
+    the shapes the max() correction assumes, at the reduced model's event times, which it
+    can rescale and combine.
+    """
+    t = x[:, :1]
+    s = x[:, 1:2]
+    ctx = context.expand(x.shape[0], -1) if context.ndim == 1 else context
+    tapes = ctx[:, :18].reshape(-1, 6, 3)
+    sk, tr, tb = tapes[..., 0], tapes[..., 1], tapes[..., 2]
+    present = (sk > 0).to(x.dtype)
+    span = torch.clamp(tb - tr, min=1e-5)
+    load = torch.clamp((t - tr) / span, 0.0, 1.0) * present
+    after = torch.relu(t - tb)
+    a = torch.sigmoid((s - sk) / EVENT_MASK_WIDTH)
+    tau = [v / spec.t_max_s for v in spec.event_tau_s]
+    e1 = load * torch.exp(-after / tau[0])
+    e2 = load * torch.exp(-after / tau[1])
+    feats = [e1, e2, a * e1, a * e2]
+    if spec.n_context == 19:
+        te = ctx[:, 18:19]
+        st = [v / spec.t_max_s for v in spec.stretch_tau_s]
+        h = torch.sigmoid((t - te) / st[0])
+        d = torch.relu(t - te)
+        feats.append(torch.cat([h, h * torch.exp(-d / st[0]), h * torch.exp(-d / st[1])], dim=1))
+    return torch.cat(feats, dim=1)
+
+
 class ResidualBlock(nn.Module):
     """``h + LayerNorm(SiLU(Linear(h)))`` (one Linear) or with two Linears and a SiLU between."""
 
@@ -221,11 +284,9 @@ class SurrogateNet(nn.Module):
             self.in_scale = nn.Parameter(torch.ones(2))
             self.in_shift = nn.Parameter(torch.zeros(2))
         self.fourier = FourierFeatures(spec.n_frequencies, spec.fourier_sigma, spec.fourier_seed)
-        self.n_point = 2 * spec.n_frequencies + (2 if spec.raw_inputs else 0)
+        self.n_point = 2 * spec.n_frequencies + (2 if spec.raw_inputs else 0) + n_event_features(spec)
         self.proj = nn.Linear(self.n_point + spec.n_context, spec.width)
-        self.blocks = nn.ModuleList(
-            [ResidualBlock(spec.width, spec.linears_per_block) for _ in range(spec.n_blocks)]
-        )
+        self.blocks = nn.ModuleList([ResidualBlock(spec.width, spec.linears_per_block) for _ in range(spec.n_blocks)])
         if spec.bottleneck:
             self.bottleneck = nn.Linear(spec.width, spec.bottleneck)
             head_in = spec.bottleneck
@@ -239,14 +300,19 @@ class SurrogateNet(nn.Module):
 
     # ------------------------------------------------------------------ pieces
 
-    def point_features(self, x: torch.Tensor) -> torch.Tensor:
-        """Fourier (and raw) features of (t_norm, s_norm), shape (B, n_point)."""
+    def point_features(self, x: torch.Tensor, context: torch.Tensor | None = None) -> torch.Tensor:
+        """Fourier (raw, event) features of (t_norm, s_norm), shape (B, n_point)."""
+        x0 = x
         if self.spec.input_affine:
             x = x * self.in_scale + self.in_shift
-        feats = self.fourier(x)
+        parts = [self.fourier(x)]
         if self.spec.raw_inputs:
-            feats = torch.cat([feats, x], dim=-1)
-        return feats
+            parts.append(x)
+        if self.spec.event_basis:
+            if context is None:
+                raise ValueError("event features need the context")
+            parts.append(event_features(x0, context, self.spec))
+        return torch.cat(parts, dim=-1) if len(parts) > 1 else parts[0]
 
     def context_bias(self, context: torch.Tensor | None) -> torch.Tensor:
         """Projection bias plus the contribution of the context: ``b_p + W_f f``.
@@ -262,7 +328,7 @@ class SurrogateNet(nn.Module):
         return self.proj.bias + context @ Wf.T
 
     def forward(self, x: torch.Tensor, context: torch.Tensor | None = None) -> torch.Tensor:
-        feats = self.point_features(x)
+        feats = self.point_features(x, context)
         Wx = self.proj.weight[:, : self.n_point]
         h = self.act(feats @ Wx.T + self.context_bias(context))
         for blk in self.blocks:

@@ -127,23 +127,19 @@ class Surrogate:
             for i, p in enumerate(tapes.positions_m):
                 if not p_lo - 1e-9 <= p <= p_hi + 1e-9:
                     probs.append(
-                        f"tapes.positions_m[{i}] = {p:g} m is outside the trained range "
-                        f"[{p_lo:g}, {p_hi:g}] m"
+                        f"tapes.positions_m[{i}] = {p:g} m is outside the trained range [{p_lo:g}, {p_hi:g}] m"
                     )
                     break
             sp = self.range.get("min_spacing_m")
             gaps = np.diff(tapes.positions_m)
             if sp is not None and gaps.size and gaps.min() < sp - 1e-9:
-                probs.append(
-                    f"tapes.positions_m: spacing {gaps.min():g} m is below the trained minimum {sp:g} m"
-                )
+                probs.append(f"tapes.positions_m: spacing {gaps.min():g} m is below the trained minimum {sp:g} m")
         if tapes.count and self.range.get("strengths_N"):
             f_lo, f_hi = self.range["strengths_N"]
             for i, f in enumerate(tapes.break_strength_N):
                 if not f_lo - 1e-9 <= f <= f_hi + 1e-9:
                     probs.append(
-                        f"tapes.break_strength_N[{i}] = {f:g} N is outside the trained range "
-                        f"[{f_lo:g}, {f_hi:g}] N"
+                        f"tapes.break_strength_N[{i}] = {f:g} N is outside the trained range [{f_lo:g}, {f_hi:g}] N"
                     )
                     break
         mine = _flatten({k: v for k, v in config.to_dict().items() if k not in FREE_SECTIONS})
@@ -172,9 +168,7 @@ class Surrogate:
 
     # ------------------------------------------------------------------ prediction
 
-    def context(
-        self, config: Config, events: TapeEvents | None = None
-    ) -> tuple[np.ndarray, TapeEvents | None]:
+    def context(self, config: Config, events: TapeEvents | None = None) -> tuple[np.ndarray, TapeEvents | None]:
         """Feature vector of ``config`` and the reduced-model events used (None if not needed)."""
         if self.features.needs_events and events is None:
             events = reduced_events(config)
@@ -208,9 +202,7 @@ class Surrogate:
         """
         tt, ss = np.broadcast_arrays(np.asarray(t, dtype=float), np.asarray(s, dtype=float))
         if ss.size and (ss.min() < 0.0 or ss.max() > 1.0):
-            raise ChutelineError(
-                f"s = {ss.min():g} .. {ss.max():g} is outside [0, 1] (0 payload, 1 pilot chute)"
-            )
+            raise ChutelineError(f"s = {ss.min():g} .. {ss.max():g} is outside [0, 1] (0 payload, 1 pilot chute)")
         if not np.all(np.isfinite(tt)):
             raise ChutelineError("t: times must be finite numbers, s")
         self.check(config, tt, allow_extrapolation)

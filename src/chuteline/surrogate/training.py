@@ -78,9 +78,7 @@ PRESET_TRAINING: dict[str, TrainSpec] = {
 def default_data(arch: str) -> ds.DataSpec:
     """The data set a preset trains on: paper-a one no-tape configuration, else tape layouts."""
     if arch == "paper-a":
-        return ds.DataSpec(
-            base="paper-notape", n_configs=1, tape_count=(0, 0), n_nodes=None, paper_g1_test=False
-        )
+        return ds.DataSpec(base="paper-notape", n_configs=1, tape_count=(0, 0), n_nodes=None, paper_g1_test=False)
     return ds.DataSpec()
 
 
@@ -197,9 +195,7 @@ def train(
     out = Path(out_dir)
     name = arch if isinstance(arch, str) else arch.name
     data = data or default_data(name)
-    fspec = FeatureSpec(
-        kind=features or default_features(name), t_max_s=data.t_max_s, F_ref_N=data.strengths_N[1]
-    )
+    fspec = FeatureSpec(kind=features or default_features(name), t_max_s=data.t_max_s, F_ref_N=data.strengths_N[1])
     loss = loss or LossSpec()
     tspec = train_spec or TrainSpec()
     if records is None:
@@ -219,6 +215,9 @@ def train(
                 f"{fspec.kind!r} give {fspec.n_context}"
             )
         spec = dataclasses.replace(spec, n_context=fspec.n_context)
+    if spec.event_basis and not fspec.needs_events:
+        raise ChutelineError(f"architecture {spec.name} uses event features: choose --features events")
+    spec = dataclasses.replace(spec, t_max_s=data.t_max_s)
     torch.set_num_threads(tspec.threads)
 
     train_pts = ds.build_points(
@@ -239,9 +238,7 @@ def train(
     Y = torch.from_numpy(train_pts.Y)
     cfg = torch.from_numpy(train_pts.cfg)
     C = torch.from_numpy(train_pts.context)
-    phys = (
-        PhysicsConstants.from_config(records[0].config, data.t_max_s) if loss.physics == "momentum" else None
-    )
+    phys = PhysicsConstants.from_config(records[0].config, data.t_max_s) if loss.physics == "momentum" else None
 
     net = build(spec, seed=tspec.seed if init_seed is None else init_seed)
     decay = [p for n, p in net.named_parameters() if p.ndim >= 2]
@@ -257,9 +254,7 @@ def train(
     if resume and (ckdir / "ckpt.json").is_file():
         meta = _load_checkpoint(ckdir, net, opt, gen)
         if meta.get("arch") != spec.to_dict() or meta.get("train") != tspec.to_dict():
-            raise ChutelineError(
-                f"{ckdir}: the checkpoint was made with other settings; remove it or use a new --out"
-            )
+            raise ChutelineError(f"{ckdir}: the checkpoint was made with other settings; remove it or use a new --out")
         step = int(meta["step"])
         history = meta["history"]
 

@@ -32,9 +32,7 @@ def _synthetic_reduced(monkeypatch):
 def test_query_prints_json(tiny_model, tmp_path):
     cfg = tmp_path / "c.yaml"
     cfg.write_text("tapes:\n  positions_m: [5.0]\n  break_strength_N: 1500\n")
-    r = CliRunner().invoke(
-        app, ["query", str(tiny_model.dir), "--config", str(cfg), "--t", "0.5", "--s", "0.3"]
-    )
+    r = CliRunner().invoke(app, ["query", str(tiny_model.dir), "--config", str(cfg), "--t", "0.5", "--s", "0.3"])
     assert r.exit_code == 0, r.output
     out = json.loads(r.stdout.strip().splitlines()[-1])
     assert set(out) == {"alpha", "tension_N", "v_y_m_s"}
@@ -44,9 +42,7 @@ def test_query_prints_json(tiny_model, tmp_path):
 def test_query_out_of_range_exits_2(tiny_model, tmp_path):
     cfg = tmp_path / "c.yaml"
     cfg.write_text("tapes:\n  positions_m: [5.0]\n  break_strength_N: 1500\n")
-    r = CliRunner().invoke(
-        app, ["query", str(tiny_model.dir), "--config", str(cfg), "--t", "9", "--s", "0.3"]
-    )
+    r = CliRunner().invoke(app, ["query", str(tiny_model.dir), "--config", str(cfg), "--t", "9", "--s", "0.3"])
     assert r.exit_code == 2
     assert "outside the trained range" in r.output
     r = CliRunner().invoke(

@@ -20,8 +20,12 @@ def _hand_made_record():
     T = np.zeros((t.size, s.size))
     alpha = np.zeros_like(T)
     alpha[:, 1:] = (t[:, None] >= 1.0 - 1e-9) | (s[None, 1:] > 0.5)
-    T[(t >= 0.2) & (t <= 0.25), 30] = 1190.0  # tape 1 at s = 0.75 (column 30): window [0.2, 0.25]
-    T[(t >= 0.5) & (t <= 0.55), 20] = 1790.0
+    # tape 1 at s = 0.75 (node 30, window [0.198, 0.255] s), read on 0.75 < s <= 0.80 (nodes 31, 32)
+    T[(t >= 0.2) & (t <= 0.25), 31] = 1190.0
+    T[(t >= 0.2) & (t <= 0.25), 30] = 3000.0  # the node at the tape is not read
+    T[t == 0.26, 31] = 3000.0  # after the window
+    T[(t >= 0.5) & (t <= 0.55), 22] = 1790.0
+    T[(t >= 0.5) & (t <= 0.55), 23] = 2500.0  # beyond the band (s = 0.575 > 0.55)
     T[t == 0.08, -1] = 900.0  # peak inflation at the pilot-chute end
     T[t == 1.03, 17] = 4321.0  # snatch
     T[t == 0.5, 5] = 5000.0  # before stretch: not a snatch

@@ -78,3 +78,28 @@ def test_context_vector_broadcasts_like_per_row_context():
 def test_unknown_preset_is_a_one_line_error():
     with pytest.raises(ChutelineError, match="unknown architecture"):
         arch_preset("paper-z")
+
+
+def test_event_features_follow_the_loading_envelope():
+    from chuteline.surrogate.network import event_features, n_event_features
+
+    spec = arch_preset("cpu", event_basis=True, n_context=19, t_max_s=1.0)
+    assert n_event_features(spec) == 27
+    ctx = torch.zeros(19)
+    ctx[0:3] = torch.tensor([0.8, 0.10, 0.12])  # one tape at s = 0.8, reached 0.10, broken 0.12
+    ctx[18] = 0.9  # stretch
+    t = torch.tensor([0.05, 0.11, 0.12, 0.12 + 0.003, 0.5])
+    x = torch.stack([t, torch.full_like(t, 0.95)], dim=1)
+    f = event_features(x, ctx, spec)
+    assert f.shape == (5, 27)
+    e1 = f[:, 0]  # slot 0, tau = 3 ms
+    assert torch.allclose(e1, torch.tensor([0.0, 0.5, 1.0, float(torch.exp(torch.tensor(-1.0))), 0.0]), atol=1e-4)
+    assert torch.all(f[:, 1:6] == 0)  # absent slots 1..5 of e1 are zero
+    assert torch.allclose(f[:, 12], e1 * torch.sigmoid(torch.tensor(0.15 / 0.01)), atol=1e-6)
+    h = f[:, 24]
+    assert h[0] < 1e-6 and h[-1] < 1e-6  # before the stretch time
+
+
+def test_event_basis_count():
+    spec = arch_preset("cpu", event_basis=True, n_context=19)
+    assert count_parameters(build(spec)) == 36_967 + 96 + 27 * 96

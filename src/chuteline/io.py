@@ -13,6 +13,8 @@ import tempfile
 from collections.abc import Callable
 from pathlib import Path
 
+import xarray as xr
+
 from chuteline.errors import ChutelineError
 from chuteline.results import SimulationResult
 
@@ -66,11 +68,17 @@ def write_result_files(result: SimulationResult, folder: Path, plots: bool = Tru
     from chuteline.plots import plot_result
 
     (folder / "summary.json").write_text(result.summary_json())
-    result.timeseries.to_netcdf(folder / "timeseries.nc", engine="h5netcdf")
+    write_netcdf(result.timeseries, folder / "timeseries.nc")
     if result.fields is not None:
-        result.fields.to_netcdf(folder / "fields.nc", engine="h5netcdf")
+        write_netcdf(result.fields, folder / "fields.nc")
     if plots:
         plot_result(result, folder)
+
+
+def write_netcdf(ds: xr.Dataset, path: Path) -> None:
+    """netCDF4 through h5netcdf, every variable gzip-compressed (level 4; lossless)."""
+    enc = {v: {"zlib": True, "complevel": 4} for v in ds.data_vars if ds[v].ndim > 0}
+    ds.to_netcdf(path, engine="h5netcdf", encoding=enc)
 
 
 def read_summary(path: str | Path) -> dict:

@@ -39,7 +39,7 @@ def main() -> None:
             res = LM.simulate_lumped(cfg)
             best_w = min(best_w, time.perf_counter() - w0)
             best_c = min(best_c, time.process_time() - c0)
-            best_k = min(best_k, res.summary.extra["kernel_wall_s"])
+            best_k = min(best_k, LM.run_problem(LM.build_problem(cfg)).wall_s)
         ex = res.summary.extra
         rows.append(
             (

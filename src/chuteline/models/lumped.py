@@ -568,7 +568,6 @@ def _summary(run: LumpedRun, fields: xr.Dataset) -> Summary:
             "dt_limit_s": prob.dt_limit_s,
             "max_tension_time_s": float(res[K.R_TMAX_T]),
             "max_tension_s": float(prob.s[int(res[K.R_TMAX_J])] + 0.5 * (prob.s[1] - prob.s[0])),
-            "kernel_wall_s": run.wall_s,
         }
     )
     ts = run.ts[~np.isnan(run.ts[:, K.TS_T])]

@@ -52,6 +52,14 @@ class Solver(Params):
 class Reduced(Params):
     """Options of the reduced two-body model."""
 
+    tape_contact: Literal["damper", "impedance"] = Field(
+        "damper",
+        description="load on a tape when the line comes taut at it: 'damper' is the massless "
+        "spring-damper's jump c v_rel (the paper's model, used for the calibration); 'impedance' "
+        "adds the impact of a line with mass, sqrt(EA mu) v_rel, and the pack friction, as the "
+        "lumped model sees it (docs/REDUCED_MODEL.md)",
+    )
+
     release: Literal["absorb"] = Field(
         "absorb",
         description="what happens to the line's stored stretch when a tape breaks: 'absorb' counts "

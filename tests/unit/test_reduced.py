@@ -265,3 +265,23 @@ def test_snatch_ends(tapes6):
     # accelerates the extracted line lumped with the drogue side
     assert s.snatch_load_payload_end_N == s.snatch_load_N
     assert 0 < s.snatch_load_pilot_end_N < s.snatch_load_N
+
+
+def test_impedance_contact_breaks_a_tape_the_damper_contact_does_not():
+    import math
+
+    from chuteline.line_bundle import mass_per_length_kg_m
+
+    base = _cfg("tapes.positions_m=[5.0]", "tapes.break_strength_N=1e7")
+    t_reach = simulate_reduced(base, record=False).summary.tapes[0].t_reach_s
+    # v_rel at contact, from the run without the tape reaching its strength
+    r = simulate_reduced(base)
+    ts = r.timeseries.sel(time=t_reach, method="nearest")
+    v_rel = float(ts.v_payload_m_s - ts.v_pilot_chute_m_s)
+    z = math.sqrt(axial_stiffness_N(base.lines) * mass_per_length_kg_m(base.lines))
+    contact = base.pack.friction_N + z * v_rel
+    fb = 0.97 * contact  # above the damper's jump c v_rel (< 1 N), below the impact load
+    for mode, at_once in (("impedance", True), ("damper", False)):
+        c = _cfg("tapes.positions_m=[5.0]", f"tapes.break_strength_N={fb}", f"reduced.tape_contact={mode}")
+        e = simulate_reduced(c, record=False).summary.tapes[0]
+        assert (e.t_break_s == e.t_reach_s) == at_once, mode

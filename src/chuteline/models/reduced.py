@@ -359,12 +359,30 @@ def integrate(config: Config) -> Run:
             return Mode(K.A, l_new), y
         return zero_vrel_mode(l_new, t, y, allow_slide=False), y
 
-    def settle(m: Mode, t: float, y: np.ndarray) -> tuple[Mode, np.ndarray]:
-        """A tape overloaded at contact (T = c v_rel >= F_break) breaks at once, maybe in a cascade."""
+    z_wave = math.sqrt(EA * mu) if config.reduced.tape_contact == "impedance" else 0.0
+
+    def contact_load(m: Mode, t: float, y: np.ndarray, sliding: bool) -> float:
+        """Load on a tape at the instant the line comes taut at it, N.
+
+        'damper': the spring-damper's own jump, c v_rel. 'impedance': plus the impact of a line
+        with mass stopped at the tape, sqrt(EA mu) v_rel (textbook wave impedance), on top of
+        the pack friction when the line was sliding out of the mouth.
+        """
+        v_rel = max(0.0, float(y[K.VP] - y[K.VD]))
+        load = float(run.forces(m, t, y)[K.F_TB]) + z_wave * v_rel
+        if sliding and z_wave > 0:
+            load += K.friction(m.l, p)
+        return load
+
+    def settle(m: Mode, t: float, y: np.ndarray, sliding: bool = True) -> tuple[Mode, np.ndarray]:
+        """A tape overloaded at contact (the contact load >= F_break) breaks at once, maybe in a cascade."""
         for _ in range(2 * tapes.count + 4):
             if m.stage == K.B and m.taut and m.tape is not None:
-                if tape_breaks(run.forces(m, t, y)[K.F_TB], tapes.break_strength_N[m.tape]):
+                load = contact_load(m, t, y, sliding)
+                run.tapes[m.tape]["peak"] = max(run.tapes[m.tape]["peak"] or 0.0, load)
+                if tape_breaks(load, tapes.break_strength_N[m.tape]):
                     m, y = after_break(m.tape, t, y)
+                    sliding = True
                     continue
             return m, y
         raise SimulationError("tape breaks did not settle at one instant (check tapes.break_strength_N)")
@@ -390,7 +408,7 @@ def integrate(config: Config) -> Run:
         m = Mode(mode.stage, mode.l, mode.tape, taut=True)  # contact again
         if m.stage == K.S:
             run.snatch_peaks.append((t, float(run.forces(m, t, y)[K.F_TB])))
-        return settle(m, t, y)
+        return settle(m, t, y, sliding=False)
 
     mode = zero_vrel_mode(l0, t, y, allow_slide=True)
     for _ in range(_MAX_SEGMENTS):

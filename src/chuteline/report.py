@@ -193,11 +193,38 @@ def _table6(d: _Doc, P: dict, studies: dict, models: list[str], figdir: Path) ->
         "Where we differ: the paper gives its stagnated 3500 N run an extraction time and a dv; a "
         "stagnated run has neither, so we give its stagnation time. Its straightening tensions "
         "(15128 / 14458 / 8389 N) contradict its own Table 5 (~3860 N for the same 1500 N tapes); "
-        "ours are snatch loads of the shipped bundle, a few kN, falling slightly with strength. "
-        "Our substage B of the last tape lasts longer than the paper's; its durations fit no "
-        "single bundle stiffness (docs/CALIBRATION.md).",
+        "ours are the snatch loads of the shipped bundle. Its substage-B durations fit no single "
+        "bundle stiffness (docs/CALIBRATION.md).",
         "",
     )
+    for model in models:
+        t = studies[("tape-strength", model)].table
+        ok = t[~t.stagnated]
+        trend = (
+            "falls"
+            if ok.straightening_tension_N.is_monotonic_decreasing
+            else ("rises" if ok.straightening_tension_N.is_monotonic_increasing else "is not monotone")
+        )
+        stag = t[t.stagnated]
+        d(
+            f"- {model}: the straightening tension {trend} with the strength "
+            f"({' / '.join(_f(v, 0) for v in ok.straightening_tension_N)} N); "
+            + (
+                f"stagnation at {', '.join(f'{f:.0f}' for f in stag.break_strength_N)} N with "
+                f"{', '.join(str(int(b)) for b in stag.tapes_broken)} of 6 broken."
+                if len(stag)
+                else "no stagnation."
+            )
+        )
+    if len(models) > 1:
+        d(
+            "",
+            "The two models differ on strong tapes: a line with mass takes the impact sqrt(EA mu) v_rel "
+            "when it comes taut at a tape and gives back the stored stretch through the release wave, "
+            "which the reduced model's massless spring does not (docs/LUMPED_MODEL.md section 5, "
+            "docs/REDUCED_MODEL.md).",
+        )
+    d("")
     for model in models:
         d(_fig(studies[("tape-strength", model)], figdir, f"t6{model}"), "")
 
@@ -335,14 +362,28 @@ def _tape_count(d: _Doc, P: dict, studies: dict, models: list[str], figdir: Path
         ]
     d.table(["model", "quantity", "paper", "ours", "diff"], rows)
     d(
-        "Where we differ: tapes lower our snatch load by less than the paper's 5.73 %, and dv and "
-        "the snatch do not fall linearly from N = 0: one or two tapes barely change them, and the "
-        "law becomes linear only from the count given above. Our mean tension during extraction is "
-        "lower than the paper's ~900-1000 N: the paper does not say where or over which window it "
-        "averages; ours is the pilot-chute-end tension over the whole extraction. More tapes do "
-        "give more pulses, as in the paper.",
+        "Our mean tension during extraction is lower than the paper's ~900-1000 N: the paper does "
+        "not say where or over which window it averages; ours is the pilot-chute-end tension over "
+        "the whole extraction.",
         "",
     )
+    for model in models:
+        f, t = studies[("tape-count", model)].findings, studies[("tape-count", model)].table
+        red = f["snatch_reduction_6_tapes_pct"]
+        change = "-" if red is None else (f"lower it by {red:.2f} %" if red > 0 else f"raise it by {-red:.2f} %")
+        lin = f["dv_vs_count"]["linear_from"], f["snatch_vs_count"]["linear_from"]
+        law = (
+            "dv and the snatch fall linearly from N = 0"
+            if lin == (0, 0)
+            else f"the linear law holds for dv from N = {lin[0]} and for the snatch from N = {lin[1]} "
+            "(None: nowhere, R^2 < 0.99)"
+        )
+        more = t.n_pulses.is_monotonic_increasing
+        d(
+            f"- {model}: six tapes {change} (paper: lower it by 5.73 %); {law}; "
+            f"more tapes {'give more pulses, as in the paper' if more else 'do not always give more pulses'}."
+        )
+    d("")
     for model in models:
         d(_fig(studies[("tape-count", model)], figdir, f"tc{model}"), "")
 

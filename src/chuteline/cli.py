@@ -5,6 +5,7 @@ Every user error prints one line on stderr and exits with code 2; nothing is wri
 
 from __future__ import annotations
 
+import json
 import sys
 from pathlib import Path
 from typing import Annotated
@@ -149,6 +150,34 @@ from chuteline.sweep.cli import calibrate_cmd, sweep_cmd  # noqa: E402
 
 app.command("sweep", help="Grid or Monte Carlo sweep on Dask; Parquet table, percentiles, histograms.")(sweep_cmd)
 app.command("calibrate", help="Fit unknown parameters to scalar targets or a tension trace.")(calibrate_cmd)
+
+
+@app.command()
+def optimize(
+    spec: Annotated[Path, typer.Argument(help="optimisation spec (YAML)")],
+    out: Annotated[Path, typer.Option("--out", help="output folder")] = Path("optimize-out"),
+) -> None:
+    """Tape layout (and strength) with the lowest snatch load, full extraction, robust; verified."""
+    from chuteline.io import OutputDir
+    from chuteline.optimize import load_optimize_spec, write_optimize
+    from chuteline.optimize import optimize as run_optimize
+
+    try:
+        sp = load_optimize_spec(spec)
+        with err_console.status("searching (reduced model) ..."):
+            res = run_optimize(sp)
+        with OutputDir(out) as tmp:
+            write_optimize(res, tmp)
+    except ChutelineError as e:
+        _fail(str(e))
+    b, v = res["best"], res["verification"]
+    console.print(f"best positions [m]: {[round(p, 2) for p in b['positions_m']]}, strength {b['strength_N']:.0f} N")
+    console.print(f"snatch (reduced) {b['snatch_N']:.0f} N; Monte Carlo: {b['monte_carlo']}")
+    console.print(f"verification: {json.dumps(v, default=float)}")
+    console.print(f"improvement over evenly spaced: {res['improvement_over_evenly_spaced_pct']}")
+    if not res["robust"]:
+        print("warning: no design met the required extraction probability; the last one is reported", file=sys.stderr)
+    console.print(f"wrote {out}/")
 
 
 def main() -> None:

@@ -128,8 +128,9 @@ def _config(base_raw: dict, positions: list[float], strength: float) -> Config:
 
 def _load(cfg: Config) -> tuple[float, bool]:
     s = simulate_reduced(cfg, record=False).summary
-    full = (not s.stagnated) and s.snatch_load_N is not None and s.tapes_broken == s.tapes_total
-    return (float(s.snatch_load_N) if full else math.inf), full
+    if s.stagnated or s.snatch_load_N is None or s.tapes_broken != s.tapes_total:
+        return math.inf, False
+    return float(s.snatch_load_N), True
 
 
 def extraction_probability(cfg: Config, robust: Robust) -> dict[str, Any]:
@@ -247,7 +248,7 @@ def optimize(spec: OptimizeSpec, console: Any = None) -> dict[str, Any]:
         s_hi = max(s_lo, s_hi * (1 - spec.robust.backoff))
     assert best is not None
     # verify the winner and the evenly spaced layout on the verifying solver
-    verify = {}
+    verify: dict[str, dict[str, Any]] = {}
     for name, pos, strength in (("best", best["positions_m"], best["strength_N"]), ("evenly_spaced", g1, f_base)):
         cfg = _config(base_raw, pos, strength)
         s = simulate(cfg, spec.verify_model).summary
@@ -263,8 +264,9 @@ def optimize(spec: OptimizeSpec, console: Any = None) -> dict[str, Any]:
         }
     key = f"snatch_{spec.verify_model}_N"
     gain = None
-    if verify["best"][key] is not None and verify["evenly_spaced"][key] is not None:
-        gain = 100 * (verify["evenly_spaced"][key] - verify["best"][key]) / verify["evenly_spaced"][key]
+    best_load, even_load = verify["best"][key], verify["evenly_spaced"][key]
+    if best_load is not None and even_load is not None:
+        gain = 100 * (float(even_load) - float(best_load)) / float(even_load)
     return {
         "spec": json.loads(spec.model_dump_json()),
         "F_crit_N": f_crit,

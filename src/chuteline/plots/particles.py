@@ -27,6 +27,8 @@ def profile_times_s(result: SimulationResult, n: int = 6) -> list[float]:
     stretched), then the snatch peak's time (or t_end).
     """
     s = result.summary
+    if result.fields is None:
+        raise ValueError("profile_times_s needs a field result (the lumped model)")
     t = result.fields["time"].values
     t_ext = s.extraction_time_s or float(t[-1])
     out = [t_ext * k / (n - 1) for k in range(1, n)]

@@ -10,10 +10,13 @@ against the largest dT/dt at the other nodes (paper conclusion 3).
 
 from __future__ import annotations
 
+from functools import partial
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
+import xarray as xr
+from numpy.typing import ArrayLike
 from rich.console import Console
 
 from chuteline.config import Config
@@ -35,13 +38,19 @@ def fold_bend_s(config: Config) -> np.ndarray:
     return st.folded_s_start + k * (lay.bight_height_m + lay.spacing_m) / L
 
 
-def _nearest(s_grid: np.ndarray, targets: np.ndarray) -> np.ndarray:
+def _fields(r: SimulationResult) -> xr.Dataset:
+    if r.fields is None:
+        raise ConfigError("study particles needs a field result (--model lumped)")
+    return r.fields
+
+
+def _nearest(s_grid: np.ndarray, targets: ArrayLike) -> np.ndarray:
     return np.unique(np.abs(s_grid[None, :] - np.asarray(targets)[:, None]).argmin(axis=1))
 
 
 def node_rows(case: Case, r: SimulationResult) -> list[dict]:
     """Peak tension of the nodes nearest s = 0.0 ... 1.0, during extraction and after stretch."""
-    f = r.fields
+    f = _fields(r)
     t, s, T = f["time"].values, f["s"].values, f["tension_N"].values
     t_x = extraction_window_end_s(r)
     during, after = t <= t_x, t > t_x
@@ -62,12 +71,16 @@ def node_rows(case: Case, r: SimulationResult) -> list[dict]:
 
 def loading_findings(r: SimulationResult) -> dict:
     """Largest tension and dT/dt during extraction at fold bends, at tapes, and elsewhere."""
-    f, cfg = r.fields, r.config
+    f, cfg = _fields(r), r.config
     t, s = f["time"].values, f["s"].values
     T, dT = f["tension_N"].values, f["dT_dt"].values
     w = t <= extraction_window_end_s(r)
     bends = _nearest(s, fold_bend_s(cfg))
-    tapes = _nearest(s, tape_s(np.array(cfg.tapes.positions_m), cfg.lines.length_m)) if cfg.tapes.count else []
+    tapes = (
+        _nearest(s, tape_s(np.array(cfg.tapes.positions_m), cfg.lines.length_m))
+        if cfg.tapes.count
+        else np.array([], dtype=int)
+    )
     other = np.setdiff1d(np.arange(len(s)), np.union1d(bends, tapes))
 
     def peak(nodes, arr):
@@ -133,11 +146,12 @@ def run(
             }
         )
     res = StudyResult("particles", model, pd.DataFrame(rows), cases, results, findings)
-    res.figures = [lambda d, c=c, r=r: _figure(c, r, d) for c, r in zip(cases, results, strict=True)]
+    res.figures = [partial(_figure, c, r) for c, r in zip(cases, results, strict=True)]
     return res
 
 
 def _figure(case: Case, r: SimulationResult, folder: Path) -> Path:
+    """particles_<case>.png (paper Fig. 9/10)."""
     from chuteline.plots.particles import plot_particles
 
     return plot_particles(r, folder / f"particles_{case.case_id}.png")

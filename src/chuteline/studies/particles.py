@@ -98,7 +98,7 @@ def loading_findings(r: SimulationResult) -> dict:
         "max_dT_dt_elsewhere_N_s": peak(other, dT),
     }
     if cfg.tapes.count:
-        j = int(_nearest(s, [tape_s(cfg.tapes.positions_m[0], cfg.lines.length_m)])[0])
+        j = int(_nearest(s, np.atleast_1d(tape_s(cfg.tapes.positions_m[0], cfg.lines.length_m)))[0])
         i = int(np.nanargmax(np.where(w, T[:, j], -np.inf)))
         out.update(
             {

@@ -110,6 +110,7 @@ def build_report(out: str | Path, console: Console | None = None, models: list[s
         _tape_count(d, P, studies, models, figdir)
         _particles(d, P, models, figdir, console)
         _speed(d, P, models)
+        _table4(d)
         d(
             "## Fig. 5: flight test",
             "",
@@ -471,6 +472,41 @@ def _particles(d: _Doc, P: dict, models: list[str], figdir: Path, console: Conso
     )
     if study is not None:
         d(_fig(study, figdir, f"pt{study.model}"), "")
+
+
+def _table4(d: _Doc) -> None:
+    """The surrogate's accuracy (paper Table 4), from the evaluation shipped with each pretrained model."""
+    import json
+
+    from chuteline.surrogate.query import pretrained_dir
+
+    d("## Table 4: surrogate accuracy", "")
+    shipped = []
+    root = pretrained_dir("cpu").parent
+    if root.is_dir():
+        shipped = sorted(p for p in root.iterdir() if (p / "evaluation.json").is_file())
+    if not shipped:
+        d(
+            "No pretrained surrogate with an evaluation is shipped yet: `chuteline train --arch cpu --out M` then "
+            "`chuteline evaluate M` gives these numbers (docs/SURROGATE.md).",
+            "",
+        )
+        return
+    for p in shipped:
+        ev = json.loads((p / "evaluation.json").read_text())
+        rows = []
+        for key, paper in ev["paper_table4_pct"].items():
+            cells = []
+            for which in ("uncorrected", "corrected"):
+                agg = (ev.get(which) or {}).get("relative_error_pct", {}).get(key)
+                cells.append("-" if not agg else f"{agg['mean']:.2f} (max {agg['max']:.2f})")
+            rows.append([p.name, key, f"{paper}", *cells])
+        d(
+            f"Shipped model `{p.name}` ({ev.get('arch')}, {ev.get('n_parameters')} parameters), held out: "
+            f"{ev.get('held_out')}; relative errors in %, mean over the held-out set (`chuteline evaluate {p.name}`).",
+            "",
+        )
+        d.table(["model", "metric", "paper [%]", "ours, no correction [%]", "ours, max() correction [%]"], rows)
 
 
 def _speed(d: _Doc, P: dict, models: list[str]) -> None:

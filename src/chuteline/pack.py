@@ -14,6 +14,7 @@ from __future__ import annotations
 
 from typing import Literal
 
+from numba import njit
 from pydantic import Field, model_validator
 
 from chuteline._base import Params
@@ -67,9 +68,21 @@ class Pack(Params):
     stowage: Stowage = Field(default_factory=Stowage)
 
 
+#: ``friction_law`` as the number the compiled kernels take.
+FRICTION_LAW_CODE = {"constant": 0.0, "proportional_stowed": 1.0}
+
+
+@njit(cache=True)
+def friction_scalar_N(friction_N: float, law_code: float, extracted_length_m: float, length_m: float) -> float:
+    """Pack friction on the paying-out line, N (bundle), compiled; law codes of :data:`FRICTION_LAW_CODE`."""
+    if law_code == 0.0:
+        return friction_N
+    stowed = length_m - extracted_length_m
+    if stowed < 0.0:
+        stowed = 0.0
+    return friction_N * stowed / length_m
+
+
 def friction_force_N(pack: Pack, extracted_length_m: float, length_m: float) -> float:
     """Pack friction on the paying-out line, N (bundle), by ``pack.friction_law``."""
-    if pack.friction_law == "constant":
-        return pack.friction_N
-    stowed = max(0.0, length_m - extracted_length_m)
-    return pack.friction_N * stowed / length_m
+    return friction_scalar_N(pack.friction_N, FRICTION_LAW_CODE[pack.friction_law], extracted_length_m, length_m)

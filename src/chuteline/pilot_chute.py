@@ -17,6 +17,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 from pydantic import Field
 
 from chuteline._base import Params
@@ -59,10 +60,11 @@ def drag_area_m2(pc: PilotChute, t_s: float | np.ndarray, t_f_s: float) -> float
     return float(out) if out.ndim == 0 else out
 
 
+@njit(cache=True)
 def drag_area_scalar_m2(
     cds_steady: float, cds_peak: float, ramp_s: float, sigma_s: float, t_f_s: float, t_s: float
 ) -> float:
-    """Scalar, allocation-free CdS(t) for hot loops; same equation as :func:`drag_area_m2`."""
+    """Scalar CdS(t), compiled, for the models' hot loops; same equation as :func:`drag_area_m2`."""
     r = t_s / ramp_s
     r = 0.0 if r < 0.0 else (1.0 if r > 1.0 else r)
     z = (t_s - t_f_s) / sigma_s

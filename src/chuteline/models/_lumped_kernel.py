@@ -44,6 +44,9 @@ import math
 import numpy as np
 from numba import njit
 
+from chuteline.pack import friction_scalar_N
+from chuteline.pilot_chute import drag_area_scalar_m2
+
 # parameter vector
 P_GX = 0  # gravity, m/s^2 (x, y)
 P_GY = 1
@@ -135,25 +138,14 @@ N_TP = 4
 
 @njit(cache=True)
 def cds_pc(t: float, p: np.ndarray) -> float:
-    """Pilot-chute drag area CdS(t), m^2 (paper eq. 6; same as pilot_chute.drag_area_scalar_m2)."""
-    r = t / p[P_RAMP]
-    if r < 0.0:
-        r = 0.0
-    elif r > 1.0:
-        r = 1.0
-    z = (t - p[P_TF]) / p[P_SIGMA]
-    return p[P_CDS0] * r + (p[P_CDSPK] - p[P_CDS0]) * math.exp(-0.5 * z * z)
+    """Pilot-chute drag area CdS(t), m^2 (paper eq. 6, :func:`chuteline.pilot_chute.drag_area_scalar_m2`)."""
+    return drag_area_scalar_m2(p[P_CDS0], p[P_CDSPK], p[P_RAMP], p[P_SIGMA], p[P_TF], t)
 
 
 @njit(cache=True)
 def friction_N(extracted_m: float, p: np.ndarray) -> float:
-    """Pack friction, N: constant, or proportional to the stowed length (pack.friction_force_N)."""
-    if p[P_FRICLAW] == 0.0:
-        return p[P_FRIC]
-    st = p[P_L] - extracted_m
-    if st < 0.0:
-        st = 0.0
-    return p[P_FRIC] * st / p[P_L]
+    """Pack friction, N (:func:`chuteline.pack.friction_scalar_N`)."""
+    return friction_scalar_N(p[P_FRIC], p[P_FRICLAW], extracted_m, p[P_L])
 
 
 @njit(cache=True)

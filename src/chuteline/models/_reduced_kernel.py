@@ -21,6 +21,9 @@ import math
 import numpy as np
 from numba import njit
 
+from chuteline.pack import friction_scalar_N
+from chuteline.pilot_chute import drag_area_scalar_m2
+
 XP, VP, XD, VD, WG, WD, DF, DP, DD, IE = range(10)
 N_STATE = 10
 
@@ -59,25 +62,14 @@ MAX_NT = 4096
 
 @njit(cache=True)
 def cds(t: float, p: np.ndarray) -> float:
-    """Pilot-chute drag area CdS(t), m^2 (paper eq. 6)."""
-    r = t / p[P_RAMP]
-    if r < 0.0:
-        r = 0.0
-    elif r > 1.0:
-        r = 1.0
-    z = (t - p[P_TF]) / p[P_SIGMA]
-    return p[P_CDS0] * r + (p[P_CDSPK] - p[P_CDS0]) * math.exp(-0.5 * z * z)
+    """Pilot-chute drag area CdS(t), m^2 (paper eq. 6, :func:`chuteline.pilot_chute.drag_area_scalar_m2`)."""
+    return drag_area_scalar_m2(p[P_CDS0], p[P_CDSPK], p[P_RAMP], p[P_SIGMA], p[P_TF], t)
 
 
 @njit(cache=True)
 def friction(l: float, p: np.ndarray) -> float:
-    """Pack friction on the paying-out bundle, N: constant, or proportional to the stowed length."""
-    if p[P_FRICLAW] == 0.0:
-        return p[P_FRIC]
-    stowed = p[P_L] - l
-    if stowed < 0.0:
-        stowed = 0.0
-    return p[P_FRIC] * stowed / p[P_L]
+    """Pack friction on the paying-out bundle, N (:func:`chuteline.pack.friction_scalar_N`)."""
+    return friction_scalar_N(p[P_FRIC], p[P_FRICLAW], l, p[P_L])
 
 
 @njit(cache=True)

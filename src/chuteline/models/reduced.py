@@ -66,6 +66,7 @@ from chuteline.line_bundle import (
     tangential_drag_factor_kg_m2,
 )
 from chuteline.models import _reduced_kernel as K
+from chuteline.pack import FRICTION_LAW_CODE
 from chuteline.pilot_chute import inflation_time_s, inflation_window_s
 from chuteline.results import SimulationResult, Summary, TapeEvent, strength_checks
 from chuteline.snatch import damping_ratio, paper_eq9_snatch_N, peak_total_force_N, reduced_mass_kg
@@ -96,7 +97,7 @@ def parameter_vector(config: Config) -> np.ndarray:
     p[K.P_TF] = inflation_time_s(pc, config.flight.v0_m_s)
     p[K.P_FT] = tangential_drag_factor_kg_m2(lines, config.flight.air_density_kg_m3)
     p[K.P_FRIC] = config.pack.friction_N
-    p[K.P_FRICLAW] = 0.0 if config.pack.friction_law == "constant" else 1.0
+    p[K.P_FRICLAW] = FRICTION_LAW_CODE[config.pack.friction_law]
     return p
 
 

@@ -77,7 +77,7 @@ class DataSpec:
     """
 
     base: str = "paper-notape"
-    n_configs: int = 40
+    n_configs: int = 160
     tape_count: tuple[int, int] = (0, 6)
     positions_m: tuple[float, float] = (2.0, 22.0)
     min_spacing_m: float = 2.0
@@ -85,7 +85,7 @@ class DataSpec:
     n_nodes: int | None = 122
     t_max_s: float = 1.5
     output_dt_s: float = 1e-3
-    points_per_config: int = 40000
+    points_per_config: int = 30000
     event_fraction: float = 0.5
     event_width_s: float = 0.01
     val_fraction: float = 0.1

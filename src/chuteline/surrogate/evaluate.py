@@ -27,6 +27,11 @@ held-out points: all grid points of the held-out configurations (tape models), o
 grid points of the single configuration (``paper-a``; its Table 4 metrics are read off the full
 grid, most of whose points it was trained on: say so beside the numbers).
 
+Also the RMS of T against the reference smoothed by a 5-step x 3-node box (``rms_T_vs_smoothed_N``)
+and the solver's own RMS difference to that smoothed field (``rms_T_solver_sub_resolution_N``):
+the lumped field carries node-scale waves (segment period ~0.4 ms) that the 1 ms output aliases
+into point-to-point noise no smooth surrogate can predict, so the latter is a floor.
+
 Each metric is given with and without the max() correction, with the correction's report.
 """
 
@@ -61,6 +66,10 @@ PAPER_TABLE4_PCT = {
 }
 
 
+#: Box (output steps, nodes) of the smoothed reference: the part of the solver field a smooth
+#: surrogate can resolve. The solver's own RMS difference to it is the sub-resolution content
+#: (node-scale waves of ~0.4 ms period, aliased by the 1 ms output), a floor for any smooth fit.
+SMOOTH_BOX = (5, 3)
 #: The loaded side of a tape read for its fracture tension: s_tape < s <= s_tape + this.
 FRACTURE_BAND_S = 0.05
 #: ... and times up to this after the break, s (the release pulse at 1 ms output).
@@ -138,6 +147,9 @@ def evaluate_record(sur: Any, rec: ds.ConfigRecord, mask: np.ndarray | None = No
     ref = {"T": rec.T[keep], "alpha": rec.alpha[keep], "v_y": rec.v_y[keep]}
     m = None if mask is None else mask[keep]
     ref_metrics = field_metrics(t, s, ref["T"], ref["alpha"], ref["v_y"], rec)
+    from scipy.ndimage import uniform_filter
+
+    T_smooth = uniform_filter(ref["T"].astype(float), size=SMOOTH_BOX, mode="nearest")
     result: dict[str, Any] = {
         "index": rec.index,
         "name": rec.config.name,
@@ -170,6 +182,8 @@ def evaluate_record(sur: Any, rec: ds.ConfigRecord, mask: np.ndarray | None = No
             "relative_error_pct": relative_errors_pct(sm, ref_metrics),
             "rms_T_N": _rms(eT),
             "rms_T_pct_of_snatch": 100.0 * _rms(eT) / snatch,
+            "rms_T_vs_smoothed_N": _rms((p["tension_N"] - T_smooth)[sel]),
+            "rms_T_solver_sub_resolution_N": _rms((ref["T"] - T_smooth)[sel]),
             "max_abs_T_error_N": float(np.abs(eT).max()) if eT.size else math.nan,
             "rms_alpha": _rms((p["alpha"] - ref["alpha"])[sel]),
             "rms_v_y_m_s": _rms((p["v_y_m_s"] - ref["v_y"])[sel]),
@@ -199,7 +213,14 @@ def _aggregate(per: list[dict[str, Any]], key: str) -> dict[str, Any]:
         agg["relative_error_pct"][k] = (
             {"mean": float(np.mean(vals)), "max": float(np.max(vals)), "n": len(vals)} if vals else None
         )
-    for k in ("rms_T_N", "rms_T_pct_of_snatch", "rms_alpha", "rms_v_y_m_s"):
+    for k in (
+        "rms_T_N",
+        "rms_T_pct_of_snatch",
+        "rms_T_vs_smoothed_N",
+        "rms_T_solver_sub_resolution_N",
+        "rms_alpha",
+        "rms_v_y_m_s",
+    ):
         vals = np.array([r[key][k] for r in per], dtype=float)
         agg[k] = {"mean": float(vals.mean()), "max": float(vals.max())}
     # pooled RMS over all held-out points

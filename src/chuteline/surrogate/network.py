@@ -32,7 +32,8 @@ Parameter counts (trainable; the Fourier matrix B is a fixed buffer):
 - ``paper-b`` (18 tape features concatenated to the 96 Fourier features, 6 blocks of width 512,
   one Linear each, bottleneck 128): **1,707,015** (1,707,011 without the affine); the paper's
   "about 2.05 M" fits neither one (1.71 M) nor two (3.28 M) Linears per block.
-- ``cpu``: see :data:`PRESETS` and docs/SURROGATE.md.
+- ``cpu`` (``events+stretch`` features, 19 context values; 32 frequencies plus raw (t, s) plus
+  27 event-relative features; 3 blocks of width 128, no bottleneck): **65,159**.
 """
 
 from __future__ import annotations
@@ -145,9 +146,10 @@ def _cpu(n_lines: int) -> ArchSpec:  # noqa: ARG001 - same signature as the othe
         name="cpu",
         n_frequencies=32,
         fourier_sigma=(12.0, 6.0),
-        n_context=18,
+        n_context=19,
         raw_inputs=True,
-        width=96,
+        event_basis=True,
+        width=128,
         n_blocks=3,
         bottleneck=0,
         T_scale_N=5000.0,

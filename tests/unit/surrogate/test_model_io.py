@@ -22,7 +22,7 @@ def test_round_trip_gives_identical_outputs(tmp_path):
     model_io.save(tmp_path, net, _meta())
     net2, meta = model_io.load(tmp_path)
     x = torch.rand(1000, 2)
-    c = torch.randn(18)
+    c = torch.randn(net.spec.n_context)
     with torch.no_grad():
         assert torch.equal(net(x, c), net2(x, c))
     assert meta["arch"]["name"] == "cpu"
@@ -34,7 +34,7 @@ def test_round_trip_through_the_query_api(tiny_model):
 
     a, b = Surrogate.load(tiny_model.dir), Surrogate.load(tiny_model.dir)
     X = np.random.default_rng(0).random((500, 2))
-    ctx = np.zeros(18)
+    ctx = np.zeros(a.net.spec.n_context)
     assert np.array_equal(a.raw(X, ctx), b.raw(X, ctx))
 
 

@@ -30,7 +30,9 @@ def test_paper_b_count():
 
 
 def test_cpu_count():
-    assert count_parameters(build(arch_preset("cpu"))) == 36_967
+    assert count_parameters(build(arch_preset("cpu"))) == 65_159
+    plain = dataclasses.replace(arch_preset("cpu"), event_basis=False, n_context=18, width=96)
+    assert count_parameters(build(plain)) == 36_967
 
 
 def test_fourier_matrix_is_a_fixed_buffer():
@@ -101,5 +103,5 @@ def test_event_features_follow_the_loading_envelope():
 
 
 def test_event_basis_count():
-    spec = arch_preset("cpu", event_basis=True, n_context=19)
-    assert count_parameters(build(spec)) == 36_967 + 96 + 27 * 96
+    spec = arch_preset("cpu", event_basis=True, n_context=19, width=96)
+    assert count_parameters(build(spec)) == 36_967 + 96 + 27 * 96  # 1 more context value, 27 features

@@ -104,7 +104,9 @@ def query_cmd(
     allow_extrapolation: Annotated[
         bool, typer.Option(help="answer outside the trained range (with a warning)")
     ] = False,
-    correction: Annotated[bool, typer.Option(help="apply the max() correction of eq. 18 (tape models)")] = True,
+    correction: Annotated[
+        bool, typer.Option(help="apply the paper's max() correction of eq. 18 (off: see docs/SURROGATE.md)")
+    ] = False,
 ) -> None:
     """Print the surrogate's JSON {alpha, tension_N, v_y_m_s} at (t, s) for a configuration."""
     _need_torch()

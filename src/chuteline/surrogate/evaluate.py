@@ -230,7 +230,7 @@ def _aggregate(per: list[dict[str, Any]], key: str) -> dict[str, Any]:
 
 
 def tension_figure(sur: Any, rec: ds.ConfigRecord, path: Path) -> Path:
-    """Surrogate (corrected, dashed) vs solver (solid) tension at s = 0.1, 0.2, ..., 1.0."""
+    """Surrogate (dashed; dotted: with the max() correction) vs solver (solid) tension at s = 0.1 ... 1.0."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -240,10 +240,14 @@ def tension_figure(sur: Any, rec: ds.ConfigRecord, path: Path) -> Path:
     t = rec.t[keep]
     s_probe = np.round(np.arange(1, 11) / 10.0, 3)
     cols = [int(np.argmin(np.abs(rec.s - sp))) for sp in s_probe]
-    p = sur.predict_grid(rec.config, t, rec.s[cols], events=rec.reduced, allow_extrapolation=True)
+    kw = {"events": rec.reduced, "allow_extrapolation": True}
+    p = sur.predict_grid(rec.config, t, rec.s[cols], **kw)
+    pc = sur.predict_grid(rec.config, t, rec.s[cols], correction=True, **kw) if rec.config.tapes.count else None
     fig, axes = plt.subplots(5, 2, figsize=(11, 12), sharex=True)
     for ax, j, c in zip(axes.T.ravel(), range(10), cols, strict=True):
         ax.plot(t, rec.T[keep, c], "k-", lw=1.0, label="lumped solver")
+        if pc is not None:
+            ax.plot(t, pc["tension_N"][:, j], "b:", lw=0.8, label="surrogate + max() correction")
         ax.plot(t, p["tension_N"][:, j], "r--", lw=1.0, label="surrogate")
         ax.set_title(f"s = {rec.s[c]:.3f}", fontsize=9)
         ax.set_ylabel("tension, N")

@@ -189,14 +189,16 @@ class Surrogate:
         t: Any,
         s: Any,
         *,
-        correction: bool | None = None,
+        correction: bool = False,
         allow_extrapolation: bool = False,
         events: TapeEvents | None = None,
     ) -> dict[str, Any]:
         """alpha, tension_N (bundle, N) and v_y_m_s (m/s) at points (t [s], s [-]).
 
         ``t`` and ``s`` broadcast against each other (scalars or arrays). ``correction``
-        applies the max() correction of eq. 18 (default: on for tape models). Returns a dict
+        applies the max() correction of eq. 18 (off by default: on the lumped model's fields it
+        adds tension pulses along the whole line above a tape that the solver does not show,
+        docs/SURROGATE.md section 6). Returns a dict
         with arrays of the broadcast shape, and ``correction`` (a
         :class:`~chuteline.surrogate.correction.CorrectionReport` or None).
         """
@@ -211,8 +213,6 @@ class Surrogate:
         out = self.raw(X, ctx).astype(np.float64)
         T = out[:, 1]
         report: CorrectionReport | None = None
-        if correction is None:
-            correction = self.uses_tapes
         if correction and config.tapes.count:
             if events is None:
                 events = reduced_events(config)

@@ -5,7 +5,7 @@ import pytest
 
 pytest.importorskip("torch")
 
-from chuteline.config import load_config  # noqa: E402
+from chuteline.config import config_from_dict  # noqa: E402
 from chuteline.errors import ChutelineError  # noqa: E402
 from chuteline.surrogate.features import TapeEvents  # noqa: E402
 from chuteline.surrogate.network import count_parameters  # noqa: E402
@@ -18,7 +18,7 @@ def test_shipped_cpu_model():
     sur = Surrogate.pretrained("cpu")
     assert count_parameters(sur.net) == 65_159
     assert (pretrained_dir("cpu") / "model.safetensors").stat().st_size < 2_000_000
-    cfg = load_config("paper-notape")
+    cfg = config_from_dict(sur.base)  # the base it was trained for (presets may be recalibrated)
     ev = TapeEvents((), (), 1.0)  # reduced-model events given, to keep the test fast
     t = np.linspace(0.0, 1.5, 151)
     p = sur.predict(cfg, t[:, None], np.array([[0.0, 0.5, 1.0]]), events=ev)

@@ -41,7 +41,7 @@ def test_batched_prediction_shapes_and_ranges(sur):
     assert np.all(p["tension_N"] >= 0)
     q = sur.predict(cfg, 0.5, 0.3, events=_ev(cfg))
     assert q["tension_N"].shape == ()
-    assert p["correction"] is not None
+    assert p["correction"] is None  # off by default
 
 
 def test_correction_switch_never_lowers(sur):

@@ -17,14 +17,15 @@ Measures, on this machine's CPU, with ``torch.inference_mode``:
 - a new solve with the lumped model and the reduced model (the surrogate's events), and so the
   time to the first answer for a new configuration.
 
-Each time is the median of repeated runs after a warm-up; per-query time = batch time / batch.
+Each time is the best of 7 repeated runs after a warm-up (other jobs on a shared machine only
+add time); per-query time = batch time / batch. The load average is printed beside the table.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import platform
-import statistics
 import time
 from pathlib import Path
 
@@ -32,8 +33,11 @@ import numpy as np
 import torch
 
 
-def _timeit(fn, min_time: float = 0.5, repeats: int = 5) -> float:
-    """Median seconds per call of ``fn`` (each repeat runs for about min_time / repeats)."""
+def _timeit(fn, min_time: float = 0.5, repeats: int = 7) -> float:
+    """Best (minimum) seconds per call of ``fn`` over repeats of about min_time / repeats each.
+
+    The minimum, not the median: on a shared machine the other jobs only ever add time.
+    """
     fn()
     fn()
     t0 = time.perf_counter()
@@ -49,7 +53,7 @@ def _timeit(fn, min_time: float = 0.5, repeats: int = 5) -> float:
         for _ in range(inner):
             fn()
         out.append((time.perf_counter() - t0) / inner)
-    return statistics.median(out)
+    return min(out)
 
 
 def _fmt_rate(per_query_s: float) -> str:
@@ -155,8 +159,9 @@ def main() -> None:
         )
 
     print(
-        f"machine: {platform.processor() or platform.machine()}, torch {torch.__version__}, "
-        f"{a.threads} torch threads (RegularGridInterpolator: numpy, 1 thread)"
+        f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, torch "
+        f"{torch.__version__}, {a.threads} torch threads (RegularGridInterpolator: numpy, 1 thread); "
+        f"load average {os.getloadavg()[0]:.2f} (other jobs on the machine)"
     )
     head = ("model", "what", "mode", "dtype", "batch", "threads", "us/query", "queries/s")
     w = [max(len(str(r[i])) for r in [head, *rows]) for i in range(len(head))]

@@ -45,7 +45,7 @@ from scipy.optimize import least_squares
 
 from chuteline.config import Config, config_from_dict
 from chuteline.errors import ChutelineError, ConfigError
-from chuteline.sweep.paths import ParamPath, get_path, parse_path, set_paths
+from chuteline.sweep.paths import ParamPath, check_model_and_paths, get_path, parse_path, set_paths
 
 _MISSING_RESIDUAL = 100.0  # a target the model does not produce (e.g. no extraction time: stagnated)
 _TAPE_KEY = re.compile(r"^tapes\[(\d+)\]\.(t_reach_s|t_break_s|peak_tension_N|substage_b_ms)$")
@@ -122,17 +122,7 @@ class CalibrationSpec(_Spec):
 
     @model_validator(mode="after")
     def _check(self) -> CalibrationSpec:
-        from chuteline.models import MODELS
-
-        if self.model not in MODELS:
-            raise ValueError(f"model: unknown model {self.model!r}; choose one of {', '.join(MODELS)}")
-        try:
-            for p in self.parameters:
-                parse_path(p, "parameters:")
-            for p in self.overrides:
-                parse_path(p, "overrides:")
-        except ConfigError as err:
-            raise ValueError(str(err)) from None
+        check_model_and_paths(self.model, self.parameters, self.overrides)
         if not self.targets and self.trace is None:
             raise ValueError("targets: give scalar targets, a trace, or both")
         if self.targets and self.trace is not None and self.trace.sigma_N is None:

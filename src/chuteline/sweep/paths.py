@@ -13,6 +13,7 @@ from __future__ import annotations
 import copy
 import functools
 import re
+from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import Any
 
@@ -131,3 +132,18 @@ def set_paths(raw: dict[str, Any], resolved: dict[str, Any], values: dict[ParamP
         current[path.index] = value
         node[leaf] = current
     return out
+
+
+def check_model_and_paths(model: str, parameters: Iterable[str], overrides: Iterable[str]) -> None:
+    """Raise ValueError (for a pydantic validator) on an unknown model or dotted path of a spec."""
+    from chuteline.models import MODELS
+
+    if model not in MODELS:
+        raise ValueError(f"model: unknown model {model!r}; choose one of {', '.join(MODELS)}")
+    try:
+        for p in parameters:
+            parse_path(p, "parameters:")
+        for p in overrides:
+            parse_path(p, "overrides:")
+    except ConfigError as err:
+        raise ValueError(str(err)) from None

@@ -46,7 +46,7 @@ from scipy import stats
 
 from chuteline.config import Config, apply_overrides, config_from_dict, load_raw
 from chuteline.errors import ConfigError
-from chuteline.sweep.paths import ParamPath, parse_path, set_paths
+from chuteline.sweep.paths import ParamPath, check_model_and_paths, parse_path, set_paths
 
 
 class _Spec(BaseModel):
@@ -144,17 +144,7 @@ class SweepSpec(_Spec):
 
     @model_validator(mode="after")
     def _check(self) -> SweepSpec:
-        from chuteline.models import MODELS
-
-        if self.model not in MODELS:
-            raise ValueError(f"model: unknown model {self.model!r}; choose one of {', '.join(MODELS)}")
-        try:
-            for p in self.parameters:
-                parse_path(p, "parameters:")
-            for p in self.overrides:
-                parse_path(p, "overrides:")
-        except ConfigError as err:
-            raise ValueError(str(err)) from None
+        check_model_and_paths(self.model, self.parameters, self.overrides)
         if self.mode == "random" and self.n_samples is None:
             raise ValueError("n_samples: required in random mode")
         if self.mode == "grid":

@@ -487,8 +487,9 @@ def _table4(d: _Doc) -> None:
         shipped = sorted(p for p in root.iterdir() if (p / "evaluation.json").is_file())
     if not shipped:
         d(
-            "No pretrained surrogate with an evaluation is shipped yet: `chuteline train --arch cpu --out M` then "
-            "`chuteline evaluate M` gives these numbers (docs/SURROGATE.md).",
+            "No evaluation.json is shipped beside the pretrained models: the held-out Table 4 metrics of the "
+            "shipped `cpu` surrogate, and of `paper-a`, are in docs/SURROGATE.md section 6 (`chuteline train "
+            "--arch cpu --out M`, then `chuteline evaluate M`).",
             "",
         )
         return

@@ -86,17 +86,17 @@ class Summary:
         out.update(self.extra)
         out["chuteline_version"] = __version__
         out["config"] = config.to_dict()
-        return _finite(out)
+        return finite_json(out)
 
 
-def _finite(obj: Any) -> Any:
-    """Replace non-finite floats by None so the JSON is strict."""
+def finite_json(obj: Any) -> Any:
+    """Replace non-finite floats by None (recursively through dicts and lists) so the JSON is strict."""
     if isinstance(obj, float):
         return obj if math.isfinite(obj) else None
     if isinstance(obj, dict):
-        return {k: _finite(v) for k, v in obj.items()}
+        return {k: finite_json(v) for k, v in obj.items()}
     if isinstance(obj, list):
-        return [_finite(v) for v in obj]
+        return [finite_json(v) for v in obj]
     return obj
 
 

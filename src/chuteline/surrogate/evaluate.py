@@ -46,6 +46,7 @@ import numpy as np
 
 from chuteline.errors import ChutelineError
 from chuteline.pilot_chute import inflation_time_s, inflation_window_s
+from chuteline.results import finite_json
 from chuteline.surrogate import dataset as ds
 from chuteline.tapes import tape_s
 
@@ -324,18 +325,8 @@ def evaluate(
         "per_config": per,
         "definitions": __doc__,
     }
-    (out / "evaluation.json").write_text(json.dumps(_finite(result), indent=1, allow_nan=False) + "\n")
+    (out / "evaluation.json").write_text(json.dumps(finite_json(result), indent=1, allow_nan=False) + "\n")
     if figure:
         pick = next((r for r in records if r.config.name == "paper-G1"), records[0])
         result["figure"] = str(tension_figure(sur, pick, out / "evaluation_tension.png"))
     return result
-
-
-def _finite(obj: Any) -> Any:
-    if isinstance(obj, float):
-        return obj if math.isfinite(obj) else None
-    if isinstance(obj, dict):
-        return {k: _finite(v) for k, v in obj.items()}
-    if isinstance(obj, list):
-        return [_finite(v) for v in obj]
-    return obj

@@ -16,7 +16,7 @@ import json
 import sys
 import warnings
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
 
@@ -67,13 +67,15 @@ def train_cmd(
         if arch not in PRESET_TRAINING:
             raise ChutelineError(f"--arch {arch!r}: choose one of {', '.join(PRESET_TRAINING)}")
         tspec = PRESET_TRAINING[arch]
-        upd = {"seed": seed, "threads": threads, "checkpoint_every": checkpoint_every}
+        upd: dict[str, Any] = {"seed": seed, "threads": threads, "checkpoint_every": checkpoint_every}
         for k, v in (("steps", steps), ("batch_size", batch_size), ("lr", lr)):
             if v is not None:
                 upd[k] = v
         tspec = dataclasses.replace(tspec, **upd)
         data = default_data(arch)
-        data = dataclasses.replace(data, seed=seed, **({"n_configs": n_configs} if n_configs else {}))
+        data = dataclasses.replace(data, seed=seed)
+        if n_configs:
+            data = dataclasses.replace(data, n_configs=n_configs)
         res = train(
             arch,
             out,
@@ -126,6 +128,7 @@ def query_cmd(
     except ChutelineError as e:
         _fail(str(e))
     keys = ("alpha", "tension_N", "v_y_m_s")
+    out: dict[str, float | list[float]]
     if p["alpha"].size == 1:
         out = {k: float(p[k].ravel()[0]) for k in keys}
     else:
@@ -164,9 +167,10 @@ def evaluate_cmd(
             f"alpha {agg['rms_alpha']['mean']:.4f}, v_y {agg['rms_v_y_m_s']['mean']:.3f} m/s"
         )
         for m in METRICS:
-            e = agg["relative_error_pct"][m]
+            rel = agg["relative_error_pct"][m]
             print(
-                f"  {m:34s} " + ("n/a" if e is None else f"mean {e['mean']:.2f} %  max {e['max']:.2f} %  (n={e['n']})")
+                f"  {m:34s} "
+                + ("n/a" if rel is None else f"mean {rel['mean']:.2f} %  max {rel['max']:.2f} %  (n={rel['n']})")
             )
     print(f"wrote {(out or d) / 'evaluation.json'}")
 

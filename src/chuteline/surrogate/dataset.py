@@ -198,8 +198,8 @@ def sample_configs(spec: DataSpec) -> tuple[list[Config], dict[str, list[int]]]:
         L = base.lines.length_m
         g1 = [round(p, 3) for p in evenly_spaced_positions_m(6, L)]
         if min(g1) >= spec.positions_m[0] and max(g1) <= spec.positions_m[1]:
-            fb = min(max(1500.0, spec.strengths_N[0]), spec.strengths_N[1])
-            configs.append(with_tapes(base, g1, [fb] * 6, "paper-G1"))
+            fb_g1 = min(max(1500.0, spec.strengths_N[0]), spec.strengths_N[1])
+            configs.append(with_tapes(base, g1, [fb_g1] * 6, "paper-G1"))
             split["test"].append(len(configs) - 1)
     return configs, split
 
@@ -308,10 +308,12 @@ def save_record(path: Path, rec: ConfigRecord) -> None:
     tmp.replace(path)
 
 
-def _events(d: dict[str, Any] | None) -> TapeEvents | None:
-    if d is None:
-        return None
+def _events(d: dict[str, Any]) -> TapeEvents:
     return TapeEvents(tuple(d["t_reach_s"]), tuple(d["t_break_s"]), d["extraction_time_s"])
+
+
+def _events_or_none(d: dict[str, Any] | None) -> TapeEvents | None:
+    return None if d is None else _events(d)
 
 
 def load_record(path: Path) -> ConfigRecord:
@@ -327,7 +329,7 @@ def load_record(path: Path) -> ConfigRecord:
             T=z["T"],
             v_y=z["v_y"],
             events=_events(meta["events"]),
-            reduced=_events(meta["reduced"]),
+            reduced=_events_or_none(meta["reduced"]),
             summary=meta["summary"],
         )
 

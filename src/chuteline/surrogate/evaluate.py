@@ -178,7 +178,7 @@ def evaluate_record(sur: Any, rec: ds.ConfigRecord, mask: np.ndarray | None = No
         sel = np.ones_like(ref["T"], dtype=bool) if m is None else m
         eT = (p["tension_N"] - ref["T"])[sel]
         snatch = ref_metrics.get("peak_snatch_load_N") or float(ref["T"].max())
-        block = {
+        block: dict[str, Any] = {
             "surrogate": sm,
             "relative_error_pct": relative_errors_pct(sm, ref_metrics),
             "rms_T_N": _rms(eT),
@@ -222,8 +222,8 @@ def _aggregate(per: list[dict[str, Any]], key: str) -> dict[str, Any]:
         "rms_alpha",
         "rms_v_y_m_s",
     ):
-        vals = np.array([r[key][k] for r in per], dtype=float)
-        agg[k] = {"mean": float(vals.mean()), "max": float(vals.max())}
+        arr = np.array([r[key][k] for r in per], dtype=float)
+        agg[k] = {"mean": float(arr.mean()), "max": float(arr.max())}
     # pooled RMS over all held-out points
     n = np.array([r[key]["n_points"] for r in per], dtype=float)
     agg["rms_T_N_pooled"] = float(np.sqrt(np.sum(n * np.array([r[key]["rms_T_N"] for r in per]) ** 2) / n.sum()))

@@ -43,6 +43,7 @@ import torch
 
 from chuteline.config import Config
 from chuteline.errors import ChutelineError
+from chuteline.surrogate.network import SurrogateNet
 
 PHYSICS = ("none", "momentum", "monotone")
 
@@ -102,7 +103,7 @@ def data_loss(pred: torch.Tensor, ref: torch.Tensor, spec: LossSpec) -> tuple[to
 
 
 def physics_residual(
-    net: torch.nn.Module,
+    net: SurrogateNet,
     x: torch.Tensor,
     context: torch.Tensor | None,
     alpha_ref: torch.Tensor,

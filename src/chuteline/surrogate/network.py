@@ -187,6 +187,8 @@ class FourierFeatures(nn.Module):
     and stored as a buffer (saved with the weights, not trained).
     """
 
+    B: torch.Tensor  # buffer, registered in __init__ (nn.Module's attribute typing is a union)
+
     def __init__(self, n_frequencies: int, sigma: tuple[float, float], seed: int) -> None:
         super().__init__()
         g = torch.Generator().manual_seed(seed)
@@ -289,6 +291,7 @@ class SurrogateNet(nn.Module):
         self.n_point = 2 * spec.n_frequencies + (2 if spec.raw_inputs else 0) + n_event_features(spec)
         self.proj = nn.Linear(self.n_point + spec.n_context, spec.width)
         self.blocks = nn.ModuleList([ResidualBlock(spec.width, spec.linears_per_block) for _ in range(spec.n_blocks)])
+        self.bottleneck: nn.Linear | None
         if spec.bottleneck:
             self.bottleneck = nn.Linear(spec.width, spec.bottleneck)
             head_in = spec.bottleneck

@@ -5,7 +5,6 @@ Every user error prints one line on stderr and exits with code 2; nothing is wri
 
 from __future__ import annotations
 
-import json
 import sys
 from pathlib import Path
 from typing import Annotated
@@ -157,26 +156,38 @@ def optimize(
     spec: Annotated[Path, typer.Argument(help="optimisation spec (YAML)")],
     out: Annotated[Path, typer.Option("--out", help="output folder")] = Path("optimize-out"),
 ) -> None:
-    """Tape layout (and strength) with the lowest snatch load, full extraction, robust; verified."""
+    """Tape layout (and strength): lowest straightening tension, full extraction, robust; verified."""
+    from rich.table import Table
+
     from chuteline.io import OutputDir
-    from chuteline.optimize import load_optimize_spec, write_optimize
+    from chuteline.optimize import load_optimize_spec, result_rows, write_optimize
     from chuteline.optimize import optimize as run_optimize
 
     try:
         sp = load_optimize_spec(spec)
-        with err_console.status("searching (reduced model) ..."):
-            res = run_optimize(sp)
+        res = run_optimize(sp, console=err_console)
         with OutputDir(out) as tmp:
             write_optimize(res, tmp)
     except ChutelineError as e:
         _fail(str(e))
-    b, v = res["best"], res["verification"]
-    console.print(f"best positions [m]: {[round(p, 2) for p in b['positions_m']]}, strength {b['strength_N']:.0f} N")
-    console.print(f"snatch (reduced) {b['snatch_N']:.0f} N; Monte Carlo: {b['monte_carlo']}")
-    console.print(f"verification: {json.dumps(v, default=float)}")
-    console.print(f"improvement over evenly spaced: {res['improvement_over_evenly_spaced_pct']}")
-    if not res["robust"]:
-        print("warning: no design met the required extraction probability; the last one is reported", file=sys.stderr)
+    s = res["search"]
+    head, rows = result_rows(res)  # one row per design; printed transposed to fit a terminal
+    table = Table(title=f"design search ({s['model']} search, {sp.verify_model} verification)")
+    table.add_column(head[0])
+    for r in rows:
+        table.add_column(r[0])
+    for i, h in enumerate(head[1:], start=1):
+        table.add_row(h, *(r[i] for r in rows))
+    console.print(table)
+    console.print(
+        f"search: {s['evaluations']} evaluations ({s['infeasible']} not fully extracting on the reduced model), "
+        f"{len(res['candidates'])} verified; improvement over G1: snatch "
+        f"{res['improvement_over_evenly_spaced_pct']:+.1f} %, max tension {res['improvement_max_tension_pct']:+.1f} %"
+        if res["improvement_over_evenly_spaced_pct"] is not None and res["improvement_max_tension_pct"] is not None
+        else f"search: {s['evaluations']} evaluations; improvement over G1: not available"
+    )
+    for w in res["warnings"]:
+        print(f"warning: {w}", file=sys.stderr)
     console.print(f"wrote {out}/")
 
 

@@ -1,31 +1,64 @@
-"""Design search: tape positions (and strength) that minimise the snatch load, robustly.
+"""Design search: tape positions (and strength) with the lowest straightening tension, robustly.
 
-Minimise the peak straightening tension (the snatch load, N) over the positions of N tapes
-(and optionally their common break strength) subject to
+Minimise the peak straightening tension (the snatch load, N: the largest bundle tension on the
+line at and after line stretch) over the positions of N tapes (and optionally their common break
+strength) subject to
 
 - full extraction: every tape breaks and the line stretches (a stagnated design is infeasible);
 - a minimum spacing between neighbouring tapes and to the line's ends (the paper: >= 2 m);
 - robustness: full extraction with probability >= ``robust.probability`` under stated
-  parameter tolerances, checked by a Monte Carlo of the winner on the solver;
+  parameter tolerances, a Monte Carlo of the winner on the solver;
 - optionally the paper's design band: strength within a fraction of F_crit (50-80 %).
 
-Method. Positions are parametrised so every candidate meets the spacing: with slack
-S = (hi - lo) - (N - 1) d_min and sorted u in [0, 1]^N, p_k = lo + S u_(k) + (k - 1) d_min.
-``scipy.optimize.differential_evolution`` searches the nominal design with the reduced model
-(a few ms a run); infeasible designs get a penalty above any feasible load. The winner's
-Monte Carlo uses the sweep's distributions (:mod:`chuteline.sweep.spec`); when it falls short
-of the probability and the strength is a design variable, the strength's upper bound is cut
-by ``robust.backoff`` and the search repeated. The winner and the paper's evenly spaced layout
-(G1-like, k L / (N + 1)) are then verified with ``verify_model`` (the lumped solver by default).
+Parametrisation. With slack S = (hi - lo) - (N - 1) d_min and sorted u in [0, 1]^N,
+p_k = lo + S u_(k) + (k - 1) d_min: every candidate meets the spacing and lies in [lo, hi].
 
-Search model: the reduced model. The surrogate is not used for the search yet: a tape-model
-surrogate answering the snatch load is not shipped, and the reduced model is already cheap.
+Search (``search_model``). ``scipy.optimize.differential_evolution``, vectorised: each
+generation is evaluated at once. Every candidate is first run on the reduced model (a few ms):
+its stagnation verdict decides feasibility (infeasible: a penalty above any load) and its
+exact event times (tape reach / break, line stretch t_x) are what the surrogate needs.
+
+- ``surrogate`` (default): the objective is the surrogate's peak bundle tension over
+  s in [0, 1] (``N_S`` points) and t in [t_x - window_s[0], t_x + window_s[1]] (``N_T``
+  points; t_x the reduced model's line-stretch time; default 50 ms before to 100 ms after,
+  where the lumped solver's snatch falls: 0-40 ms after the reduced t_x on the paper's line).
+  One batched network call per generation for all feasible candidates. The surrogate is
+  trained on the tape layouts of one base configuration: the search bounds are kept inside
+  its trained range (tape count, positions, spacing, strengths: the model's JSON), and a spec
+  that asks for more is refused with a one-line error.
+- ``reduced``: the objective is the reduced model's snatch load.
+
+The evenly spaced layout at the base's strength (G1, ``evenly_spaced_positions_m``) is in
+the initial population, so the result is never worse than G1 on the search model.
+
+Verification. The ``verify_top`` best distinct candidates of the search and G1 are run on
+``verify_model`` (the lumped solver by default); the winner is the one with the lowest
+verified snatch load among those that extract fully on the solver.
+
+Robustness. A Monte Carlo of the winner on ``robust.model`` (default: ``verify_model``):
+``robust.tolerances`` drawn as in a sweep spec plus an independent +-``strength_scatter``
+factor on each tape's strength; the same draws (seed) for every strength tried (common random
+numbers, so the estimated probability is monotone in the strength). If the winner falls short
+of ``robust.probability`` and the strength is a design variable, the strength is bisected
+between the lowest allowed strength (which must pass) and the winner's (which failed), keeping
+the winner's positions, down to ``robust.strength_tol_N``: the final design is the strength
+closest to the winner's (the search's optimum) that passed. The probability is reported
+with its binomial 95 % (Wilson score) interval and the number of samples; ``robust.criterion``
+says what must reach the target: the estimate (default) or the interval's lower bound.
+
+F_crit (``fcrit_band``): the reduced model's critical strength of the evenly spaced layout (all
+tapes break below it), by bisection; the band is intersected with ``strength_N`` (or with the
+surrogate's trained strengths). F_crit of the final layout is reported too.
 """
 
 from __future__ import annotations
 
 import json
 import math
+import os
+import tempfile
+import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -35,12 +68,18 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 from scipy.optimize import differential_evolution
 
 from chuteline.config import Config, apply_overrides, config_from_dict, load_raw
-from chuteline.errors import ConfigError
+from chuteline.errors import ChutelineError, ConfigError
 from chuteline.models import MODELS, simulate
 from chuteline.models.reduced import simulate_reduced
+from chuteline.results import finite_json
 from chuteline.tapes import evenly_spaced_positions_m
 
 _PENALTY_N = 1e7  # objective of an infeasible (stagnated) design, above any feasible snatch load
+SEARCH_MODELS = ("surrogate", "reduced")
+#: Points of the surrogate's objective grid per candidate: times in the window, arc lengths in [0, 1].
+N_T, N_S = 61, 33
+#: Largest number of (t, s) points in one network call (memory bound; larger batches are split).
+_MAX_BATCH = 262_144
 
 
 class _Spec(BaseModel):
@@ -48,19 +87,32 @@ class _Spec(BaseModel):
 
 
 class Robust(_Spec):
-    """The Monte Carlo robustness check of the winner."""
+    """The Monte Carlo robustness check of the winner, and the strength bisection."""
 
     n_samples: int = Field(200, ge=10, le=100_000, description="Monte Carlo draws")
     probability: float = Field(0.99, gt=0, le=1, description="required probability of full extraction")
     seed: int = Field(0, ge=0)
+    model: str | None = Field(None, description="model of the Monte Carlo; None: verify_model")
     tolerances: dict[str, Any] = Field(
         default_factory=dict, description="dotted.path: distribution (as in a sweep spec), absolute values"
     )
     strength_scatter: float = Field(
         0.1, ge=0, lt=1, description="each tape's strength times an independent uniform factor in [1-x, 1+x]"
     )
-    backoff: float = Field(0.05, gt=0, lt=0.5, description="cut of the strength's upper bound after a failed check")
-    max_rounds: int = Field(12, ge=1, le=50, description="searches at most (each after a strength cut)")
+    strength_tol_N: float = Field(25.0, gt=0, description="bisection on the strength stops at this bracket, N")
+    max_bisections: int = Field(10, ge=1, le=40, description="strength bisection steps at most")
+    criterion: str = Field(
+        "estimate", description="estimate: the estimated probability >= probability; ci_lower: its 95 % lower bound"
+    )
+    reference: bool = Field(True, description="also the Monte Carlo of the evenly spaced G1 layout")
+
+    @model_validator(mode="after")
+    def _check(self) -> Robust:
+        if self.model is not None and self.model not in MODELS:
+            raise ValueError(f"unknown model {self.model!r}; choose one of {', '.join(MODELS)}")
+        if self.criterion not in ("estimate", "ci_lower"):
+            raise ValueError(f"criterion: unknown {self.criterion!r}; choose estimate or ci_lower")
+        return self
 
 
 class OptimizeSpec(_Spec):
@@ -70,27 +122,44 @@ class OptimizeSpec(_Spec):
     overrides: list[str] = Field(default_factory=list, description="dotted.path=value strings")
     n_tapes: int = Field(6, ge=1, le=20)
     min_spacing_m: float = Field(2.0, gt=0, description="minimum spacing between tapes and to the ends, m")
+    positions_m: list[float] | None = Field(
+        None, min_length=2, max_length=2, description="[low, high] of the tape positions, m; None: the line"
+    )
     strength_N: list[float] | None = Field(
         None, min_length=2, max_length=2, description="[low, high]: optimise the common strength; None: the base's"
     )
     fcrit_band: list[float] | None = Field(
         None, min_length=2, max_length=2, description="[0.5, 0.8]: restrict the strength to this fraction of F_crit"
     )
+    search_model: str = Field("surrogate", description="surrogate or reduced")
+    surrogate_dir: str = Field("cpu", description="model directory, or the name of a shipped model")
+    window_s: list[float] = Field(
+        [0.05, 0.10], min_length=2, max_length=2, description="surrogate objective: s before, after line stretch"
+    )
     maxiter: int = Field(40, ge=1, le=10_000)
     popsize: int = Field(12, ge=4, le=200)
     seed: int = Field(0, ge=0)
-    verify_model: str = Field("lumped", description="solver that verifies the winner")
+    verify_model: str = Field("lumped", description="solver that verifies the best candidates")
+    verify_top: int = Field(3, ge=1, le=50, description="best distinct candidates verified on verify_model")
     robust: Robust = Field(default_factory=Robust)
 
     @model_validator(mode="after")
     def _check(self) -> OptimizeSpec:
         if self.verify_model not in MODELS:
             raise ValueError(f"verify_model: unknown model {self.verify_model!r}; choose one of {', '.join(MODELS)}")
-        for name in ("strength_N", "fcrit_band"):
+        if self.search_model not in SEARCH_MODELS:
+            raise ValueError(f"search_model: unknown {self.search_model!r}; choose one of {', '.join(SEARCH_MODELS)}")
+        for name in ("strength_N", "fcrit_band", "positions_m"):
             v = getattr(self, name)
             if v is not None and not 0 < v[0] < v[1]:
                 raise ValueError(f"{name}: need 0 < low < high, got {v}")
+        if not (self.window_s[0] >= 0 and self.window_s[1] > 0):
+            raise ValueError(f"window_s: need before >= 0 and after > 0 s, got {self.window_s}")
         return self
+
+    @property
+    def mc_model(self) -> str:
+        return self.robust.model or self.verify_model
 
 
 def load_optimize_spec(path: str | Path) -> OptimizeSpec:
@@ -114,6 +183,12 @@ def positions_from_unit(u: np.ndarray, lo: float, hi: float, d_min: float) -> li
     return [float(lo + slack * x + k * d_min) for k, x in enumerate(np.sort(u))]
 
 
+def unit_from_positions(pos: list[float], lo: float, hi: float, d_min: float) -> list[float]:
+    """Inverse of :func:`positions_from_unit` for sorted positions that meet the spacing."""
+    slack = (hi - lo) - (len(pos) - 1) * d_min
+    return [min(1.0, max(0.0, (p - lo - k * d_min) / slack)) if slack > 0 else 0.0 for k, p in enumerate(pos)]
+
+
 def _config(base_raw: dict, positions: list[float], strength: float) -> Config:
     return config_from_dict(
         apply_overrides(
@@ -126,15 +201,57 @@ def _config(base_raw: dict, positions: list[float], strength: float) -> Config:
     )
 
 
-def _load(cfg: Config) -> tuple[float, bool]:
-    s = simulate_reduced(cfg, record=False).summary
-    if s.stagnated or s.snatch_load_N is None or s.tapes_broken != s.tapes_total:
+def _full(s: Any) -> bool:
+    """Full extraction: not stagnated, every tape broken, a line stretch and a snatch load."""
+    return bool(
+        not s.stagnated
+        and s.snatch_load_N is not None
+        and s.extraction_time_s is not None
+        and s.tapes_broken == s.tapes_total
+    )
+
+
+def _num(v: float | None) -> float:
+    if v is None:  # pragma: no cover - callers check _full first
+        raise ChutelineError("optimize: a fully extracting run without a snatch load or stretch time")
+    return float(v)
+
+
+def _load(cfg: Config, model: str = "reduced") -> tuple[float, bool]:
+    s = simulate_reduced(cfg, record=False).summary if model == "reduced" else simulate(cfg, model).summary
+    if not _full(s):
         return math.inf, False
-    return float(s.snatch_load_N), True
+    return _num(s.snatch_load_N), True
 
 
-def extraction_probability(cfg: Config, robust: Robust) -> dict[str, Any]:
-    """Monte Carlo of one design under the tolerances: probability of full extraction (reduced model)."""
+def _loads(cfg: Config, model: str) -> dict[str, Any]:
+    """Solver-verified loads of one design (bundle N, s)."""
+    s = simulate(cfg, model).summary
+    return {
+        "model": model,
+        "full_extraction": _full(s),
+        "snatch_N": s.snatch_load_N,
+        "snatch_time_s": s.snatch_time_s,
+        "snatch_payload_end_N": s.snatch_load_payload_end_N,
+        "max_tension_N": s.max_tension_N,
+        "extraction_time_s": s.extraction_time_s,
+        "stagnated": s.stagnated,
+        "tapes_broken": s.tapes_broken,
+    }
+
+
+def _with_strengths(c: Config, strengths: np.ndarray) -> Config:
+    return c.model_copy(
+        update={"tapes": c.tapes.model_copy(update={"break_strength_N": tuple(float(x) for x in strengths)})}
+    )
+
+
+def extraction_probability(cfg: Config, robust: Robust, model: str = "reduced") -> dict[str, Any]:
+    """Monte Carlo of one design under the tolerances: probability of full extraction on ``model``.
+
+    The draws depend on ``robust.seed`` only (not on the design), so two designs see the same
+    parameter samples and strength factors.
+    """
     from chuteline.sweep.spec import SweepSpec, build_cases, case_config
     from chuteline.sweep.stats import wilson_interval
 
@@ -152,133 +269,443 @@ def extraction_probability(cfg: Config, robust: Robust) -> dict[str, Any]:
         c = case_config(raw, raw, inp) if inp else cfg
         if robust.strength_scatter > 0 and c.tapes.count:
             f = rng.uniform(1 - robust.strength_scatter, 1 + robust.strength_scatter, c.tapes.count)
-            c = c.model_copy(
-                update={
-                    "tapes": c.tapes.model_copy(
-                        update={"break_strength_N": tuple(float(x) for x in np.asarray(c.tapes.break_strength_N) * f)}
-                    )
-                }
-            )
-        load, full = _load(c)
+            c = _with_strengths(c, np.asarray(c.tapes.break_strength_N) * f)
+        load, full = _load(c, model)
         n_ok += full
         if full:
             loads.append(load)
     lo, hi = wilson_interval(n_ok, len(inputs))
     return {
+        "model": model,
         "n": len(inputs),
         "full_extractions": n_ok,
         "probability": n_ok / len(inputs),
         "probability_95ci": [lo, hi],
+        "ci_method": "Wilson score",
         "snatch_p50_N": float(np.percentile(loads, 50)) if loads else None,
         "snatch_p99_N": float(np.percentile(loads, 99)) if loads else None,
     }
 
 
-def optimize(spec: OptimizeSpec, console: Any = None) -> dict[str, Any]:
-    """Run the design search; returns the result mapping (also written by the CLI)."""
-    from chuteline.studies.tape_strength import critical_strength
+# ---------------------------------------------------------------------------------- search model
 
-    base_raw = apply_overrides(load_raw(spec.base), spec.overrides)
-    base = config_from_dict(base_raw)
+
+def _load_surrogate(spec: OptimizeSpec) -> Any:
+    try:
+        from chuteline.surrogate import Surrogate
+
+        return Surrogate.load(spec.surrogate_dir)
+    except ImportError as err:
+        raise ConfigError(
+            f"search_model: surrogate needs torch ({err}); pip install chuteline[surrogate], or search_model: reduced"
+        ) from None
+    except ChutelineError as err:
+        raise ConfigError(f"surrogate_dir: {err}") from None
+
+
+def _in(v: list[float], r: list[float]) -> bool:
+    return r[0] - 1e-9 <= v[0] and v[1] <= r[1] + 1e-9
+
+
+class _Objective:
+    """The search objective of a whole generation (vectorised), with a record of every candidate."""
+
+    def __init__(self, spec: OptimizeSpec, base_raw: dict, sur: Any, geo: tuple, strength: tuple) -> None:
+        self.spec, self.base_raw, self.sur = spec, base_raw, sur
+        self.n, self.lo, self.hi, self.d = geo
+        self.vary, self.s_fixed = strength
+        self.records: list[tuple[float, list[float], float]] = []
+        self.n_eval = self.n_infeasible = self.n_outside_time = 0
+
+    def decode(self, x: np.ndarray) -> tuple[list[float], float]:
+        strength = float(x[self.n]) if self.vary else self.s_fixed
+        return positions_from_unit(np.asarray(x[: self.n]), self.lo, self.hi, self.d), strength
+
+    def evaluate(self, designs: list[tuple[list[float], float]]) -> np.ndarray:
+        """Search-model objective of each (positions, strength), N; infeasible: the penalty."""
+        from chuteline.surrogate.features import events_from_summary  # no torch
+
+        f = np.full(len(designs), _PENALTY_N)
+        blocks: list[tuple[int, np.ndarray, np.ndarray]] = []
+        for j, (pos, strength) in enumerate(designs):
+            cfg = _config(self.base_raw, pos, strength)
+            s = simulate_reduced(cfg, record=False).summary
+            self.n_eval += 1
+            if not _full(s):
+                self.n_infeasible += 1
+                continue
+            if self.sur is None:
+                f[j] = _num(s.snatch_load_N)
+                continue
+            t_x = _num(s.extraction_time_s)
+            b, a = self.spec.window_s
+            if t_x + a > self.sur.t_max_s:
+                self.n_outside_time += 1
+                continue
+            t = np.linspace(max(0.0, t_x - b), t_x + a, N_T)
+            self.sur.check(cfg, t)  # the bounds keep it inside; a failure here is a bug
+            ctx, _ = self.sur.context(cfg, events_from_summary(s))
+            tt, ss = np.meshgrid(t, np.linspace(0.0, 1.0, N_S), indexing="ij")
+            X = np.stack([tt.ravel() / self.sur.t_max_s, ss.ravel()], axis=1)
+            blocks.append((j, X, ctx))
+        if blocks:
+            X = np.concatenate([x for _, x, _ in blocks])
+            C = np.concatenate([np.broadcast_to(c, (len(x), len(c))) for _, x, c in blocks])
+            T = np.concatenate(
+                [self.sur.raw(X[i : i + _MAX_BATCH], C[i : i + _MAX_BATCH])[:, 1] for i in range(0, len(X), _MAX_BATCH)]
+            )
+            for k, (j, _, _) in enumerate(blocks):
+                f[j] = float(T[k * N_T * N_S : (k + 1) * N_T * N_S].max())
+        for (pos, strength), v in zip(designs, f, strict=True):
+            if v < _PENALTY_N:
+                self.records.append((float(v), pos, strength))
+        return f
+
+    def __call__(self, X: np.ndarray) -> np.ndarray:
+        X = np.asarray(X)
+        if X.ndim == 1:
+            return self.evaluate([self.decode(X)])[0]
+        return self.evaluate([self.decode(X[:, j]) for j in range(X.shape[1])])
+
+    def top(self, k: int) -> list[tuple[float, list[float], float]]:
+        """The k best distinct feasible candidates (positions to 1 cm, strength to 1 N)."""
+        out, seen = [], set()
+        for v, pos, strength in sorted(self.records, key=lambda r: r[0]):
+            key = (tuple(round(p, 2) for p in pos), round(strength))
+            if key in seen:
+                continue
+            seen.add(key)
+            out.append((v, pos, strength))
+            if len(out) == k:
+                break
+        return out
+
+
+def _bounds(spec: OptimizeSpec, base: Config, sur: Any) -> tuple[float, float, float, float, float]:
+    """Position range (lo, hi) and strength range (s_lo, s_hi), checked against the surrogate's range."""
     L, n, d = base.lines.length_m, spec.n_tapes, spec.min_spacing_m
-    lo, hi = d, L - d
-    if (hi - lo) < (n - 1) * d:
-        raise ConfigError(f"n_tapes: {n} tapes {d} m apart do not fit on a {L} m line with {d} m to each end")
-    g1 = [round(p, 6) for p in evenly_spaced_positions_m(n, L)]
+    lo, hi = spec.positions_m or [d, L - d]
+    if lo < d - 1e-9 or hi > L - d + 1e-9:
+        raise ConfigError(
+            f"positions_m: {[lo, hi]} m leaves less than min_spacing_m = {d} m to the ends of the {L} m line"
+        )
     f_base = base.tapes.break_strength_N[0] if base.tapes.count else 1500.0
     s_lo, s_hi = spec.strength_N or [f_base, f_base]
+    if sur is not None:
+        rng = sur.range
+        c_lo, c_hi = rng["tape_count"]
+        if not c_lo <= n <= c_hi:
+            raise ConfigError(f"n_tapes: {n} is outside the surrogate's trained tape count [{c_lo}, {c_hi}]")
+        sp = rng.get("min_spacing_m")
+        if sp is not None and d < sp - 1e-9:
+            raise ConfigError(f"min_spacing_m: {d} m is below the surrogate's trained minimum spacing {sp} m")
+        if rng.get("positions_m"):
+            p_r = rng["positions_m"]
+            if spec.positions_m is not None and not _in([lo, hi], p_r):
+                raise ConfigError(
+                    f"positions_m: {[lo, hi]} m is outside the surrogate's trained range {p_r} m "
+                    "(narrow it, or search_model: reduced)"
+                )
+            lo, hi = max(lo, p_r[0]), min(hi, p_r[1])
+        if rng.get("strengths_N"):
+            f_r = rng["strengths_N"]
+            if not _in([s_lo, s_hi], f_r):
+                what = "strength_N" if spec.strength_N else "the base's tape strength"
+                raise ConfigError(
+                    f"{what}: {[s_lo, s_hi]} N is outside the surrogate's trained range {f_r} N "
+                    "(narrow it, or search_model: reduced)"
+                )
+        probs = [p for p in sur.range_problems(base, np.zeros(0)) if not p.startswith("tapes.")]
+        if probs:
+            raise ConfigError(f"base: {probs[0]} (search_model: surrogate)")
+    if (hi - lo) < (n - 1) * d - 1e-9:
+        raise ConfigError(f"n_tapes: {n} tapes {d} m apart do not fit in [{lo:g}, {hi:g}] m on the {L} m line")
+    return lo, hi, s_lo, s_hi, f_base
+
+
+def _fcrit(base_raw: dict, positions: list[float]) -> float:
+    """The reduced model's F_crit of a layout (bisection, studies.tape_strength)."""
+    from chuteline.studies.tape_strength import critical_strength
+
+    raw = apply_overrides(base_raw, [f"tapes.positions_m={[round(p, 6) for p in positions]}"])
+    f, _ = critical_strength(raw, "reduced", 100.0, 20000.0)
+    return float(f)
+
+
+def robust_strength(
+    check: Callable[[float], dict[str, Any]], s_top: float, s_lo: float, tol: float, max_steps: int
+) -> tuple[float, dict[str, Any], bool, str | None]:
+    """Strength closest to ``s_top`` in [s_lo, s_top] whose check passes (``check(f)["passes"]``).
+
+    ``s_top`` (the winner's) is tried first; if it fails, ``s_lo`` must pass, then bisection
+    keeps [passing, failing] brackets until they are ``tol`` apart or ``max_steps`` midpoints
+    were tried. Returns (strength, its check, whether it passes, a warning or None). The
+    probability estimate is monotone in the strength when the draws are shared (common random
+    numbers), so the bracket is meaningful.
+    """
+    top = check(s_top)
+    if top["passes"]:
+        return s_top, top, True, None
+    if s_top - s_lo <= tol:
+        return s_top, top, False, "the required probability is missed and the strength cannot be lowered"
+    bottom = check(s_lo)
+    if not bottom["passes"]:
+        return s_lo, bottom, False, f"even the lowest strength {s_lo:.0f} N misses the required probability"
+    a, b, best = s_lo, s_top, bottom
+    for _ in range(max_steps):
+        if b - a <= tol:
+            break
+        mid = 0.5 * (a + b)
+        m = check(mid)
+        if m["passes"]:
+            a, best = mid, m
+        else:
+            b = mid
+    return a, best, True, None
+
+
+def _say(console: Any, msg: str) -> None:
+    if console is not None:
+        console.print(msg)
+
+
+def optimize(spec: OptimizeSpec, console: Any = None) -> dict[str, Any]:
+    """Run the design search; returns the result mapping (also written by the CLI)."""
+    t0 = time.perf_counter()
+    base_raw = apply_overrides(load_raw(spec.base), spec.overrides)
+    base = config_from_dict(base_raw)
+    n, d = spec.n_tapes, spec.min_spacing_m
+    sur = _load_surrogate(spec) if spec.search_model == "surrogate" else None
+    lo, hi, s_lo, s_hi, f_base = _bounds(spec, base, sur)
+    g1 = [round(p, 6) for p in evenly_spaced_positions_m(n, base.lines.length_m)]
     f_crit = None
     if spec.fcrit_band is not None:
-        raw_g1 = apply_overrides(base_raw, [f"tapes.positions_m={g1}", f"tapes.break_strength_N={f_base}"])
-        f_crit, _ = critical_strength(raw_g1, "reduced", 100.0, 20000.0)
+        f_crit = _fcrit(base_raw, g1)
         band = (spec.fcrit_band[0] * f_crit, spec.fcrit_band[1] * f_crit)
-        s_lo, s_hi = (max(s_lo, band[0]), min(s_hi, band[1])) if spec.strength_N else band
+        if spec.strength_N is None and sur is not None and sur.range.get("strengths_N"):
+            s_lo, s_hi = sur.range["strengths_N"]
+        elif spec.strength_N is None:
+            s_lo, s_hi = band
+        s_lo, s_hi = max(s_lo, band[0]), min(s_hi, band[1])
         if not s_lo <= s_hi:
-            raise ConfigError(f"strength_N and fcrit_band leave no strength (F_crit = {f_crit:.0f} N)")
-    vary_strength = s_hi > s_lo
-    rounds = []
-    best: dict[str, Any] | None = None
-    for _ in range(spec.robust.max_rounds):
-        bounds = [(0.0, 1.0)] * n + ([(s_lo, s_hi)] if vary_strength else [])
+            raise ConfigError(f"strength_N and fcrit_band leave no strength (F_crit = {f_crit:.0f} N, reduced model)")
+    vary = s_hi > s_lo
+    obj = _Objective(spec, base_raw, sur, (n, lo, hi, d), (vary, s_hi))
 
-        def decode(x: np.ndarray, s_hi: float = s_hi) -> tuple[list[float], float]:
-            strength = float(x[n]) if vary_strength else s_hi
-            return positions_from_unit(x[:n], lo, hi, d), strength
-
-        def objective(x: np.ndarray, decode=decode) -> float:
-            pos, strength = decode(x)
-            load, full = _load(_config(base_raw, pos, strength))
-            return load if full else _PENALTY_N
-
-        slack = (hi - lo) - (n - 1) * d
-        x0 = [min(1.0, max(0.0, (p - lo - k * d) / slack)) if slack > 0 else 0.0 for k, p in enumerate(g1)]
-        if vary_strength:
-            x0.append(s_lo + 0.5 * (s_hi - s_lo))
-        res = differential_evolution(
-            objective,
-            bounds,
-            maxiter=spec.maxiter,
-            popsize=spec.popsize,
-            seed=spec.seed,
-            x0=np.array(x0),
-            polish=False,
-            tol=1e-6,
-            updating="immediate",
+    # G1 as the first member of the initial population (at the base's strength, kept in range)
+    g1_x = unit_from_positions(g1, lo, hi, d) if lo <= g1[0] and g1[-1] <= hi else [0.5] * n
+    x0 = np.array(g1_x + ([min(s_hi, max(s_lo, f_base))] if vary else []))
+    bounds = [(0.0, 1.0)] * n + ([(s_lo, s_hi)] if vary else [])
+    _say(console, f"searching ({spec.search_model} model): {len(bounds)} variables, {spec.maxiter} generations")
+    res = differential_evolution(
+        obj,
+        bounds,
+        maxiter=spec.maxiter,
+        popsize=spec.popsize,
+        seed=spec.seed,
+        x0=x0,
+        polish=False,
+        tol=1e-6,
+        updating="deferred",
+        vectorized=True,
+    )
+    t_search = time.perf_counter()
+    g1_search = float(obj.evaluate([(g1, f_base)])[0])
+    obj.n_eval -= 1  # the reference is not part of the search
+    cands = obj.top(spec.verify_top)
+    if not cands:
+        raise ChutelineError(
+            f"optimize: no candidate extracts fully on the reduced model ({obj.n_eval} evaluated); "
+            "widen strength_N downwards"
         )
-        pos, strength = decode(res.x)
-        cfg = _config(base_raw, pos, strength)
-        load, full = _load(cfg)
-        mc = extraction_probability(cfg, spec.robust) if full else None
-        ok = bool(full and mc and mc["probability"] >= spec.robust.probability)
-        rounds.append(
-            {
-                "strength_upper_N": s_hi,
-                "positions_m": pos,
-                "strength_N": strength,
-                "snatch_N": load,
-                "full_extraction": full,
-                "monte_carlo": mc,
-                "robust": ok,
-                "evaluations": int(res.nfev),
-            }
-        )
-        best = rounds[-1]
-        if ok or not vary_strength:
-            break
-        s_hi = max(s_lo, s_hi * (1 - spec.robust.backoff))
-    assert best is not None
-    # verify the winner and the evenly spaced layout on the verifying solver
-    verify: dict[str, dict[str, Any]] = {}
-    for name, pos, strength in (("best", best["positions_m"], best["strength_N"]), ("evenly_spaced", g1, f_base)):
-        cfg = _config(base_raw, pos, strength)
-        s = simulate(cfg, spec.verify_model).summary
-        r = simulate_reduced(cfg, record=False).summary
-        verify[name] = {
-            "positions_m": pos,
-            "strength_N": strength,
-            f"snatch_{spec.verify_model}_N": s.snatch_load_N,
-            "snatch_reduced_N": r.snatch_load_N,
-            f"stagnated_{spec.verify_model}": s.stagnated,
-            f"tapes_broken_{spec.verify_model}": s.tapes_broken,
-            f"extraction_time_{spec.verify_model}_s": s.extraction_time_s,
-        }
-    key = f"snatch_{spec.verify_model}_N"
-    gain = None
-    best_load, even_load = verify["best"][key], verify["evenly_spaced"][key]
-    if best_load is not None and even_load is not None:
-        gain = 100 * (float(even_load) - float(best_load)) / float(even_load)
-    return {
-        "spec": json.loads(spec.model_dump_json()),
-        "F_crit_N": f_crit,
-        "rounds": rounds,
-        "best": best,
-        "verification": verify,
-        "improvement_over_evenly_spaced_pct": gain,
-        "best_config": _config(base_raw, best["positions_m"], best["strength_N"]).to_dict(),
+
+    # verify the best candidates and G1 on the solver; the winner by the verified load
+    _say(console, f"verifying the best {len(cands)} candidates and G1 on the {spec.verify_model} model")
+    verified: list[dict[str, Any]] = []
+    for v, pos, strength in cands:
+        loads = _loads(_config(base_raw, pos, strength), spec.verify_model)
+        verified.append({"positions_m": pos, "strength_N": strength, "search_objective_N": v, "verified": loads})
+    g1_loads = _loads(_config(base_raw, g1, f_base), spec.verify_model)
+    ok = [c for c in verified if c["verified"]["full_extraction"]]
+    warnings: list[str] = []
+    if not ok:
+        warnings.append(f"no verified candidate extracts fully on {spec.verify_model}; the search's best is reported")
+        ok = verified[:1]
+    winner = min(ok, key=lambda c: c["verified"]["snatch_N"] if c["verified"]["snatch_N"] is not None else math.inf)
+
+    t_verify = time.perf_counter()
+    # robustness: Monte Carlo, bisection on the strength if the winner falls short
+    rb, pos = spec.robust, winner["positions_m"]
+    steps: list[dict[str, Any]] = []
+
+    def check(strength: float) -> dict[str, Any]:
+        _say(console, f"Monte Carlo ({rb.n_samples} x {spec.mc_model}) at {strength:.0f} N")
+        mc = extraction_probability(_config(base_raw, pos, strength), rb, spec.mc_model)
+        p = mc["probability"] if rb.criterion == "estimate" else mc["probability_95ci"][0]
+        steps.append({"strength_N": strength, **mc, "passes": p >= rb.probability})
+        return steps[-1]
+
+    s_final, mc_final, robust, why = robust_strength(
+        check, winner["strength_N"], s_lo if vary else winner["strength_N"], rb.strength_tol_N, rb.max_bisections
+    )
+    if why:
+        warnings.append(f"{why} at the winner's positions; that design is reported")
+    final_loads = (
+        winner["verified"]
+        if s_final == winner["strength_N"]
+        else _loads(_config(base_raw, pos, s_final), spec.verify_model)
+    )
+    g1_mc = None
+    if rb.reference:
+        _say(console, f"Monte Carlo ({rb.n_samples} x {spec.mc_model}) of G1")
+        g1_mc = extraction_probability(_config(base_raw, g1, f_base), rb, spec.mc_model)
+    f_crit_best = _fcrit(base_raw, pos)
+
+    def gain(key: str) -> float | None:
+        a, b = final_loads.get(key), g1_loads.get(key)
+        return None if a is None or b is None else 100 * (float(b) - float(a)) / float(b)
+
+    best = {
+        "positions_m": pos,
+        "strength_N": s_final,
+        "verified": final_loads,
+        "monte_carlo": mc_final,
+        "robust": bool(robust),
+        "F_crit_reduced_N": f_crit_best,
+        "strength_over_F_crit": s_final / f_crit_best,
     }
+    return finite_json(
+        {
+            "spec": json.loads(spec.model_dump_json()),
+            "search": {
+                "model": spec.search_model,
+                "surrogate": str(sur.model_dir) if sur is not None else None,
+                "objective": (
+                    f"max surrogate bundle tension over s in [0, 1] ({N_S} points) and "
+                    f"t in [t_x - {spec.window_s[0]:g}, t_x + {spec.window_s[1]:g}] s ({N_T} points), "
+                    "t_x the reduced model's line-stretch time"
+                    if sur is not None
+                    else "reduced model snatch load"
+                ),
+                "feasibility": "full extraction on the reduced model",
+                "positions_range_m": [lo, hi],
+                "strength_range_N": [s_lo, s_hi],
+                "evaluations": obj.n_eval,
+                "infeasible": obj.n_infeasible,
+                "outside_time_range": obj.n_outside_time,
+                "generations": int(res.nit),
+                "best_objective_N": cands[0][0],
+                "evenly_spaced_objective_N": g1_search,
+            },
+            "F_crit_N": f_crit,
+            "F_crit_model": "reduced" if f_crit is not None else None,
+            "candidates": verified,
+            "winner": winner,
+            "bisection": steps,
+            "best": best,
+            "evenly_spaced": {
+                "positions_m": g1,
+                "strength_N": f_base,
+                "verified": g1_loads,
+                "monte_carlo": g1_mc,
+                "search_objective_N": g1_search,
+            },
+            "improvement_over_evenly_spaced_pct": gain("snatch_N"),
+            "improvement_max_tension_pct": gain("max_tension_N"),
+            "robust": bool(robust),
+            "warnings": warnings,
+            "wall_s": {
+                "search": t_search - t0,
+                "verification": t_verify - t_search,
+                "robustness_and_reference": time.perf_counter() - t_verify,
+                "total": time.perf_counter() - t0,
+            },
+            "best_config": _config(base_raw, pos, s_final).to_dict(),
+        }
+    )
+
+
+# ---------------------------------------------------------------------------------- report
+
+
+def _fmt(v: Any, digits: int = 0) -> str:
+    return "-" if v is None else f"{float(v):.{digits}f}"
+
+
+def _prob(mc: dict[str, Any] | None) -> str:
+    if not mc:
+        return "-"
+    lo, hi = mc["probability_95ci"]
+    return f"{100 * mc['probability']:.1f} % [{100 * lo:.1f}, {100 * hi:.1f}] (n={mc['n']})"
+
+
+def result_rows(result: dict[str, Any]) -> tuple[list[str], list[list[str]]]:
+    """Header and rows of the result table (G1, the search winner, the final robust design)."""
+    m = result["spec"]["verify_model"]
+    head = [
+        "design",
+        "positions [m]",
+        "strength [N]",
+        f"snatch ({m}) [N]",
+        f"snatch payload end ({m}) [N]",
+        f"max tension ({m}) [N]",
+        "P(full extraction) [95 % CI]",
+        "snatch vs G1",
+    ]
+    g1, w, b = result["evenly_spaced"], result["winner"], result["best"]
+    g1_snatch = g1["verified"]["snatch_N"]
+
+    def row(name: str, d: dict[str, Any], mc: dict[str, Any] | None) -> list[str]:
+        v = d["verified"]
+        rel = "-"
+        if v["snatch_N"] is not None and g1_snatch:
+            rel = f"{100 * (float(v['snatch_N']) - float(g1_snatch)) / float(g1_snatch):+.1f} %"
+        return [
+            name,
+            ", ".join(f"{p:.2f}" for p in d["positions_m"]),
+            _fmt(d["strength_N"]),
+            _fmt(v["snatch_N"]),
+            _fmt(v["snatch_payload_end_N"]),
+            _fmt(v["max_tension_N"]),
+            _prob(mc),
+            rel,
+        ]
+
+    w_mc = result["bisection"][0] if result["bisection"] else None
+    rows = [
+        row("G1 (evenly spaced)", g1, g1["monte_carlo"]),
+        row("search winner", w, w_mc),
+        row("final (robust)" if result["robust"] else "final (NOT robust)", b, b["monte_carlo"]),
+    ]
+    return head, rows
+
+
+def markdown_table(result: dict[str, Any]) -> str:
+    """The result table in Markdown."""
+    head, rows = result_rows(result)
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    lines += ["| " + " | ".join(r) + " |" for r in rows]
+    return "\n".join(lines) + "\n"
+
+
+def _atomic_write(path: Path, text: str) -> None:
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w") as f:
+            f.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
 
 
 def write_optimize(result: dict[str, Any], folder: Path) -> None:
-    """optimize.json and best.yaml (a config that `chuteline simulate` accepts)."""
-    (folder / "optimize.json").write_text(json.dumps(result, indent=2, default=float))
-    (folder / "best.yaml").write_text(yaml.safe_dump(result["best_config"], sort_keys=False))
+    """optimize.json, table.md and best.yaml (a config `chuteline simulate` accepts) into ``folder``.
+
+    Each file is written to a temporary name and moved into place; the CLI writes into an
+    :class:`chuteline.io.OutputDir` so the whole output lands at once.
+    """
+    folder = Path(folder)
+    _atomic_write(folder / "optimize.json", json.dumps(result, indent=2, allow_nan=False) + "\n")
+    _atomic_write(folder / "table.md", markdown_table(result))
+    _atomic_write(folder / "best.yaml", yaml.safe_dump(result["best_config"], sort_keys=False))

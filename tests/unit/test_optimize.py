@@ -1,12 +1,24 @@
-"""Design search: feasible, spaced, no worse than the evenly spaced start; robust check; bad specs."""
+"""Design search: constraints, no worse than G1 on the search model, robustness bisection, bad specs."""
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
+from typer.testing import CliRunner
 
 from chuteline.errors import ConfigError
-from chuteline.optimize import OptimizeSpec, Robust, extraction_probability, optimize, positions_from_unit
+from chuteline.optimize import (
+    OptimizeSpec,
+    Robust,
+    extraction_probability,
+    load_optimize_spec,
+    optimize,
+    positions_from_unit,
+    robust_strength,
+    unit_from_positions,
+)
 
 
 def test_positions_keep_the_spacing():
@@ -16,24 +28,125 @@ def test_positions_keep_the_spacing():
         assert p == sorted(p)
         assert min(np.diff(p)) >= 2.0 - 1e-12
         assert p[0] >= 2.0 - 1e-12 and p[-1] <= 22.0 + 1e-12
+    g1 = [24 * k / 7 for k in range(1, 7)]
+    assert positions_from_unit(np.array(unit_from_positions(g1, 2.0, 22.0, 2.0)), 2.0, 22.0, 2.0) == pytest.approx(g1)
 
 
-def test_small_search_beats_or_equals_evenly_spaced():
+def _check_result(res, spec):
+    b, g1, s = res["best"], res["evenly_spaced"], res["search"]
+    lo, hi = s["positions_range_m"]
+    f_lo, f_hi = s["strength_range_N"]
+    assert np.diff(b["positions_m"]).min() >= spec.min_spacing_m - 1e-9
+    assert lo - 1e-9 <= min(b["positions_m"]) and max(b["positions_m"]) <= hi + 1e-9
+    assert f_lo - 1e-9 <= b["strength_N"] <= f_hi + 1e-9
+    # G1 is in the initial population: the search cannot end above it on the search model
+    assert s["best_objective_N"] <= s["evenly_spaced_objective_N"] + 1e-6
+    assert 1 <= len(res["candidates"]) <= spec.verify_top
+    assert res["winner"]["verified"]["full_extraction"]
+    mc = b["monte_carlo"]
+    assert mc["n"] == spec.robust.n_samples and 0 <= mc["probability"] <= 1
+    assert mc["probability_95ci"][0] <= mc["probability"] <= mc["probability_95ci"][1]
+    assert res["robust"] == (mc["probability"] >= spec.robust.probability)
+    assert g1["verified"]["snatch_N"] > 0 and b["verified"]["snatch_N"] > 0
+    json.dumps(res, allow_nan=False)  # strict JSON
+
+
+def test_small_reduced_search():
     spec = OptimizeSpec(
         n_tapes=2,
+        search_model="reduced",
+        strength_N=[1000, 2000],
         maxiter=3,
         popsize=4,
         verify_model="reduced",
-        robust=Robust(n_samples=20, probability=0.5, strength_scatter=0.05),
+        robust=Robust(n_samples=20, probability=0.5, strength_scatter=0.05, reference=False),
     )
     res = optimize(spec)
-    b, v = res["best"], res["verification"]
-    assert b["full_extraction"]
-    assert np.diff(b["positions_m"]).min() >= 2.0 - 1e-9
-    # the evenly spaced layout is in the initial population: the search cannot end above it
-    assert v["best"]["snatch_reduced_N"] <= v["evenly_spaced"]["snatch_reduced_N"] + 1e-6
-    assert res["improvement_over_evenly_spaced_pct"] >= -1e-9
-    assert 0.0 <= b["monte_carlo"]["probability"] <= 1.0
+    _check_result(res, spec)
+    # search model = verify model here: the winner is not worse than G1 on it either
+    assert res["winner"]["verified"]["snatch_N"] <= res["evenly_spaced"]["verified"]["snatch_N"] + 1e-6
+
+
+def test_small_surrogate_search_stays_in_the_trained_range():
+    pytest.importorskip("torch")
+    from chuteline.surrogate import Surrogate
+
+    rng = Surrogate.pretrained("cpu").range
+    spec = OptimizeSpec(
+        n_tapes=3,
+        strength_N=rng["strengths_N"],
+        maxiter=2,
+        popsize=4,
+        verify_model="reduced",
+        verify_top=2,
+        robust=Robust(n_samples=20, probability=0.9),
+    )
+    res = optimize(spec)
+    _check_result(res, spec)
+    assert res["search"]["model"] == "surrogate"
+    p_lo, p_hi = rng["positions_m"]
+    for c in res["candidates"]:
+        assert p_lo - 1e-9 <= min(c["positions_m"]) and max(c["positions_m"]) <= p_hi + 1e-9
+        assert np.diff(c["positions_m"]).min() >= rng["min_spacing_m"] - 1e-9
+    assert res["evenly_spaced"]["monte_carlo"]["n"] == 20
+
+
+def test_bisection_reaches_the_probability():
+    # a strength at the stagnation cliff fails; the bisection brings it down until P >= 0.99
+    r = Robust(n_samples=30, probability=0.99, strength_scatter=0.1, strength_tol_N=20)
+    spec = OptimizeSpec(
+        n_tapes=2,
+        search_model="reduced",
+        strength_N=[500, 6000],
+        maxiter=4,
+        popsize=5,
+        verify_model="reduced",
+        verify_top=1,
+        robust=r,
+    )
+    res = optimize(spec)
+    steps, b = res["bisection"], res["best"]
+    assert res["robust"] and b["monte_carlo"]["probability"] >= 0.99
+    if not steps[0]["passes"]:  # the winner failed: bisection, ending within tol of a failing strength
+        assert b["strength_N"] < res["winner"]["strength_N"]
+        failing = [s["strength_N"] for s in steps if not s["passes"]]
+        assert min(f - b["strength_N"] for f in failing if f > b["strength_N"]) <= r.strength_tol_N + 1e-9
+        assert b["verified"]["snatch_N"] is not None
+
+
+def test_robust_strength_bisection_on_a_threshold():
+    calls = []
+
+    def check(f):
+        calls.append(f)
+        return {"passes": f <= 1234.0}
+
+    f, m, ok, why = robust_strength(check, 2000.0, 1000.0, 10.0, 20)
+    assert ok and why is None and m["passes"] and 1224.0 <= f <= 1234.0
+    f, m, ok, why = robust_strength(check, 1200.0, 1000.0, 10.0, 20)
+    assert ok and f == 1200.0 and len(calls) == 2 + 7 + 1
+    f, m, ok, why = robust_strength(lambda f: {"passes": False}, 2000.0, 1000.0, 10.0, 20)
+    assert not ok and f == 1000.0 and "lowest strength" in why
+
+
+def test_fcrit_band():
+    spec = OptimizeSpec(
+        n_tapes=2,
+        search_model="reduced",
+        strength_N=[500, 6000],
+        fcrit_band=[0.5, 0.8],
+        maxiter=2,
+        popsize=4,
+        verify_model="reduced",
+        verify_top=1,
+        robust=Robust(n_samples=10, probability=0.5, reference=False),
+    )
+    res = optimize(spec)
+    f_crit = res["F_crit_N"]
+    assert res["F_crit_model"] == "reduced" and f_crit > 0
+    lo, hi = res["search"]["strength_range_N"]
+    assert lo == pytest.approx(max(500, 0.5 * f_crit)) and hi == pytest.approx(min(6000, 0.8 * f_crit))
+    assert lo - 1e-9 <= res["best"]["strength_N"] <= hi + 1e-9
 
 
 def test_extraction_probability_extremes(tapes6):
@@ -45,12 +158,56 @@ def test_extraction_probability_extremes(tapes6):
 
 
 def test_bad_spec(tmp_path):
-    from chuteline.optimize import load_optimize_spec
-
     p = tmp_path / "o.yaml"
     p.write_text("n_tapes: 3\nbogus: 1\n")
     with pytest.raises(ConfigError, match="bogus: unknown key"):
         load_optimize_spec(p)
-    p.write_text("n_tapes: 12\nmin_spacing_m: 2.0\n")
+    p.write_text("search_model: magic\n")
+    with pytest.raises(ConfigError, match="search_model: unknown"):
+        load_optimize_spec(p)
+    p.write_text("n_tapes: 12\nmin_spacing_m: 2.0\nsearch_model: reduced\n")
     with pytest.raises(ConfigError, match="do not fit"):
         optimize(load_optimize_spec(p))
+
+
+@pytest.mark.parametrize(
+    ("text", "needle"),
+    [
+        ("n_tapes: 3\nbogus: 1\n", "bogus: unknown key"),
+        ("robust: {n_samples: 5}\n", "robust.n_samples"),
+        ("strength_N: [500, 3000]\n", "outside the surrogate's trained range"),
+        ("n_tapes: 7\n", "outside the surrogate's trained tape count"),
+        ("positions_m: [1.0, 22.0]\n", "positions_m"),
+        ("min_spacing_m: 1.5\n", "below the surrogate's trained minimum spacing"),
+    ],
+)
+def test_cli_bad_input_exits_2_one_line(tmp_path, text, needle):
+    if not needle.startswith(("bogus", "robust")):
+        pytest.importorskip("torch")  # the default search model is the surrogate
+    from chuteline.cli import app
+
+    p = tmp_path / "o.yaml"
+    p.write_text(text)
+    r = CliRunner().invoke(app, ["optimize", str(p), "--out", str(tmp_path / "out")])
+    assert r.exit_code == 2, r.output
+    lines = [x for x in r.stderr.splitlines() if x.strip()]
+    assert len(lines) == 1 and lines[0].startswith("error: ") and needle in lines[0], r.output
+    assert not (tmp_path / "out").exists()
+
+
+def test_cli_writes_the_table(tmp_path):
+    from chuteline.cli import app
+
+    p = tmp_path / "o.yaml"
+    p.write_text(
+        "n_tapes: 2\nsearch_model: reduced\nmaxiter: 2\npopsize: 4\nverify_model: reduced\nverify_top: 1\n"
+        "robust: {n_samples: 10, probability: 0.5, reference: false}\n"
+    )
+    out = tmp_path / "out"
+    r = CliRunner().invoke(app, ["optimize", str(p), "--out", str(out)])
+    assert r.exit_code == 0, r.output
+    assert "G1" in r.stdout and "improvement over G1" in r.stdout
+    assert {f.name for f in out.iterdir()} == {"optimize.json", "table.md", "best.yaml"}
+    res = json.loads((out / "optimize.json").read_text())
+    assert "| G1 (evenly spaced) |" in (out / "table.md").read_text()
+    assert res["best"]["monte_carlo"]["n"] == 10

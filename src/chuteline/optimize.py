@@ -649,7 +649,7 @@ def result_rows(result: dict[str, Any]) -> tuple[list[str], list[list[str]]]:
         f"snatch ({m}) [N]",
         f"snatch payload end ({m}) [N]",
         f"max tension ({m}) [N]",
-        "P(full extraction) [95 % CI]",
+        f"P(full extraction, {result['spec']['robust']['model'] or m}) [95 % CI]",
         "snatch vs G1",
     ]
     g1, w, b = result["evenly_spaced"], result["winner"], result["best"]

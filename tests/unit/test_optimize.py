@@ -67,12 +67,18 @@ def test_small_reduced_search():
     assert res["winner"]["verified"]["snatch_N"] <= res["evenly_spaced"]["verified"]["snatch_N"] + 1e-6
 
 
-def test_small_surrogate_search_stays_in_the_trained_range():
+def test_small_surrogate_search_stays_in_the_trained_range(tmp_path):
     pytest.importorskip("torch")
+    import yaml
+
     from chuteline.surrogate import Surrogate
 
-    rng = Surrogate.pretrained("cpu").range
+    sur = Surrogate.pretrained("cpu")
+    rng = sur.range
+    base = tmp_path / "base.yaml"  # the model's own base: the presets may be recalibrated meanwhile
+    base.write_text(yaml.safe_dump(sur.base))
     spec = OptimizeSpec(
+        base=str(base),
         n_tapes=3,
         strength_N=rng["strengths_N"],
         maxiter=2,

@@ -362,3 +362,130 @@ def build(spec: ArchSpec, seed: int = 0) -> SurrogateNet:
     with torch.random.fork_rng(devices=[]):
         torch.manual_seed(seed)
         return SurrogateNet(spec)
+
+
+class BoundNet:
+    """A network with one configuration's context folded in: the fast, exact query path.
+
+    Everything that depends on the configuration alone is computed once, here, instead of
+    once per batch: the context's contribution to the projection (``b_p + W_f f``, a bias),
+    the tape slots of the event features (slots without a tape give zero features, so they
+    and their projection columns are dropped), the stretch-time constants, and transposed,
+    contiguous copies of every weight (one ``addmm`` per Linear, the three heads merged into
+    one). The trunk runs in place (SiLU) and large batches in chunks of ``chunk`` rows so that
+    the activations stay in cache. The point features are computed in the same operation order
+    as :meth:`SurrogateNet.point_features` (the Fourier phases reach ~10^2 rad, so a fused
+    multiply-add there would already change the result at 1e-5); the outputs match
+    ``net.forward(x, context)`` to float32 rounding (~1e-6 of each output's scale,
+    tests/unit/surrogate/test_surrogate_fast.py).
+
+    Call it on ``x`` of shape (B, 2) = (t_norm, s_norm), float32, under
+    ``torch.inference_mode()`` or ``torch.no_grad()``; returns the (B, 3) normalised outputs
+    of :meth:`SurrogateNet.forward` (:meth:`physical`: physical units).
+    """
+
+    def __init__(self, net: SurrogateNet, context: torch.Tensor | None = None, chunk: int = 4096) -> None:
+        spec = net.spec
+        if spec.linears_per_block != 1:
+            raise ValueError("BoundNet supports one Linear per residual block")
+        self.spec = spec
+        self.chunk = int(chunk)
+        with torch.no_grad():
+            ctx = None
+            if spec.n_context:
+                if context is None:
+                    raise ValueError("this network needs a context (tape features)")
+                ctx = context.detach().to(torch.float32).reshape(-1)
+            self.in_scale = net.in_scale.detach().clone() if spec.input_affine else None
+            self.in_shift = net.in_shift.detach().clone() if spec.input_affine else None
+            self.B = net.fourier.B.detach().clone()
+            W = net.proj.weight.detach()
+            n_base = 2 * spec.n_frequencies + (2 if spec.raw_inputs else 0)
+            cols = list(range(n_base))
+            # event features: the present tape slots only, with their constants
+            self.tapes: torch.Tensor | None = None
+            self.stretch_t: torch.Tensor | None = None
+            if spec.event_basis:
+                assert ctx is not None
+                tapes = ctx[:18].reshape(6, 3)
+                idx = [k for k in range(6) if float(tapes[k, 0]) > 0.0]
+                if idx:
+                    t_k = tapes[idx]
+                    # (s_k, t_reach, t_break, span): the same values event_features computes
+                    span = torch.clamp(t_k[:, 2] - t_k[:, 1], min=1e-5)
+                    self.tapes = torch.stack([t_k[:, 0], t_k[:, 1], t_k[:, 2], span], dim=0).contiguous()
+                for j in range(4):
+                    cols += [n_base + 6 * j + k for k in idx]
+                if spec.n_context == 19:
+                    self.stretch_t = ctx[18:19].clone()
+                    cols += [n_base + 24 + i for i in range(3)]
+            self.tau = [v / spec.t_max_s for v in spec.event_tau_s]
+            self.stretch_tau = [v / spec.t_max_s for v in spec.stretch_tau_s]
+            self.W_proj = W[:, cols].T.contiguous()
+            self.b_proj = net.context_bias(ctx).detach().clone()
+            self.blocks: list[tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor, float]] = []
+            for blk in net.blocks:
+                assert isinstance(blk, ResidualBlock)
+                lin = blk.body[0]
+                assert isinstance(lin, nn.Linear)
+                self.blocks.append(
+                    (
+                        lin.weight.detach().T.contiguous(),
+                        lin.bias.detach().clone(),
+                        blk.norm.weight.detach().clone(),
+                        blk.norm.bias.detach().clone(),
+                        float(blk.norm.eps),
+                    )
+                )
+            self.bottleneck: tuple[torch.Tensor, torch.Tensor] | None = None
+            if net.bottleneck is not None:
+                self.bottleneck = (net.bottleneck.weight.detach().T.contiguous(), net.bottleneck.bias.detach().clone())
+            heads = (net.head_alpha, net.head_T, net.head_v)
+            self.W_head = torch.cat([h.weight.detach() for h in heads]).T.contiguous()
+            self.b_head = torch.cat([h.bias.detach() for h in heads]).clone()
+            self.scale = torch.tensor([1.0, spec.T_scale_N, spec.v_scale_m_s], dtype=torch.float32)
+
+    def _features(self, x: torch.Tensor) -> torch.Tensor:
+        xa = x
+        if self.in_scale is not None and self.in_shift is not None:
+            xa = x * self.in_scale + self.in_shift
+        p = xa @ self.B
+        parts = [torch.sin(p), torch.cos(p)]
+        if self.spec.raw_inputs:
+            parts.append(xa)
+        if self.spec.event_basis:
+            t = x[:, :1]
+            if self.tapes is not None:
+                sk, tr, tb, span = self.tapes
+                load = torch.clamp((t - tr) / span, 0.0, 1.0)
+                after = torch.relu(t - tb)
+                a = torch.sigmoid((x[:, 1:2] - sk) / EVENT_MASK_WIDTH)
+                e1 = load * torch.exp(-after / self.tau[0])
+                e2 = load * torch.exp(-after / self.tau[1])
+                parts += [e1, e2, a * e1, a * e2]
+            if self.stretch_t is not None:
+                st = self.stretch_tau
+                h = torch.sigmoid((t - self.stretch_t) / st[0])
+                d = torch.relu(t - self.stretch_t)
+                parts += [h, h * torch.exp(-d / st[0]), h * torch.exp(-d / st[1])]
+        return torch.cat(parts, dim=1)
+
+    def _run(self, x: torch.Tensor) -> torch.Tensor:
+        silu = nn.functional.silu
+        h = silu(torch.addmm(self.b_proj, self._features(x), self.W_proj), inplace=True)
+        for W, b, g, beta, eps in self.blocks:
+            z = silu(torch.addmm(b, h, W), inplace=True)
+            h = h + nn.functional.layer_norm(z, (z.shape[1],), g, beta, eps)
+        if self.bottleneck is not None:
+            h = silu(torch.addmm(self.bottleneck[1], h, self.bottleneck[0]), inplace=True)
+        o = torch.addmm(self.b_head, h, self.W_head)
+        return torch.cat([torch.sigmoid(o[:, :1]), nn.functional.softplus(o[:, 1:2]), o[:, 2:]], dim=1)
+
+    def __call__(self, x: torch.Tensor) -> torch.Tensor:
+        if x.shape[0] <= self.chunk:
+            return self._run(x)
+        return torch.cat([self._run(c) for c in x.split(self.chunk)])
+
+    def physical(self, x: torch.Tensor) -> torch.Tensor:
+        """Outputs in physical units: columns alpha [-], T [N, bundle], v_y [m/s]."""
+        return self(x) * self.scale

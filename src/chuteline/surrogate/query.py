@@ -88,6 +88,9 @@ class Surrogate:
         self.range = meta["training_range"]
         self.base = meta["base_config"]
         self._torch = torch
+        #: use the exact fast path (:class:`~chuteline.surrogate.network.BoundNet`) in :meth:`raw`
+        self.fast = True
+        self._bound: tuple[bytes, Any] | None = None
 
     # ------------------------------------------------------------------ construction
 
@@ -175,11 +178,41 @@ class Surrogate:
         f, _ = tape_features(config, self.features, events)
         return f, events
 
+    def bound(self, context: np.ndarray) -> Any:
+        """The network with the configuration ``context`` folded in (cached for the last one).
+
+        A :class:`~chuteline.surrogate.network.BoundNet`: the per-configuration work (the tape
+        features' part of the first layer, the event-feature constants) done once, exact to
+        float32 rounding against the plain forward.
+        """
+        from chuteline.surrogate.network import BoundNet
+
+        c = np.ascontiguousarray(context, dtype=np.float32)
+        key = c.tobytes()
+        if self._bound is None or self._bound[0] != key:
+            ctx = self._torch.from_numpy(c.copy()) if c.size else None
+            self._bound = (key, BoundNet(self.net, ctx))
+        return self._bound[1]
+
     def raw(self, X: np.ndarray, context: np.ndarray) -> np.ndarray:
-        """Network outputs in physical units for normalised inputs X (n, 2), float32 (n, 3)."""
+        """Network outputs in physical units for normalised inputs X (n, 2), float32 (n, 3).
+
+        ``context`` is one configuration's feature vector, or one row per point (n, n_context).
+        With :attr:`fast` (the default) through :meth:`bound`, once per run of consecutive rows
+        with the same context, else the plain ``net.physical(x, context)``; the two agree to
+        float32 rounding.
+        """
         torch = self._torch
-        x = torch.as_tensor(np.ascontiguousarray(X, dtype=np.float32))
+        x = torch.from_numpy(np.ascontiguousarray(X, dtype=np.float32))
         with torch.inference_mode():
+            if self.fast and context.ndim == 2 and len(context) == len(X) and len(X):
+                C = np.ascontiguousarray(context, dtype=np.float32)
+                starts = [0, *(np.nonzero(np.any(C[1:] != C[:-1], axis=1))[0] + 1).tolist(), len(C)]
+                return np.concatenate(
+                    [self.bound(C[i]).physical(x[i:j]).numpy() for i, j in zip(starts[:-1], starts[1:], strict=True)]
+                )
+            if self.fast and context.ndim <= 1:
+                return self.bound(context).physical(x).numpy()
             c = torch.as_tensor(context, dtype=torch.float32) if context.size else None
             return self.net.physical(x, c).numpy()
 

@@ -1,0 +1,101 @@
+"""The fast query path (BoundNet, the configuration folded in) matches the plain forward."""
+
+import numpy as np
+import pytest
+
+torch = pytest.importorskip("torch")
+
+from chuteline.config import config_from_dict  # noqa: E402
+from chuteline.surrogate.features import TapeEvents  # noqa: E402
+from chuteline.surrogate.network import BoundNet, arch_preset, build  # noqa: E402
+from chuteline.surrogate.query import Surrogate, pretrained_dir  # noqa: E402
+
+#: float32 rounding, relative to each output column's largest magnitude
+TOL = 1e-5
+
+
+def _rel(out, ref):
+    scale = ref.abs().max(dim=0).values.clamp(min=1e-12)
+    return float(((out - ref).abs().max(dim=0).values / scale).max())
+
+
+def _context(n_tapes: int, n_context: int, rng: np.random.Generator) -> torch.Tensor:
+    """An ``events``-style context: (s_k, t_reach, t_break) in the first n_tapes slots, zeros after."""
+    c = np.zeros(n_context, dtype=np.float32)
+    for k in range(n_tapes):
+        tr = rng.uniform(0.05, 0.5)
+        c[3 * k : 3 * k + 3] = (rng.uniform(0.1, 0.9), tr, tr + rng.uniform(0.0, 0.1))
+    if n_context == 19:
+        c[18] = rng.uniform(0.3, 0.8)
+    return torch.from_numpy(c)
+
+
+def _points(n: int, rng: np.random.Generator) -> torch.Tensor:
+    return torch.from_numpy(rng.uniform(0.0, 1.0, (n, 2)).astype(np.float32))
+
+
+@pytest.mark.parametrize("n_tapes", [0, 1, 6])
+def test_bound_matches_forward_cpu_preset(n_tapes):
+    rng = np.random.default_rng(n_tapes)
+    net = build(arch_preset("cpu", width=32, n_blocks=2, n_frequencies=16), seed=1).eval()
+    ctx = _context(n_tapes, net.spec.n_context, rng)
+    fast = BoundNet(net, ctx, chunk=256)
+    with torch.inference_mode():
+        for n in (1, 7, 1000):  # one query, a small batch, several chunks with a ragged end
+            x = _points(n, rng)
+            assert _rel(fast(x), net(x, ctx)) < TOL
+            assert _rel(fast.physical(x), net.physical(x, ctx)) < TOL
+
+
+@pytest.mark.parametrize("name", ["paper-a", "paper-b"])
+def test_bound_matches_forward_paper(name):
+    rng = np.random.default_rng(0)
+    over = {"width": 64, "n_blocks": 2} if name == "paper-b" else {}
+    net = build(arch_preset(name, **over), seed=2).eval()
+    ctx = torch.from_numpy(rng.uniform(0, 1, net.spec.n_context).astype(np.float32)) if net.spec.n_context else None
+    fast = BoundNet(net, ctx, chunk=300)
+    with torch.inference_mode():
+        for n in (1, 1000):
+            x = _points(n, rng)
+            out, ref = fast(x), net(x, ctx)
+            assert out.shape == ref.shape == (n, 3)
+            assert _rel(out, ref) < TOL
+
+
+def test_bound_needs_context():
+    net = build(arch_preset("cpu", width=16, n_blocks=1, n_frequencies=8)).eval()
+    with pytest.raises(ValueError, match="context"):
+        BoundNet(net, None)
+
+
+@pytest.mark.skipif(not (pretrained_dir("cpu") / "model.json").is_file(), reason="no shipped cpu model")
+def test_surrogate_predict_fast_equals_plain():
+    sur = Surrogate.pretrained("cpu")
+    cfg = config_from_dict(sur.base)
+    ev = TapeEvents((), (), 1.0)
+    t = np.linspace(0.0, 1.5, 301)[:, None]
+    s = np.linspace(0.0, 1.0, 21)[None, :]
+    assert sur.fast
+    fast = sur.predict(cfg, t, s, events=ev)
+    again = sur.predict(cfg, t, s, events=ev)  # the cached bound network
+    sur.fast = False
+    plain = sur.predict(cfg, t, s, events=ev)
+    for k in ("alpha", "tension_N", "v_y_m_s"):
+        scale = np.abs(plain[k]).max()
+        assert np.abs(fast[k] - plain[k]).max() <= TOL * scale, k
+        np.testing.assert_array_equal(fast[k], again[k])
+
+
+def test_raw_with_one_context_per_row(tiny_model):
+    """Surrogate.raw with a context per point (as the optimizer calls it): fast == plain."""
+    sur = Surrogate.load(tiny_model.dir)
+    rng = np.random.default_rng(3)
+    n_ctx = sur.net.spec.n_context
+    blocks = [np.broadcast_to(_context(k, n_ctx, rng).numpy(), (50 + k, n_ctx)) for k in (0, 2, 2, 6)]
+    C = np.concatenate(blocks)
+    X = rng.uniform(0.0, 1.0, (len(C), 2))
+    fast = sur.raw(X, C)
+    sur.fast = False
+    plain = sur.raw(X, C)
+    assert fast.shape == plain.shape == (len(C), 3)
+    assert np.all(np.abs(fast - plain).max(axis=0) <= TOL * np.abs(plain).max(axis=0))

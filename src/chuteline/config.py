@@ -52,18 +52,28 @@ class Solver(Params):
 class Reduced(Params):
     """Options of the reduced two-body model."""
 
-    tape_contact: Literal["damper", "impedance"] = Field(
-        "damper",
+    tape_contact: Literal["damper", "impedance", "wave"] = Field(
+        "impedance",
         description="load on a tape when the line comes taut at it: 'damper' is the massless "
-        "spring-damper's jump c v_rel (the paper's model, used for the calibration); 'impedance' "
-        "adds the impact of a line with mass, sqrt(EA mu) v_rel, and the pack friction, as the "
-        "lumped model sees it (docs/REDUCED_MODEL.md)",
+        "spring-damper's jump c v_rel (the paper's model); 'impedance' adds the impact of a line "
+        "with mass, sqrt(EA mu) v_rel, and the pack friction, as the lumped model sees it; "
+        "'wave' keeps that impact on the tape load while the tape holds (docs/REDUCED_MODEL.md)",
     )
 
-    release: Literal["absorb"] = Field(
-        "absorb",
+    release: Literal["absorb", "elastic"] = Field(
+        "elastic",
         description="what happens to the line's stored stretch when a tape breaks: 'absorb' counts "
-        "the stretch as extracted line and dissipates its elastic energy (docs/REDUCED_MODEL.md)",
+        "the stretch as extracted line and dissipates its elastic energy; 'elastic' returns the "
+        "fraction release_energy_returned of it, less the friction work of paying the stretch out, "
+        "to the relative motion (docs/REDUCED_MODEL.md)",
+    )
+    release_energy_returned: float = Field(
+        0.2,
+        ge=0,
+        le=1,
+        description="with release 'elastic': the fraction of the stored energy, less the friction work of "
+        "paying the stretch out, returned to the relative motion of the bodies; 0.2 fitted to the lumped "
+        "model (docs/LUMPED_MODEL.md section 5)",
     )
 
 
@@ -79,7 +89,7 @@ class Lumped(Params):
     dt_s: float | None = Field(
         None, gt=0, description="time step, s; default from the stability limit of the stiffest segment"
     )
-    dt_safety: float = Field(0.5, gt=0, le=1, description="fraction of the stability limit used for the default step")
+    dt_safety: float = Field(0.7, gt=0, le=1, description="fraction of the stability limit used for the default step")
     output_dt_s: float = Field(1e-3, gt=0, le=0.1, description="time step of the written field, s")
     numerical_damping_ratio: float = Field(
         0.1,

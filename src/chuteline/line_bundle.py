@@ -10,9 +10,11 @@ All derived properties are bundle totals (MODEL.md section 1)::
     c_wave = sqrt(EA / mu)                [m/s]    elastic wave speed (textbook)
 
 Diameter choice: the paper gives no diameter; its node mass 1.345e-4 kg at 122 nodes on 24 m
-(0.198 m per segment) and rho = 704.8 kg/m^3 imply d = 1.11 mm (MODEL.md section 2). With so
-soft a bundle (E = 1.412 GPa) the tape loads stay low and tapes of 1500-2500 N hold, against
-Table 6, so the default, 2.4 mm, is calibrated (docs/CALIBRATION.md).
+(0.198 m per segment) and rho = 704.8 kg/m^3 imply d = 1.107 mm (MODEL.md section 2), the
+default, so the bundle weighs what the paper's does (0.16 kg). With E = 1.412 GPa that bundle
+is too soft for tapes of 2500 N to break (Table 6), so E is calibrated instead (4.0 GPa,
+docs/CALIBRATION.md; MODEL.md section 2 reads Table 6's substage-B durations as a bundle ~3 x
+stiffer than Table 2's).
 """
 
 from __future__ import annotations
@@ -40,16 +42,19 @@ class LineBundle(Params):
     length_m: float = Field(24.0, gt=0, le=1000, description="line length L, m (paper Table 2)")
     n_lines: int = Field(10, ge=1, le=200, description="number of lines in the bundle (paper Table 2)")
     diameter_m: float = Field(
-        0.0024,
+        0.001107,
         gt=0,
         le=0.05,
-        description="line diameter, m. Calibrated (docs/CALIBRATION.md): at E = 1.412 GPa the "
-        "tapes of Table 6 break at 2500 N only with a bundle this stiff; the paper's node mass "
-        "implies 1.11 mm (paper_diameter_m()), its Table 6 durations ~1.8 mm (MODEL.md section 2).",
+        description="line diameter, m. The paper's node mass (Table 2) at its density implies "
+        "1.107 mm (paper_diameter_m()); it sets the bundle's mass per length and drag width.",
     )
     density_kg_m3: float = Field(704.8, gt=0, le=5000, description="line density, kg/m^3 (paper Table 2)")
     elastic_modulus_Pa: float = Field(
-        1.412e9, gt=0, le=5e11, description="Young's modulus E, Pa (paper Table 2; low for aramid)"
+        4.0e9,
+        gt=0,
+        le=5e11,
+        description="Young's modulus E, Pa. Calibrated (docs/CALIBRATION.md): Table 2's 1.412 GPa "
+        "(low for aramid) is too soft for the tapes of Table 6 to break at 2500 N",
     )
     damping_BA_Ns: float = Field(
         0.05 * PAPER_SEGMENT_M,
@@ -61,11 +66,12 @@ class LineBundle(Params):
         1.2, ge=0, le=5, description="cross-flow drag coefficient on d (assumed: circular cylinder, Hoerner)"
     )
     cd_tangential: float = Field(
-        0.06,
+        0.5,
         ge=0,
         le=1,
         description="tangential drag coefficient on pi d. Calibrated (docs/CALIBRATION.md): the "
-        "effective drag of the paying-out bundle; a smooth single cable is ~0.01-0.02",
+        "effective drag of the paying-out, flapping bundle (at the search bound 0.5); a smooth single "
+        "cable is ~0.01-0.02",
     )
     rated_strength_N: float = Field(
         1000.0,

@@ -59,7 +59,7 @@ class Pack(Params):
         "constant", description="friction law on the line paying out (see module docstring)"
     )
     friction_N: float = Field(
-        390.0,
+        480.0,
         ge=0,
         description="pack friction on the paying-out bundle, N. Calibrated (docs/CALIBRATION.md); "
         "the paper omits it; its ~900-1000 N mean extraction tension (Sect. 3.2) implies several "

@@ -15,7 +15,7 @@ class Payload(Params):
     """Payload parameters."""
 
     mass_kg: float = Field(
-        250.0,
+        110.0,
         gt=0,
         description="payload mass, kg. Calibrated (docs/CALIBRATION.md): the paper omits it; its "
         "eq. 13 lets the payload fall freely, so it is much heavier than the drogue side.",

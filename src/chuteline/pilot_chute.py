@@ -27,7 +27,7 @@ class PilotChute(Params):
     """Pilot-chute parameters."""
 
     mass_kg: float = Field(
-        2.0,
+        3.4,
         gt=0,
         description="pilot-chute (drogue-side) mass, kg. Calibrated to Table 5/6 extraction time, "
         "dv and tape breaks (docs/CALIBRATION.md); the paper omits it.",

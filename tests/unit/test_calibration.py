@@ -17,7 +17,9 @@ from chuteline.calibration import (
 from chuteline.config import load_config
 from chuteline.errors import ConfigError
 
-TRUE = {"pilot_chute.mass_kg": 2.0, "pack.friction_N": 390.0}
+_PRESET = load_config("paper-tapes6")
+# the truth of the recovery tests: the preset's own values (the synthetic data are made with them)
+TRUE = {"pilot_chute.mass_kg": _PRESET.pilot_chute.mass_kg, "pack.friction_N": _PRESET.pack.friction_N}
 
 
 @pytest.mark.parametrize(
@@ -107,8 +109,8 @@ def test_recovers_mass_and_friction_from_a_noisy_synthetic_trace(tmp_path):
         "base": "paper-tapes6",
         "overrides": {"solver.t_end_s": 1.4},
         "parameters": {
-            "pilot_chute.mass_kg": {"initial": 1.5, "low": 0.3, "high": 6.0},
-            "pack.friction_N": {"initial": 300.0, "low": 50.0, "high": 800.0},
+            # started 25 % low, inside wide bounds
+            name: {"initial": 0.75 * v, "low": 0.15 * v, "high": 3.0 * v} for name, v in TRUE.items()
         },
         "trace": {"file": "trace.csv", "sigma_N": sigma},
     })  # fmt: skip
@@ -167,21 +169,24 @@ def test_calibrate_command_writes_config_and_report(tmp_path):
 
     from typer.testing import CliRunner
 
+    from chuteline.models.reduced import simulate_reduced
     from chuteline.sweep.cli import app
 
+    truth = simulate_reduced(_PRESET, record=False).summary  # targets made by the model at the preset's friction
+    f0 = TRUE["pack.friction_N"]
     spec = tmp_path / "cal.yaml"
     spec.write_text(
         "base: paper-tapes6\n"
-        "parameters:\n  pack.friction_N: {initial: 420.0, low: 100.0, high: 700.0}\n"
-        "targets:\n  extraction_time_s: {value: 1.0415, sigma: 0.002}\n"
-        "  tapes[5].t_break_s: {value: 0.9143, sigma: 0.002}\n"
+        f"parameters:\n  pack.friction_N: {{initial: {1.08 * f0}, low: {0.25 * f0}, high: {1.8 * f0}}}\n"
+        f"targets:\n  extraction_time_s: {{value: {truth.extraction_time_s:.6f}, sigma: 0.002}}\n"
+        f"  tapes[5].t_break_s: {{value: {truth.tapes[5].t_break_s:.6f}, sigma: 0.002}}\n"
     )
     out = tmp_path / "out"
     r = CliRunner().invoke(app, ["calibrate", str(spec), "--out", str(out)])
     assert r.exit_code == 0, r.output
     assert "pack.friction_N" in r.output and "tapes[5].t_break_s" in r.output
     rep = json.loads((out / "calibration.json").read_text())
-    assert rep["parameters"]["pack.friction_N"]["value"] == pytest.approx(390.0, abs=2.0)
+    assert rep["parameters"]["pack.friction_N"]["value"] == pytest.approx(f0, abs=2.0)
     assert load_config(out / "calibrated.yaml").pack.friction_N == pytest.approx(
         rep["parameters"]["pack.friction_N"]["value"]
     )

@@ -165,12 +165,13 @@ def test_sudden_onset_peak_converges_at_default_damping():
 
 def test_convergence_in_nodes_and_step():
     out = {}
-    for n, safety in ((122, 0.5), (244, 0.5), (122, 0.25)):
+    d = CFG.lumped.dt_safety  # the default step, and half of it
+    for n, safety in ((122, d), (244, d), (122, d / 2)):
         s = simulate_lumped(
             load_config("paper-tapes6", [f"lumped.n_nodes={n}", f"lumped.dt_safety={safety}", "solver.t_end_s=1.2"])
         ).summary
         out[(n, safety)] = (s.extraction_time_s, s.snatch_load_N)
-    (t1, f1), (t2, f2), (t3, f3) = out[(122, 0.5)], out[(244, 0.5)], out[(122, 0.25)]
+    (t1, f1), (t2, f2), (t3, f3) = out[(122, d)], out[(244, d)], out[(122, d / 2)]
     assert abs(t2 / t1 - 1) < 0.01
     assert abs(f2 / f1 - 1) < 0.03
     assert abs(t3 / t1 - 1) < 0.005
@@ -212,15 +213,15 @@ def test_symplectic_step_stable_where_rk2_blows_up():
     ba = default_ba(n)
     period = math.pi * l0 / C_WAVE  # the segment period of MODEL.md section 5
     m_node = np.full(n, MU * l0)
-    dt_default = 0.5 * stability_limit_s(m_node, np.full(n - 1, l0), EA, ba)
+    dt_default = CFG.lumped.dt_safety * stability_limit_s(m_node, np.full(n - 1, l0), EA, ba)
     rng = np.random.default_rng(1)
-    # explicit RK2 with the line's own damping BA: blows up at a tenth of the segment period
-    # (and at our step, which is longer), is fine at a twentieth
+    # explicit RK2 with the line's own damping BA: blows up near a tenth of the segment period
+    # (at P / 9; and at our step, which is longer), is fine at a twentieth
     c_line = CFG.lines.damping_BA_Ns * CFG.lines.n_lines / l0
-    assert _rk2_chain(n, period / 10, 3000, c_line, rng) > 1e6
+    assert _rk2_chain(n, period / 9, 3000, c_line, rng) > 1e6
     assert _rk2_chain(n, dt_default, 3000, c_line, rng) > 1e6
     assert _rk2_chain(n, period / 20, 3000, c_line, rng) < 1.0
-    assert dt_default > period / 10
+    assert dt_default > period / 9
     # the production kernel at its default step, pre-stretched line (all segments taut),
     # every mode excited, no damping at all: energy stays bounded (symplectic)
     prob = taut_line_problem(

@@ -62,7 +62,9 @@ def test_table_failures_and_resume(tmp_path):
     df = pd.read_parquet(out / "results.parquet")
     assert len(df) == 6 and list(df["case_id"]) == list(range(6))
     # inputs, and every scalar of summary.json, for an ok case equal to a direct run
-    direct = simulate_reduced(load_config("paper-tapes6", ["tapes.break_strength_N=1500"]), record=False)
+    direct = simulate_reduced(
+        load_config("paper-tapes6", ["tapes.break_strength_N=1500", "pilot_chute.mass_kg=2.0"]), record=False
+    )
     expected = summary_scalars(direct.summary_dict())
     row = df.iloc[0]
     assert row["tapes.break_strength_N"] == 1500.0 and row["pilot_chute.mass_kg"] == 2.0

@@ -47,6 +47,9 @@ from numba import njit
 from chuteline.pack import friction_scalar_N
 from chuteline.pilot_chute import drag_area_scalar_m2
 
+# fast-math flags that keep NaN and inf semantics (the NaN / blow-up checks rely on them)
+_FM = {"contract", "arcp", "reassoc", "nsz"}
+
 # parameter vector
 P_GX = 0  # gravity, m/s^2 (x, y)
 P_GY = 1
@@ -160,7 +163,7 @@ def drive_velocity(t: float, p: np.ndarray, v0x: float, v0y: float) -> tuple[flo
     return v0x + p[P_DRIVE_DVX] * r, v0y + p[P_DRIVE_DVY] * r
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_FM)
 def _tension(dx, dy, dvx, dvy, rest, ea, ba, inv_l0):
     """Tension-only spring-damper of one segment: (T, ux, uy, length, stretch), N and m.
 
@@ -184,7 +187,7 @@ def _tension(dx, dy, dvx, dvy, rest, ea, ba, inv_l0):
     return t, ux, uy, ln, stretch
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", fastmath=_FM)
 def integrate(
     p,
     m_node,

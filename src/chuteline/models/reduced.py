@@ -109,6 +109,7 @@ class Mode:
     l: float
     tape: int | None = None
     taut: bool = True
+    offset_N: float = 0.0  # 'wave' contact: tape load above the spring-damper's (F + sqrt(EA mu) v_rel at contact)
 
     @property
     def name(self) -> str:
@@ -339,13 +340,13 @@ def integrate(config: Config) -> Run:
         run.snatch_peaks.append((t, float(run.forces(m, t, y)[K.F_TB])))
         return m
 
-    def after_break(i: int, t: float, y: np.ndarray) -> tuple[Mode, np.ndarray]:
+    def after_break(i: int, t: float, y: np.ndarray, offset: float = 0.0) -> tuple[Mode, np.ndarray]:
         """Tape i breaks at t; release of the stored stretch ('absorb'); the next stage."""
         nonlocal tape_next
         l_i = tapes.positions_m[i]
         sep = y[K.XP] - y[K.XD]
         run.tapes[i]["t_break"] = t
-        t_now = run.forces(Mode(K.B, l_i, i), t, y)[K.F_TB]
+        t_now = run.forces(Mode(K.B, l_i, i), t, y)[K.F_TB] + offset
         run.tapes[i]["peak"] = max(run.tapes[i]["peak"] or 0.0, float(t_now))
         e_el = 0.5 * (EA / l_i) * max(0.0, sep - l_i) ** 2
         tape_next = i + 1
@@ -353,14 +354,29 @@ def integrate(config: Config) -> Run:
         l_new = min(max(sep, l_i), stop)
         y = transfer(y, l_i, l_new, t)
         e_el_new = 0.5 * (EA / l_new) * max(0.0, sep - l_new) ** 2 if l_new >= stop else 0.0
-        run.releases.append((t, e_el - e_el_new))
+        e_out = e_el - e_el_new
+        if elastic_release and e_out > 0:
+            # the stored energy less the friction work of paying the stretch out returns to the
+            # relative motion: an internal impulse J pushes the bodies apart (momentum conserved)
+            e_keep = returned * max(0.0, e_out - K.friction(l_i, p) * (l_new - l_i))
+            mr = reduced_mass_kg(m_p(l_new), m_d(l_new))
+            v_rel = float(y[K.VP] - y[K.VD])
+            jimp = mr * (math.sqrt(v_rel * v_rel + 2.0 * e_keep / mr) - v_rel)
+            y = y.copy()
+            y[K.VP] += jimp / m_p(l_new)
+            y[K.VD] -= jimp / m_d(l_new)
+            e_out -= e_keep
+        run.releases.append((t, e_out))
         if l_new >= stop:
             return enter_held(stop, t, y), y
         if y[K.VP] - y[K.VD] > 0:
             return Mode(K.A, l_new), y
         return zero_vrel_mode(l_new, t, y, allow_slide=False), y
 
-    z_wave = math.sqrt(EA * mu) if config.reduced.tape_contact == "impedance" else 0.0
+    z_wave = math.sqrt(EA * mu) if config.reduced.tape_contact in ("impedance", "wave") else 0.0
+    wave_contact = config.reduced.tape_contact == "wave"
+    elastic_release = config.reduced.release == "elastic"
+    returned = config.reduced.release_energy_returned
 
     def contact_load(m: Mode, t: float, y: np.ndarray, sliding: bool) -> float:
         """Load on a tape at the instant the line comes taut at it, N.
@@ -385,6 +401,8 @@ def integrate(config: Config) -> Run:
                     m, y = after_break(m.tape, t, y)
                     sliding = True
                     continue
+                if wave_contact:
+                    m = Mode(m.stage, m.l, m.tape, m.taut, offset_N=load - float(run.forces(m, t, y)[K.F_TB]))
             return m, y
         raise SimulationError("tape breaks did not settle at one instant (check tapes.break_strength_N)")
 
@@ -404,7 +422,7 @@ def integrate(config: Config) -> Run:
             if slot == 0:  # the line went slack
                 return Mode(mode.stage, mode.l, mode.tape, taut=False), y
             assert mode.tape is not None  # slot 1: the tape reached its break strength
-            m2, y2 = after_break(mode.tape, t, y)
+            m2, y2 = after_break(mode.tape, t, y, mode.offset_N)
             return settle(m2, t, y2)
         m = Mode(mode.stage, mode.l, mode.tape, taut=True)  # contact again
         if m.stage == K.S:
@@ -415,7 +433,7 @@ def integrate(config: Config) -> Run:
     for _ in range(_MAX_SEGMENTS):
         if t >= t_end:
             break
-        fb = tapes.break_strength_N[mode.tape] if mode.tape is not None else math.inf
+        fb = tapes.break_strength_N[mode.tape] - mode.offset_N if mode.tape is not None else math.inf
         stop = next_stop() if mode.stage == K.A else mode.l
         status, t1, y1, slot, nts, sampler = integ(mode, t, t_end, y, stop, fb)
         run.segments.append(Segment(mode, t, t1, sampler))
@@ -425,7 +443,7 @@ def integrate(config: Config) -> Run:
                 if mode.stage == K.S:
                     run.snatch_peaks.append((te, tm))
                 elif mode.tape is not None:
-                    run.tapes[mode.tape]["peak"] = max(run.tapes[mode.tape]["peak"] or 0.0, tm)
+                    run.tapes[mode.tape]["peak"] = max(run.tapes[mode.tape]["peak"] or 0.0, tm + mode.offset_N)
             elif i == 3 and mode.tape is not None and run.tapes[mode.tape]["t_stop"] is None:
                 run.tapes[mode.tape]["t_stop"] = te
         t, y = t1, y1

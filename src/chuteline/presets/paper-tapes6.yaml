@@ -3,10 +3,10 @@
 # chosen (and the calibrated ones fitted) as documented in docs/CALIBRATION.md.
 name: paper-tapes6
 payload:
-  mass_kg: 250.0         # calibrated (docs/CALIBRATION.md); the paper omits it; its eq. 13 (free fall) implies a heavy payload
+  mass_kg: 110.0         # calibrated (docs/CALIBRATION.md); the paper omits it; its eq. 13 (free fall) implies a payload much heavier than the drogue side
   cds_m2: 0.0            # assumed: paper eq. 13 (gravity only)
 pilot_chute:
-  mass_kg: 2.0           # calibrated (docs/CALIBRATION.md): drogue side; omitted by the paper (eq. 9 with 3860 N implies ~4 kg)
+  mass_kg: 3.4           # calibrated (docs/CALIBRATION.md): drogue side; omitted by the paper (eq. 9 with 3860 N implies ~4 kg)
   s0_m2: 0.34            # paper Table 2
   cds_steady_m2: 0.43    # paper eq. 6
   cds_peak_m2: 6.0       # paper eq. 6 (a 14x overshoot: questionable, kept to reproduce)
@@ -17,18 +17,18 @@ pilot_chute:
 lines:
   length_m: 24.0         # paper Table 2 (the "14.64 m" of the text is the folded part)
   n_lines: 10            # paper Table 2
-  diameter_m: 0.0024     # calibrated (docs/CALIBRATION.md): tapes must break at 2500 N; the node mass implies 1.11 mm
+  diameter_m: 0.001107  # the paper's node mass 1.345e-4 kg per 0.198 m (Table 2) at 704.8 kg/m^3 (paper_diameter_m())
   density_kg_m3: 704.8   # paper Table 2
-  elastic_modulus_Pa: 1.412e9   # paper Table 2
+  elastic_modulus_Pa: 4.0e9     # calibrated (docs/CALIBRATION.md): the bundle's stiffness; Table 2's 1.412 GPa is too soft for tapes to break at 2500 N
   damping_BA_Ns: 0.0099  # paper Table 2: c = 0.05 N s/m per 0.198 m segment -> BA = c l
   cd_normal: 1.2         # assumed: circular cylinder in cross-flow (Hoerner)
-  cd_tangential: 0.06    # calibrated (docs/CALIBRATION.md): effective drag of the paying-out bundle; a smooth cable is ~0.01-0.02
+  cd_tangential: 0.5     # calibrated (docs/CALIBRATION.md): effective drag of the paying-out, flapping bundle (at the search bound); a smooth cable is ~0.01-0.02
   rated_strength_N: 1000.0  # assumed: per line, omitted by the paper
   strain_limit: 0.04     # assumed: aramid break strain ~3-4 %
 pack:
   mass_kg: 0.0           # assumed: counted in payload.mass_kg
   friction_law: constant # assumed
-  friction_N: 390.0      # calibrated (docs/CALIBRATION.md); the paper omits it; Sect. 3.2 implies several hundred N
+  friction_N: 480.0      # calibrated (docs/CALIBRATION.md); the paper omits it; Sect. 3.2 implies several hundred N
   stowage:
     folded_s_start: 0.20 # paper Table 2
     folded_s_end: 0.81   # paper Table 2
@@ -48,5 +48,9 @@ solver:
   rtol: 1.0e-8
   atol: 1.0e-9
   output_dt_s: 2.0e-4
+reduced:
+  tape_contact: impedance  # the line's impact on a tape, sqrt(EA mu) v_rel + friction, as the lumped model sees it
+  release: elastic         # docs/REDUCED_MODEL.md
+  release_energy_returned: 0.2  # fitted to the lumped model (docs/LUMPED_MODEL.md section 5)
 lumped:
   n_nodes: 122           # paper Table 2

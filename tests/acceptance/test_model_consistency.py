@@ -1,0 +1,43 @@
+"""Acceptance (issue 3): the lumped-mass line model agrees with the reduced model.
+
+Both presets and paper-tapes6 at the Table 6 strengths: extraction time within 2 %, dv at
+stretch within 5 %, the same tapes broken, the same stagnation verdict; and both critical
+strengths inside the paper's 2500-3000 N. The snatch is not compared here: the line's mass
+raises the lumped peak, which test_lumped.py checks against the continuous line.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from chuteline.config import load_config, load_raw
+from chuteline.models import simulate
+from chuteline.studies.tape_strength import critical_strength
+
+CASES = [
+    ("paper-notape", None),
+    ("paper-tapes6", None),
+    ("paper-tapes6", 500.0),
+    ("paper-tapes6", 2500.0),
+    ("paper-tapes6", 3000.0),
+    ("paper-tapes6", 3500.0),
+]
+
+
+@pytest.mark.parametrize(("preset", "strength"), CASES, ids=lambda v: str(v))
+def test_lumped_agrees_with_reduced(preset, strength):
+    over = [] if strength is None else [f"tapes.break_strength_N={strength}"]
+    cfg = load_config(preset, over)
+    red = simulate(cfg, "reduced").summary
+    lum = simulate(cfg, "lumped").summary
+    assert lum.tapes_broken == red.tapes_broken
+    assert lum.stagnated == red.stagnated
+    if red.stagnated:
+        return
+    assert lum.extraction_time_s == pytest.approx(red.extraction_time_s, rel=0.02)
+    assert lum.straightening_dv_m_s == pytest.approx(red.straightening_dv_m_s, rel=0.05)
+
+
+def test_lumped_critical_strength_in_paper_range():
+    f_crit, _ = critical_strength(load_raw("paper-tapes6"), "lumped", 2000.0, 4000.0, tol=50.0)
+    assert 2500.0 < f_crit < 3000.0

@@ -10,8 +10,10 @@ the lumped dv (``snatch_closed_form_N``), and the exact continuous-line predicti
 ratio (method of characteristics, :mod:`chuteline.continuous_line`) for the same dv and masses
 (payload + pack at one end, pilot chute at the other, the bundle's mass between), with the
 pack friction as the line's tension at stretch (T0 = F: the lumped line carries it then) and
-without (T0 = 0). Last, the energy the line dissipated up to stretch in each model (the
-reduced model's 'absorb' release loss is where the tape cases part). Prints markdown tables.
+the rise of the pilot chute's drag as the line yanks it to the payload's speed (the lumped and
+reduced models both have it); and the pure line-mass factor (T0 = 0, no drag) over the closed
+form. Last, the energy the line dissipated up to stretch in each model (the
+reduced model's release loss is where the tape cases part). Prints markdown tables.
 """
 
 from __future__ import annotations
@@ -31,6 +33,7 @@ CASES = [
     ("paper-tapes6", []),
     ("paper-tapes6", ["tapes.break_strength_N=500"]),
     ("paper-tapes6", ["tapes.break_strength_N=2500"]),
+    ("paper-tapes6", ["tapes.break_strength_N=3000"]),
     ("paper-tapes6", ["tapes.break_strength_N=3500"]),
 ]
 
@@ -45,15 +48,22 @@ def _pct(a: float | None, b: float | None) -> str:
     return f"{100.0 * (a / b - 1.0):+.1f} %"
 
 
-def prediction(cfg, dv: float, T0: float) -> float:
-    """Exact continuous-line first-peak tension for the config's masses at dv, N."""
+def prediction(cfg, dv: float, T0: float, v_pc: float = 0.0) -> float:
+    """Exact continuous-line first-peak tension for the config's masses at dv, N.
+
+    With ``v_pc`` > 0 the pilot chute also feels the rise of its steady drag
+    0.5 rho CdS_steady V^2 above the value at stretch, V = its airspeed (``v_pc`` at stretch).
+    """
     lines = cfg.lines
     EA, mu, L = axial_stiffness_N(lines), mass_per_length_kg_m(lines), lines.length_m
     m0 = cfg.payload.mass_kg + cfg.pack.mass_kg
     m1 = cfg.pilot_chute.mass_kg
+    q = 0.5 * cfg.flight.air_density_kg_m3 * cfg.pilot_chute.cds_steady_m2 if v_pc > 0 else 0.0
     # the first peak comes within about a quarter period of the massless spring
     t_end = 1.5 * 3.1416 / 2 * (m1 * L / EA) ** 0.5 + 4 * L / (EA / mu) ** 0.5
-    return snatch_characteristics(EA, mu, L, m0, m1, dv, t_end, T0_N=T0, n_per_transit=1000).peak_N
+    return snatch_characteristics(
+        EA, mu, L, m0, m1, dv, t_end, T0_N=T0, n_per_transit=1000, m1_drag_kg_m=q, m1_airspeed_m_s=v_pc
+    ).peak_N
 
 
 def main() -> None:
@@ -91,12 +101,13 @@ def main() -> None:
             first = m.extra["first_snatch_peak_N"]
             closed = m.snatch_closed_form_N
             F = friction_force_N(cfg.pack, cfg.lines.length_m, cfg.lines.length_m)
-            p_f = prediction(cfg, dv, F)
+            v_pc = float(lres.timeseries["v_pilot_chute_m_s"].sel(time=m.extraction_time_s, method="nearest"))
+            p_d = prediction(cfg, dv, F, v_pc)
             p_0 = prediction(cfg, dv, 0.0)
+            red = r.snatch_load_N
             snatch_rows.append(
-                f"| {label} | {_f(r.snatch_load_N, '.0f')} | {first:.0f} | {closed:.0f} | {first / closed:.3f} | "
-                f"{p_f / closed:.3f} | {100 * (first / p_f - 1):+.1f} % | {p_0 / closed:.3f} | "
-                f"{100 * (first / p_0 - 1):+.1f} % |"
+                f"| {label} | {_f(red, '.0f')} | {first:.0f} | {first / red:.3f} | {p_d:.0f} | "
+                f"{p_d / red:.3f} | {100 * (first / p_d - 1):+.1f} % | {closed:.0f} | {p_0 / closed:.3f} |"
             )
     n_txt = args.nodes or "preset (100 no tapes, 122 tapes)"
     print(f"# reduced vs lumped, lumped nodes: {n_txt}\n")
@@ -108,15 +119,15 @@ def main() -> None:
     print("\n".join(rows))
     print()
     print(
-        "| case | snatch reduced (massless) [N] | lumped first peak [N] | closed form, lumped dv [N] | "
-        "lumped / closed | continuous line / closed, T0 = F | lumped vs it | continuous line / closed, "
-        "T0 = 0 | lumped vs it |"
+        "| case | snatch reduced (massless line) [N] | lumped first peak [N] | lumped / reduced | "
+        "continuous line, T0 = F + drogue drag [N] | continuous / reduced | lumped vs continuous | "
+        "closed form dv sqrt(K M) [N] | continuous (T0 = 0, no drag) / closed form |"
     )
     print("|---|---|---|---|---|---|---|---|---|")
     print("\n".join(snatch_rows))
     print()
     print(
-        "| case | friction reduced [J] | pickup reduced [J] | release ('absorb') reduced [J] | "
+        "| case | friction reduced [J] | pickup reduced [J] | release loss reduced [J] | "
         "friction lumped [J] | pickup lumped [J] | damping lumped [J] |"
     )
     print("|---|---|---|---|---|---|---|")

@@ -90,6 +90,8 @@ def snatch_characteristics(
     onset_s: float = 0.0,
     n_per_transit: int = 2000,
     n_x: int = 400,
+    m1_drag_kg_m: float = 0.0,
+    m1_airspeed_m_s: float = 0.0,
 ) -> LineSnatch:
     """Exact (characteristics) snatch of an undamped elastic line between two masses.
 
@@ -114,6 +116,12 @@ def snatch_characteristics(
         Sub-steps per wave transit L / c.
     n_x
         Points along the line at which the peak is sought (plus both ends).
+    m1_drag_kg_m, m1_airspeed_m_s
+        Quadratic drag of M1 (a drogue), q = 0.5 rho CdS [kg/m], and its airspeed at t = 0
+        toward -x [m/s]: F1 = T0 + q (V |V| - V0^2) with V = V0 - v1, i.e. the rise of its
+        drag above the initial value (which T0 holds) as the line yanks it toward end 0. The
+        force is taken explicitly over each sub-step (first order in h = L / (c n)). Default 0:
+        no drag.
 
     Returns
     -------
@@ -185,7 +193,11 @@ def snatch_characteristics(
             v0[kn] = drive(kn * h)
         else:
             v0[kn] = _step_linear(v0[k], in0r + F0 / Z, in0n + F0 / Z, x0)
-        v1[kn] = _step_linear(v1[k], in1r + F1 / Z, in1n + F1 / Z, x1)
+        f1 = F1
+        if m1_drag_kg_m > 0.0:
+            va = m1_airspeed_m_s - v1[k]
+            f1 += m1_drag_kg_m * (va * abs(va) - m1_airspeed_m_s * m1_airspeed_m_s)
+        v1[kn] = _step_linear(v1[k], in1r + f1 / Z, in1n + f1 / Z, x1)
 
     # tension on a grid of x aligned with the sub-steps (fronts cross grid points on sub-steps);
     # both one-sided limits are looked at, so a jump's larger side is the one seen

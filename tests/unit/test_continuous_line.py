@@ -54,3 +54,30 @@ def test_converges_with_sub_steps():
     p1 = snatch_characteristics(*args, n_per_transit=200).peak_N
     p2 = snatch_characteristics(*args, n_per_transit=800).peak_N
     assert p1 == pytest.approx(p2, rel=1e-4)
+
+
+def test_drogue_drag_in_the_massless_limit_matches_the_two_mass_ode():
+    # a nearly massless line (spring K = EA / L) between 100 kg and a 3 kg drogue with drag
+    # q (V |V| - V0^2) (the rise above its initial drag, which T0 holds): against solve_ivp
+    from scipy.integrate import solve_ivp
+
+    EA, L, m0, m1, dv, T0, q, V0 = 2.0e4, 10.0, 100.0, 3.0, 20.0, 300.0, 0.25, 30.0
+    K = EA / L
+    t_end = 0.06
+    res = snatch_characteristics(EA, 1e-6, L, m0, m1, dv, t_end, T0_N=T0, n_per_transit=20, m1_drag_kg_m=q,
+                                 m1_airspeed_m_s=V0)  # fmt: skip
+
+    def rhs(t, y):
+        x0, v0, x1, v1 = y
+        T = T0 + K * (x1 - x0)  # positions from the initial (pre-tensioned) state
+        va = V0 - v1
+        f1 = T0 + q * (va * abs(va) - V0 * V0)
+        return [v0, (T - T0) / m0, v1, (-T + f1) / m1]
+
+    sol = solve_ivp(rhs, (0, t_end), [0.0, -dv, 0.0, 0.0], rtol=1e-10, atol=1e-12, dense_output=True)
+    tt = np.linspace(0, t_end, 20001)
+    x0, _, x1, _ = sol.sol(tt)
+    peak_ode = float(np.max(T0 + K * (x1 - x0)))
+    no_drag = snatch_characteristics(EA, 1e-6, L, m0, m1, dv, t_end, T0_N=T0, n_per_transit=20).peak_N
+    assert res.peak_N == pytest.approx(peak_ode, rel=2e-3)
+    assert res.peak_N > no_drag * 1.02  # the drag's rise matters here, so the check can fail

@@ -285,3 +285,40 @@ def test_impedance_contact_breaks_a_tape_the_damper_contact_does_not():
         c = _cfg("tapes.positions_m=[5.0]", f"tapes.break_strength_N={fb}", f"reduced.tape_contact={mode}")
         e = simulate_reduced(c, record=False).summary.tapes[0]
         assert (e.t_break_s == e.t_reach_s) == at_once, mode
+
+
+def test_elastic_release_fraction_zero_is_absorb_and_more_returned_extracts_sooner():
+    over = ["tapes.break_strength_N=2000"]
+    absorb = simulate_reduced(_cfg(*over, "reduced.release=absorb", base="paper-tapes6"), record=False).summary
+    runs = [
+        simulate_reduced(
+            _cfg(*over, "reduced.release=elastic", f"reduced.release_energy_returned={r}", base="paper-tapes6"),
+            record=False,
+        )
+        for r in (0.0, 0.2, 0.5, 1.0)
+    ]
+    assert runs[0].summary.extraction_time_s == pytest.approx(absorb.extraction_time_s, rel=1e-9)
+    times = [r.summary.extraction_time_s for r in runs]
+    assert times == sorted(times, reverse=True) and times[-1] < 0.97 * times[0]
+    losses = [r.summary.extra["release_loss_J"] for r in runs]
+    assert losses == sorted(losses, reverse=True) and losses[-1] >= 0.0
+
+
+@pytest.mark.parametrize("release", ["absorb", "elastic"])
+def test_budgets_close_with_either_release(release):
+    run = integrate(load_config("paper-tapes6", ["tapes.break_strength_N=2000", f"reduced.release={release}"]))
+    b0, b = energy_budget(run, 0.0), energy_budget(run, run.t_final)
+    lhs = b["kinetic_J"] + b["elastic_J"] + b["friction_J"] + b["pickup_J"] + b["damping_J"] + b["release_J"]
+    assert lhs == pytest.approx(b0["kinetic_J"] + b["work_gravity_J"] + b["work_drag_J"], rel=1e-6)
+    assert b["momentum_kg_m_s"] == pytest.approx(b0["momentum_kg_m_s"] + b["external_impulse_N_s"], rel=1e-8)
+
+
+def test_wave_contact_keeps_the_impact_on_the_tape_load():
+    # 'wave' adds F + sqrt(EA mu) v_rel at contact to the tape load while it holds: the tape
+    # breaks sooner than with 'impedance', and the recorded peak reaches the strength
+    over = ["tapes.positions_m=[10.0]", "tapes.break_strength_N=2000"]
+    imp = simulate_reduced(_cfg(*over, "reduced.tape_contact=impedance"), record=False).summary.tapes[0]
+    wave = simulate_reduced(_cfg(*over, "reduced.tape_contact=wave"), record=False).summary.tapes[0]
+    assert imp.t_reach_s == pytest.approx(wave.t_reach_s, abs=1e-9)
+    assert 0 < wave.substage_b_ms < imp.substage_b_ms
+    assert wave.peak_tension_N == pytest.approx(2000.0, rel=1e-6)

@@ -1,12 +1,18 @@
 """Print the paper-vs-ours tables of docs/CALIBRATION.md and the energy budget of docs/REDUCED_MODEL.md.
 
-Run: ``python docs/scripts/calibration_table.py`` (reduced model, presets as shipped).
+Run: ``python docs/scripts/calibration_table.py`` (reduced model, presets as shipped; Table 5 also lumped).
 """
 
 from __future__ import annotations
 
+import json
+from importlib.resources import files
+
 from chuteline import load_config
+from chuteline.models.lumped import simulate_lumped
 from chuteline.models.reduced import energy_budget, integrate, result_from_run
+
+TABLE5 = json.loads(files("chuteline").joinpath("data/paper_tables.json").read_text())["table5_tape_position"]
 
 # Paper numbers (Table 5 G1, Table 6), typed in from the source paper.
 TABLE6 = [
@@ -66,6 +72,24 @@ def main() -> None:
         for name, v in rows:
             print(f"| {preset} | {name} | {v:.1f} |")
         print(f"| {preset} | **balance (in - out) / in** | {(rhs - lhs) / rhs:.2e} |")
+    print()
+    print(
+        "| layout | t_extract paper [s] | ours [s] | snatch paper [N] | ours reduced [N] | ours lumped [N] | broken |"
+    )
+    print("|---|---|---|---|---|---|---|")
+    for g in TABLE5:
+        over = [f"tapes.positions_m={g['positions_m']}"]
+        s = result_from_run(integrate(load_config("paper-tapes6", over)), record=False).summary
+        lum = simulate_lumped(load_config("paper-tapes6", over)).summary
+        print(
+            f"| {g['group']} | {g['t_extract_s']:.3f} | {_f(s.extraction_time_s, 3)} | {g['F_snatch_N']} | "
+            f"{_f(s.snatch_load_N, 0)} | {_f(lum.snatch_load_N, 0)} | {s.tapes_broken}/{s.tapes_total} |"
+        )
+    s0 = result_from_run(integrate(load_config("paper-notape")), record=False).summary
+    l0 = simulate_lumped(load_config("paper-notape")).summary
+    print(
+        f"\nno tapes: snatch reduced {s0.snatch_load_N:.0f} N, lumped {l0.snatch_load_N:.0f} N (paper Fig. 9: 4095 N)"
+    )
 
 
 if __name__ == "__main__":

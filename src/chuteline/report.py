@@ -218,12 +218,15 @@ def _table6(d: _Doc, P: dict, studies: dict, models: list[str], figdir: Path) ->
             )
         )
     if len(models) > 1:
+        r = load_config("paper-tapes6").reduced
         d(
             "",
-            "The two models differ on strong tapes: a line with mass takes the impact sqrt(EA mu) v_rel "
-            "when it comes taut at a tape and gives back the stored stretch through the release wave, "
-            "which the reduced model's massless spring does not (docs/LUMPED_MODEL.md section 5, "
-            "docs/REDUCED_MODEL.md).",
+            "The two models differ at the tapes: the lumped line takes the impact sqrt(EA mu) v_rel "
+            "when it comes taut at a tape and gives back the stored stretch through the release wave; "
+            f"the presets' reduced model approximates both (`reduced.tape_contact: {r.tape_contact}`, "
+            f"`reduced.release: {r.release}`"
+            + (f", energy fraction returned {r.release_energy_returned:g}" if r.release == "elastic" else "")
+            + ") (docs/LUMPED_MODEL.md section 5, docs/REDUCED_MODEL.md).",
         )
     d("")
     for model in models:

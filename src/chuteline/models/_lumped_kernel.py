@@ -187,6 +187,30 @@ def _tension(dx, dy, dvx, dvy, rest, ea, ba, inv_l0):
     return t, ux, uy, ln, stretch
 
 
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_FM)
+def _spawn(j, xj, yj, t, bx, by, bvx, bvy, X, Y, VX, VY, M, IM, m_node, t_release):
+    """Release node j (= mi - 1) at (xj, yj) with node mi's velocity and the mass it accreted.
+
+    Node mi gives back what it drew above its own mass; the next stowed node j - 1 sits at the
+    mouth with the body. Momentum, position and tension stay continuous. Returns the new mi (j).
+    """
+    mi = j + 1
+    X[j] = xj
+    Y[j] = yj
+    VX[j] = VX[mi]
+    VY[j] = VY[mi]
+    M[j] = M[mi] - m_node[mi]
+    M[mi] = m_node[mi]
+    IM[j] = 1.0 / M[j]
+    IM[mi] = 1.0 / M[mi]
+    t_release[j] = t
+    X[j - 1] = bx
+    Y[j - 1] = by
+    VX[j - 1] = bvx
+    VY[j - 1] = bvy
+    return j
+
+
 @njit(cache=True, error_model="numpy", fastmath=_FM)
 def integrate(
     p,
@@ -347,21 +371,10 @@ def integrate(
                     if j > 0 and tp < 0:
                         # spawn node j on the junction, its segment to node mi at c_hold
                         q = (c - c_hold) / c
-                        X[j] = bx + q * dxj
-                        Y[j] = by + q * dyj
-                        VX[j] = VX[mi]
-                        VY[j] = VY[mi]
-                        M[j] = M[mi] - m_node[mi]
-                        M[mi] = m_node[mi]
-                        IM[j] = 1.0 / M[j]
-                        IM[mi] = 1.0 / M[mi]
-                        t_release[j] = t
-                        mi = j
+                        mi = _spawn(
+                            j, bx + q * dxj, by + q * dyj, t, bx, by, bvx, bvy, X, Y, VX, VY, M, IM, m_node, t_release
+                        )
                         cmax = 0.0
-                        X[mi - 1] = bx
-                        Y[mi - 1] = by
-                        VX[mi - 1] = bvx
-                        VY[mi - 1] = bvy
                         dxj = X[mi] - bx
                         dyj = Y[mi] - by
                         c = math.sqrt(dxj * dxj + dyj * dyj)
@@ -388,22 +401,9 @@ def integrate(
                     tape_rec[tp, TP_PEAK] = tj
                 if tj >= hold[j]:
                     tape_rec[tp, TP_BREAK] = t
-                    X[j] = bx
-                    Y[j] = by
-                    VX[j] = VX[mi]
-                    VY[j] = VY[mi]
-                    M[j] = M[mi] - m_node[mi]
-                    M[mi] = m_node[mi]
-                    IM[j] = 1.0 / M[j]
-                    IM[mi] = 1.0 / M[mi]
-                    t_release[j] = t
-                    mi = j
+                    mi = _spawn(j, bx, by, t, bx, by, bvx, bvy, X, Y, VX, VY, M, IM, m_node, t_release)
                     cmax = 0.0
                     held = False
-                    X[mi - 1] = bx
-                    Y[mi - 1] = by
-                    VX[mi - 1] = bvx
-                    VY[mi - 1] = bvy
                     c = 0.0
                 elif math.isnan(tape_rec[tp, TP_STOP]):
                     if (bvx - VX[n - 1]) * ex + (bvy - VY[n - 1]) * ey <= 0.0:

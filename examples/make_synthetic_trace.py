@@ -1,6 +1,6 @@
 """Write data/synthetic_trace.csv: the reduced model's pilot-end tension with noise.
 
-paper-tapes6 (pilot-chute side mass 2.0 kg, pack friction 390 N), sampled at 1 kHz from 5 ms to
+paper-tapes6 (pilot-chute side mass 3.4 kg, pack friction 480 N), sampled at 1 kHz from 5 ms to
 1.25 s as a sensor averaging over each 1 ms interval would, plus Gaussian noise of 30 N (seed 3).
 
     python examples/make_synthetic_trace.py

@@ -9,5 +9,5 @@ seed: 7
 overrides:
   solver.t_end_s: 3.5
 parameters:
-  tapes.break_strength_N: {values: [500, 1000, 1500, 2000, 2250, 2500, 2750, 3000, 3500]}
-  pack.friction_N:        {dist: normal, mean: 390.0, std: 30.0}
+  tapes.break_strength_N: {values: [500, 1000, 1500, 2000, 2250, 2500, 2600, 2650, 2750, 3000, 3500]}
+  pack.friction_N:        {dist: normal, mean: 480.0, std: 30.0}

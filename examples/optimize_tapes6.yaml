@@ -23,5 +23,5 @@ robust:
   strength_scatter: 0.1
   strength_tol_N: 25
   tolerances:
-    pilot_chute.mass_kg: {dist: truncnormal, mean: 2.0, std: 0.1, low: 1.7, high: 2.3}
-    pack.friction_N:     {dist: truncnormal, mean: 390.0, std: 39.0, low: 270.0, high: 510.0}
+    pilot_chute.mass_kg: {dist: truncnormal, mean: 3.4, std: 0.17, low: 2.9, high: 3.9}
+    pack.friction_N:     {dist: truncnormal, mean: 480.0, std: 48.0, low: 336.0, high: 624.0}

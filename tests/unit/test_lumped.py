@@ -223,24 +223,22 @@ def test_symplectic_step_stable_where_rk2_blows_up():
     assert _rk2_chain(n, period / 20, 3000, c_line, rng) < 1.0
     assert dt_default > period / 9
     # the production kernel at its default step, pre-stretched line (all segments taut),
-    # every mode excited, no damping at all: energy stays bounded (symplectic)
+    # every mode excited through the free nodes (both ends held: the 1e9 kg end at rest), no
+    # damping at all: the perturbation's energy oscillates (symplectic Euler's shadow energy at
+    # omega_max dt ~ 1.2) but does not grow from the first 4000 steps to the next 4000
     prob = taut_line_problem(
         EA_N=EA, mu_kg_m=MU, length_m=L, n=n, m_end_kg=1e9, m_body_kg=None, dv_m_s=0.0,
-        t_end_s=4000 * dt_default, BA_Ns=0.0, field_dt_s=1.0,
+        t_end_s=8000 * dt_default, BA_Ns=0.0, field_dt_s=1.0,
     )  # fmt: skip
-    prob = dataclasses.replace(
-        prob,
-        dt_s=dt_default,
-        y0=prob.y0 * 1.01,
-        vy0=0.05 * rng.standard_normal(n) * (np.arange(n) > 0),
-    )
+    free = (np.arange(n) > 0) & (np.arange(n) < n - 1)
+    prob = dataclasses.replace(prob, dt_s=dt_default, y0=prob.y0 * 1.01, vy0=0.05 * rng.standard_normal(n) * free)
     ts = LM.timeseries_dataset(run_problem(prob))
-    # energy of the perturbation: the uniform pre-strain's elastic energy is a constant
-    # (fixed ends: the perturbation changes no total length, so no cross term)
     e_static = ts["elastic_J"].values[0]
     e = (ts["kinetic_J"] + ts["elastic_J"]).values - e_static
-    assert np.all(np.isfinite(e))
-    assert 0.5 < e.min() / e[0] and e.max() / e[0] < 1.5
+    assert np.all(np.isfinite(e)) and e[0] > 0
+    half = len(e) // 2
+    assert 0.3 < e.min() / e[0] and e.max() / e[0] < 2.5
+    assert e[half:].max() < 1.1 * e[:half].max()
 
 
 # ---------------------------------------------------------------- tapes, stagnation, events

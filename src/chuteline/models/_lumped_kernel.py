@@ -303,6 +303,7 @@ def integrate(
     for i in range(n):
         t_release[i] = math.nan if i < mi else -1.0
     ke0 = 0.5 * m_body * (bvx * bvx + bvy * bvy)
+    eel0 = 0.0
     for i in range(mi, n):
         ke0 += 0.5 * M[i] * (VX[i] * VX[i] + VY[i] * VY[i])
 
@@ -543,9 +544,11 @@ def integrate(
                 res[R_STATUS] = 1.0
                 res[R_TFAIL] = t
                 break
-            allowed = ke0 + wg + wdrive
-            if allowed < ke0:
-                allowed = ke0
+            if its == 1:
+                eel0 = e_el  # elastic energy at t = 0 (a pre-stretched verification line)
+            allowed = ke0 + eel0 + wg + wdrive
+            if allowed < ke0 + eel0:
+                allowed = ke0 + eel0
             if ke + e_el > p[P_BLOWUP] * allowed + 1.0:
                 res[R_STATUS] = 2.0
                 res[R_TFAIL] = t

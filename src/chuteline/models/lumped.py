@@ -654,7 +654,7 @@ def taut_line_problem(
     t_end_s: float,
     BA_Ns: float = 0.0,
     onset_s: float = 0.0,
-    dt_safety: float = 0.5,
+    dt_safety: float = 0.7,
     field_dt_s: float | None = None,
 ) -> LumpedProblem:
     """A straight, taut, unstressed line for the textbook checks (MODEL.md section 5).

@@ -30,7 +30,8 @@ fraction uniformly over the (t, s) grid and the rest near the known events (the 
 tape reach and break times, line stretch, snatch and peak inflation times): t = t_event + N(0,
 ``event_width_s``^2) snapped to the grid, s uniform, or for tape events half of them within
 +-0.05 of the tape, and for line events 30 % of them in s >= 0.9 (the pilot-chute end, where
-the peak inflation tension is read).
+the peak inflation tension is read) and 20 % on the end nodes s = 0 and s = 1 (where dv at
+line stretch is read).
 """
 
 from __future__ import annotations
@@ -77,7 +78,7 @@ class DataSpec:
     """
 
     base: str = "paper-notape"
-    n_configs: int = 160
+    n_configs: int = 320
     tape_count: tuple[int, int] = (0, 6)
     positions_m: tuple[float, float] = (2.0, 22.0)
     min_spacing_m: float = 2.0
@@ -445,8 +446,11 @@ def sample_points(
         u = rng.random(n_ev)
         near = ~np.isnan(tape_s_arr) & (u < 0.5)
         s_e[near] = np.clip(tape_s_arr[near] + rng.uniform(-0.05, 0.05, size=near.sum()), 0.0, 1.0)
-        top = np.isnan(tape_s_arr) & (u < 0.3)  # line events: the pilot-chute end, where peaks are read
+        line = np.isnan(tape_s_arr)
+        top = line & (u < 0.3)  # line events: the pilot-chute end, where peaks are read
         s_e[top] = rng.uniform(0.9, 1.0, size=top.sum())
+        ends = line & (u >= 0.3) & (u < 0.5)  # and the two end nodes, where dv is read
+        s_e[ends] = np.where(rng.random(ends.sum()) < 0.5, 0.0, 1.0)
         js_e = np.clip(np.searchsorted(rec.s, s_e), 0, ns - 1)
         it = np.concatenate([it, it_e])
         js = np.concatenate([js, js_e])

@@ -27,9 +27,8 @@ from pathlib import Path
 
 import numpy as np
 
-from chuteline.config import Config, load_config
+from chuteline.config import load_config
 from chuteline.continuous_line import snatch_characteristics
-from chuteline.line_bundle import axial_stiffness_N, mass_per_length_kg_m
 from chuteline.models import lumped as LM
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -37,13 +36,8 @@ _spec = importlib.util.spec_from_file_location("test_lumped", ROOT / "tests" / "
 TL = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(TL)
 
-CFG = Config()
-EA = axial_stiffness_N(CFG.lines)
-MU = mass_per_length_kg_m(CFG.lines)
-L = CFG.lines.length_m
-C_WAVE = math.sqrt(EA / MU)
-Z = math.sqrt(EA * MU)
-TAU = L / C_WAVE
+# the default line bundle, as the tests define it
+CFG, EA, MU, L, C_WAVE, Z, TAU = TL.CFG, TL.EA, TL.MU, TL.L, TL.C_WAVE, TL.Z, TL.TAU
 
 
 def step_and_rk2() -> None:

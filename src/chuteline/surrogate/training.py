@@ -69,7 +69,7 @@ def lr_at(step: int, spec: TrainSpec) -> float:
 
 #: Optimisation settings of each preset (``chuteline train --arch NAME``).
 PRESET_TRAINING: dict[str, TrainSpec] = {
-    "cpu": TrainSpec(steps=8000, batch_size=4096, lr=2e-3),
+    "cpu": TrainSpec(steps=12000, batch_size=4096, lr=2e-3),
     "paper-a": TrainSpec(steps=3000, batch_size=4096, lr=1e-3),
     "paper-b": TrainSpec(steps=5000, batch_size=4096, lr=5e-4),
 }

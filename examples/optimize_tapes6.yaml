@@ -1,6 +1,6 @@
 # Six tapes on the paper-tapes6 line: positions and common strength with the lowest straightening
 # tension (snatch load), searched with the shipped surrogate (feasibility and event times from the
-# reduced model), the 3 best verified on the lumped solver; full extraction with >= 99 %
+# reduced model), the 8 best distinct ones (>= 1 m RMS apart) verified on the lumped solver; full extraction with >= 99 %
 # probability under the tolerances below (illustrative; the paper states none), in a Monte Carlo
 # on the lumped solver, with a bisection on the strength if the winner falls short; the paper's
 # >= 2 m spacing. The strength range is the surrogate's trained range (1000-2000 N, its model.json).
@@ -15,7 +15,7 @@ maxiter: 15
 popsize: 8
 seed: 1
 verify_model: lumped
-verify_top: 3
+verify_top: 8
 robust:
   n_samples: 200
   probability: 0.99

@@ -33,7 +33,10 @@ the initial population, so the result is never worse than G1 on the search model
 
 Verification. The ``verify_top`` best distinct candidates of the search and G1 are run on
 ``verify_model`` (the lumped solver by default); the winner is the one with the lowest
-verified snatch load among those that extract fully on the solver.
+verified snatch load among those that extract fully on the solver. Distinct means at least
+``verify_min_distance_m`` RMS tape displacement (or 10 % in strength) from every candidate
+already chosen, so that one surrogate minimum, where the search may exploit the surrogate's
+error, does not fill the whole verification list.
 
 Robustness. A Monte Carlo of the winner on ``robust.model`` (default: ``verify_model``):
 ``robust.tolerances`` drawn as in a sweep spec plus an independent +-``strength_scatter``
@@ -141,6 +144,13 @@ class OptimizeSpec(_Spec):
     seed: int = Field(0, ge=0)
     verify_model: str = Field("lumped", description="solver that verifies the best candidates")
     verify_top: int = Field(3, ge=1, le=50, description="best distinct candidates verified on verify_model")
+    verify_min_distance_m: float = Field(
+        1.0,
+        ge=0,
+        le=10,
+        description="verified candidates differ from each other by at least this RMS tape displacement, m, or "
+        "by 10 % in strength (so the solver sees several regions, not one surrogate minimum)",
+    )
     robust: Robust = Field(default_factory=Robust)
 
     @model_validator(mode="after")
@@ -367,14 +377,26 @@ class _Objective:
             return self.evaluate([self.decode(X)])[0]
         return self.evaluate([self.decode(X[:, j]) for j in range(X.shape[1])])
 
-    def top(self, k: int) -> list[tuple[float, list[float], float]]:
-        """The k best distinct feasible candidates (positions to 1 cm, strength to 1 N)."""
-        out, seen = [], set()
+    def top(self, k: int, min_distance_m: float = 0.0) -> list[tuple[float, list[float], float]]:
+        """The k best distinct feasible candidates, greedily in objective order.
+
+        A candidate is skipped when one already chosen lies within ``min_distance_m`` RMS tape
+        displacement and within 10 % in strength (positions compared to 1 cm, strength to 1 N
+        when ``min_distance_m`` is 0).
+        """
+        out: list[tuple[float, list[float], float]] = []
         for v, pos, strength in sorted(self.records, key=lambda r: r[0]):
-            key = (tuple(round(p, 2) for p in pos), round(strength))
-            if key in seen:
+            p = np.asarray(pos)
+            near = False
+            for _, q, sq in out:
+                d = float(np.sqrt(np.mean((p - np.asarray(q)) ** 2)))
+                if (d < max(min_distance_m, 0.005) and abs(strength - sq) < max(0.1 * sq, 0.5)) or (
+                    d < 0.005 and abs(strength - sq) < 0.5
+                ):
+                    near = True
+                    break
+            if near:
                 continue
-            seen.add(key)
             out.append((v, pos, strength))
             if len(out) == k:
                 break
@@ -512,7 +534,7 @@ def optimize(spec: OptimizeSpec, console: Any = None) -> dict[str, Any]:
     t_search = time.perf_counter()
     g1_search = float(obj.evaluate([(g1, f_base)])[0])
     obj.n_eval -= 1  # the reference is not part of the search
-    cands = obj.top(spec.verify_top)
+    cands = obj.top(spec.verify_top, spec.verify_min_distance_m)
     if not cands:
         raise ChutelineError(
             f"optimize: no candidate extracts fully on the reduced model ({obj.n_eval} evaluated); "

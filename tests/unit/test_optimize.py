@@ -217,3 +217,19 @@ def test_cli_writes_the_table(tmp_path):
     res = json.loads((out / "optimize.json").read_text())
     assert "| G1 (evenly spaced) |" in (out / "table.md").read_text()
     assert res["best"]["monte_carlo"]["n"] == 10
+
+
+def test_verified_candidates_are_spread_out():
+    from chuteline.optimize import _Objective
+
+    obj = _Objective.__new__(_Objective)
+    obj.records = [
+        (100.0, [3.0, 8.0], 1500.0),
+        (100.5, [3.1, 8.1], 1500.0),  # within 1 m RMS and 10 % of the best: skipped
+        (101.0, [3.1, 8.1], 2000.0),  # same place, other strength: kept
+        (102.0, [6.0, 12.0], 1500.0),  # elsewhere: kept
+        (103.0, [3.0, 8.0], 1500.0),  # a repeat: skipped
+    ]
+    assert [r[0] for r in obj.top(5, 1.0)] == [100.0, 101.0, 102.0]
+    assert [r[0] for r in obj.top(5, 0.0)] == [100.0, 100.5, 101.0, 102.0]
+    assert [r[0] for r in obj.top(2, 1.0)] == [100.0, 101.0]

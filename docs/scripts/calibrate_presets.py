@@ -22,9 +22,11 @@ from scipy.optimize import minimize
 from scipy.stats import qmc
 
 from chuteline import load_config
+from chuteline.config import apply_overrides, load_raw
 from chuteline.errors import ChutelineError
 from chuteline.line_bundle import paper_diameter_m
 from chuteline.models.reduced import simulate_reduced
+from chuteline.studies.tape_strength import all_break, critical_strength
 
 # Paper Table 6 (Table 5 G1 at 1500 N): break strength, t_extract [s], dv [m/s], broken, weight.
 TARGETS = [
@@ -46,21 +48,14 @@ F_CRIT_TARGET_N = 2800.0  # inside the paper's 2500-3000 N, off the cliff at 250
 F_CRIT_SCALE_N = 100.0
 
 
-def all_broken(sets: list[str], fb: float) -> bool:
-    s = simulate_reduced(load_config("paper-tapes6", sets + [f"tapes.break_strength_N={fb}"]), record=False).summary
-    return not s.stagnated
-
-
 def critical_strength_N(sets: list[str], lo: float = 1500.0, hi: float = 4500.0, tol: float = 25.0) -> float:
-    """Bisection for the smallest strength that stagnates, N (lo must break all, else lo)."""
-    if not all_broken(sets, lo):
+    """F_crit by the tape-strength study's bisection, N (lo if lo already stagnates, hi if hi does not)."""
+    raw = apply_overrides(load_raw("paper-tapes6"), sets)
+    if not all_break(raw, lo, "reduced"):
         return lo
-    if all_broken(sets, hi):
+    if all_break(raw, hi, "reduced"):
         return hi
-    while hi - lo > tol:
-        mid = 0.5 * (lo + hi)
-        lo, hi = (mid, hi) if all_broken(sets, mid) else (lo, mid)
-    return hi
+    return critical_strength(raw, "reduced", lo, hi, tol)[0]
 
 
 def cost(values: np.ndarray, extra: list[str], verbose: bool = False) -> float:

@@ -228,7 +228,7 @@ def _num(v: float | None) -> float:
 
 
 def _load(cfg: Config, model: str = "reduced") -> tuple[float, bool]:
-    s = simulate_reduced(cfg, record=False).summary if model == "reduced" else simulate(cfg, model).summary
+    s = simulate(cfg, model, record=False).summary
     if not _full(s):
         return math.inf, False
     return _num(s.snatch_load_N), True

@@ -13,7 +13,7 @@ from chuteline.errors import ConfigError
 from chuteline.models.reduced import simulate_reduced
 from chuteline.results import SimulationResult
 
-MODELS: dict[str, Callable[[Config], SimulationResult]] = {
+MODELS: dict[str, Callable[..., SimulationResult]] = {
     "reduced": simulate_reduced,
 }
 
@@ -25,13 +25,17 @@ except ImportError:  # pragma: no cover - during development only
     pass
 
 
-def simulate(config: Config, model: str = "reduced") -> SimulationResult:
-    """Run ``model`` (a key of :data:`MODELS`) on ``config``."""
+def simulate(config: Config, model: str = "reduced", *, record: bool = True) -> SimulationResult:
+    """Run ``model`` (a key of :data:`MODELS`) on ``config``.
+
+    ``record=False`` asks for the summary only: the reduced model then skips its time series
+    (several times faster); the lumped model needs its series for the summary and keeps them.
+    """
     try:
         fn = MODELS[model]
     except KeyError:
         raise ConfigError(f"--model: unknown model {model!r}; choose one of {', '.join(MODELS)}") from None
-    return fn(config)
+    return fn(config, record=record)
 
 
 __all__ = ["MODELS", "simulate", "simulate_reduced"]

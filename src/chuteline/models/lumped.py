@@ -617,13 +617,17 @@ def result_from_run(run: LumpedRun) -> SimulationResult:
     )
 
 
-def simulate_lumped(config: Config) -> SimulationResult:
+def simulate_lumped(config: Config, *, record: bool = True) -> SimulationResult:
     """Run the lumped-mass line model of MODEL.md section 5.
 
     Parameters
     ----------
     config
         The resolved parameters (``lumped.*`` for the node count, step and field output).
+    record
+        Accepted for the models' common signature (:func:`chuteline.models.simulate`); the
+        lumped model always keeps its time series and field, because its summary is read
+        from them.
 
     Returns
     -------

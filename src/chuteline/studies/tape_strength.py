@@ -24,7 +24,7 @@ BISECTION_TOL_N = 10.0
 def all_break(base_raw: dict, strength_N: float, model: str) -> bool:
     """True when every tape breaks at this (common) strength."""
     cfg = config_from_dict(apply_overrides(base_raw, [f"tapes.break_strength_N={strength_N}"]))
-    s = simulate(cfg, model).summary
+    s = simulate(cfg, model, record=False).summary
     return s.tapes_broken == s.tapes_total
 
 

@@ -79,14 +79,10 @@ def _worker_name() -> str:
 
 
 def run_model(config: Any, model: str) -> Any:
-    """Run ``model`` on a config, the reduced model without its time series (faster)."""
-    if model == "reduced":
-        from chuteline.models.reduced import simulate_reduced
-
-        return simulate_reduced(config, record=False)
+    """Run ``model`` on a config for its summary (the reduced model without its time series)."""
     from chuteline.models import simulate
 
-    return simulate(config, model)
+    return simulate(config, model, record=False)
 
 
 def run_case(base_raw: dict[str, Any], base_resolved: dict[str, Any], model: str, case: Case) -> dict[str, Any]:

@@ -384,18 +384,16 @@ class _Objective:
         displacement and within 10 % in strength (positions compared to 1 cm, strength to 1 N
         when ``min_distance_m`` is 0).
         """
+        d_tol = max(min_distance_m, 0.005)
+        f_frac = 0.1 if min_distance_m > 0 else 0.0
+
+        def near(a: tuple[list[float], float], b: tuple[list[float], float]) -> bool:
+            d = float(np.sqrt(np.mean((np.asarray(a[0]) - np.asarray(b[0])) ** 2)))
+            return d < d_tol and abs(a[1] - b[1]) < max(f_frac * b[1], 0.5)
+
         out: list[tuple[float, list[float], float]] = []
         for v, pos, strength in sorted(self.records, key=lambda r: r[0]):
-            p = np.asarray(pos)
-            near = False
-            for _, q, sq in out:
-                d = float(np.sqrt(np.mean((p - np.asarray(q)) ** 2)))
-                if (d < max(min_distance_m, 0.005) and abs(strength - sq) < max(0.1 * sq, 0.5)) or (
-                    d < 0.005 and abs(strength - sq) < 0.5
-                ):
-                    near = True
-                    break
-            if near:
+            if any(near((pos, strength), (q, sq)) for _, q, sq in out):
                 continue
             out.append((v, pos, strength))
             if len(out) == k:

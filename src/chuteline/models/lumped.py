@@ -62,7 +62,7 @@ from dataclasses import dataclass
 import numpy as np
 import xarray as xr
 
-from chuteline.config import Config
+from chuteline.config import Config, Lumped
 from chuteline.errors import ConfigError, SimulationError
 from chuteline.line_bundle import (
     axial_stiffness_N,
@@ -658,7 +658,7 @@ def taut_line_problem(
     t_end_s: float,
     BA_Ns: float = 0.0,
     onset_s: float = 0.0,
-    dt_safety: float = 0.7,
+    dt_safety: float = Lumped.model_fields["dt_safety"].default,
     field_dt_s: float | None = None,
 ) -> LumpedProblem:
     """A straight, taut, unstressed line for the textbook checks (MODEL.md section 5).

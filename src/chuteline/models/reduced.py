@@ -50,7 +50,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import xarray as xr
@@ -341,7 +341,7 @@ def integrate(config: Config) -> Run:
         return m
 
     def after_break(i: int, t: float, y: np.ndarray, offset: float = 0.0) -> tuple[Mode, np.ndarray]:
-        """Tape i breaks at t; release of the stored stretch ('absorb'); the next stage."""
+        """Tape i breaks at t; release of the stored stretch (``reduced.release``); the next stage."""
         nonlocal tape_next
         l_i = tapes.positions_m[i]
         sep = y[K.XP] - y[K.XD]
@@ -359,12 +359,13 @@ def integrate(config: Config) -> Run:
             # the stored energy less the friction work of paying the stretch out returns to the
             # relative motion: an internal impulse J pushes the bodies apart (momentum conserved)
             e_keep = returned * max(0.0, e_out - K.friction(l_i, p) * (l_new - l_i))
-            mr = reduced_mass_kg(m_p(l_new), m_d(l_new))
+            mp, md = m_p(l_new), m_d(l_new)
+            mr = reduced_mass_kg(mp, md)
             v_rel = float(y[K.VP] - y[K.VD])
             jimp = mr * (math.sqrt(v_rel * v_rel + 2.0 * e_keep / mr) - v_rel)
             y = y.copy()
-            y[K.VP] += jimp / m_p(l_new)
-            y[K.VD] -= jimp / m_d(l_new)
+            y[K.VP] += jimp / mp
+            y[K.VD] -= jimp / md
             e_out -= e_keep
         run.releases.append((t, e_out))
         if l_new >= stop:
@@ -378,31 +379,31 @@ def integrate(config: Config) -> Run:
     elastic_release = config.reduced.release == "elastic"
     returned = config.reduced.release_energy_returned
 
-    def contact_load(m: Mode, t: float, y: np.ndarray, sliding: bool) -> float:
-        """Load on a tape at the instant the line comes taut at it, N.
+    def contact_extra(m: Mode, y: np.ndarray, sliding: bool) -> float:
+        """Load on a tape at contact beyond the spring-damper's own jump c v_rel, N.
 
-        'damper': the spring-damper's own jump, c v_rel. 'impedance': plus the impact of a line
-        with mass stopped at the tape, sqrt(EA mu) v_rel (textbook wave impedance), on top of
-        the pack friction when the line was sliding out of the mouth.
+        'damper': none. 'impedance' and 'wave': the impact of a line with mass stopped at the
+        tape, sqrt(EA mu) v_rel (textbook wave impedance), plus the pack friction when the line
+        was sliding out of the mouth.
         """
+        if z_wave == 0.0:
+            return 0.0
         v_rel = max(0.0, float(y[K.VP] - y[K.VD]))
-        load = float(run.forces(m, t, y)[K.F_TB]) + z_wave * v_rel
-        if sliding and z_wave > 0:
-            load += K.friction(m.l, p)
-        return load
+        return z_wave * v_rel + (K.friction(m.l, p) if sliding else 0.0)
 
     def settle(m: Mode, t: float, y: np.ndarray, sliding: bool = True) -> tuple[Mode, np.ndarray]:
         """A tape overloaded at contact (the contact load >= F_break) breaks at once, maybe in a cascade."""
         for _ in range(2 * tapes.count + 4):
             if m.stage == K.B and m.taut and m.tape is not None:
-                load = contact_load(m, t, y, sliding)
+                extra = contact_extra(m, y, sliding)
+                load = float(run.forces(m, t, y)[K.F_TB]) + extra
                 run.tapes[m.tape]["peak"] = max(run.tapes[m.tape]["peak"] or 0.0, load)
                 if tape_breaks(load, tapes.break_strength_N[m.tape]):
                     m, y = after_break(m.tape, t, y)
                     sliding = True
                     continue
                 if wave_contact:
-                    m = Mode(m.stage, m.l, m.tape, m.taut, offset_N=load - float(run.forces(m, t, y)[K.F_TB]))
+                    m = replace(m, offset_N=extra)
             return m, y
         raise SimulationError("tape breaks did not settle at one instant (check tapes.break_strength_N)")
 

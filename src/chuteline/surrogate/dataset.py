@@ -444,9 +444,9 @@ def sample_points(
         s_e = rng.random(n_ev)
         tape_s_arr = np.array([np.nan if w is None else w for w in where])[k]
         u = rng.random(n_ev)
-        near = ~np.isnan(tape_s_arr) & (u < 0.5)
+        line = np.isnan(tape_s_arr)  # line events (stretch, snatch, peak inflation), else tape events
+        near = ~line & (u < 0.5)
         s_e[near] = np.clip(tape_s_arr[near] + rng.uniform(-0.05, 0.05, size=near.sum()), 0.0, 1.0)
-        line = np.isnan(tape_s_arr)
         top = line & (u < 0.3)  # line events: the pilot-chute end, where peaks are read
         s_e[top] = rng.uniform(0.9, 1.0, size=top.sum())
         ends = line & (u >= 0.3) & (u < 0.5)  # and the two end nodes, where dv is read

@@ -212,6 +212,34 @@ def n_event_features(spec: ArchSpec) -> int:
     return 4 * 6 + (3 if spec.n_context == 19 else 0)
 
 
+def _tape_terms(
+    t: torch.Tensor,
+    s: torch.Tensor,
+    sk: torch.Tensor,
+    tr: torch.Tensor,
+    tb: torch.Tensor,
+    span: torch.Tensor,
+    tau: list[float],
+    present: torch.Tensor | None = None,
+) -> list[torch.Tensor]:
+    """The four event features of each tape slot (see :func:`event_features`), one op order."""
+    load = torch.clamp((t - tr) / span, 0.0, 1.0)
+    if present is not None:
+        load = load * present
+    after = torch.relu(t - tb)
+    a = torch.sigmoid((s - sk) / EVENT_MASK_WIDTH)
+    e1 = load * torch.exp(-after / tau[0])
+    e2 = load * torch.exp(-after / tau[1])
+    return [e1, e2, a * e1, a * e2]
+
+
+def _stretch_terms(t: torch.Tensor, te: torch.Tensor, tau: list[float]) -> list[torch.Tensor]:
+    """The three stretch-time features (see :func:`event_features`)."""
+    h = torch.sigmoid((t - te) / tau[0])
+    d = torch.relu(t - te)
+    return [h, h * torch.exp(-d / tau[0]), h * torch.exp(-d / tau[1])]
+
+
 def event_features(x: torch.Tensor, context: torch.Tensor, spec: ArchSpec) -> torch.Tensor:
     r"""Event-relative point features from (t_norm, s) and the ``events`` context.
 
@@ -238,19 +266,10 @@ def event_features(x: torch.Tensor, context: torch.Tensor, spec: ArchSpec) -> to
     sk, tr, tb = tapes[..., 0], tapes[..., 1], tapes[..., 2]
     present = (sk > 0).to(x.dtype)
     span = torch.clamp(tb - tr, min=1e-5)
-    load = torch.clamp((t - tr) / span, 0.0, 1.0) * present
-    after = torch.relu(t - tb)
-    a = torch.sigmoid((s - sk) / EVENT_MASK_WIDTH)
     tau = [v / spec.t_max_s for v in spec.event_tau_s]
-    e1 = load * torch.exp(-after / tau[0])
-    e2 = load * torch.exp(-after / tau[1])
-    feats = [e1, e2, a * e1, a * e2]
+    feats = _tape_terms(t, s, sk, tr, tb, span, tau, present)
     if spec.n_context == 19:
-        te = ctx[:, 18:19]
-        st = [v / spec.t_max_s for v in spec.stretch_tau_s]
-        h = torch.sigmoid((t - te) / st[0])
-        d = torch.relu(t - te)
-        feats.append(torch.cat([h, h * torch.exp(-d / st[0]), h * torch.exp(-d / st[1])], dim=1))
+        feats += _stretch_terms(t, ctx[:, 18:19], [v / spec.t_max_s for v in spec.stretch_tau_s])
     return torch.cat(feats, dim=1)
 
 
@@ -457,17 +476,9 @@ class BoundNet:
             t = x[:, :1]
             if self.tapes is not None:
                 sk, tr, tb, span = self.tapes
-                load = torch.clamp((t - tr) / span, 0.0, 1.0)
-                after = torch.relu(t - tb)
-                a = torch.sigmoid((x[:, 1:2] - sk) / EVENT_MASK_WIDTH)
-                e1 = load * torch.exp(-after / self.tau[0])
-                e2 = load * torch.exp(-after / self.tau[1])
-                parts += [e1, e2, a * e1, a * e2]
+                parts += _tape_terms(t, x[:, 1:2], sk, tr, tb, span, self.tau)
             if self.stretch_t is not None:
-                st = self.stretch_tau
-                h = torch.sigmoid((t - self.stretch_t) / st[0])
-                d = torch.relu(t - self.stretch_t)
-                parts += [h, h * torch.exp(-d / st[0]), h * torch.exp(-d / st[1])]
+                parts += _stretch_terms(t, self.stretch_t, self.stretch_tau)
         return torch.cat(parts, dim=1)
 
     def _run(self, x: torch.Tensor) -> torch.Tensor:

@@ -238,6 +238,23 @@ def load_raw(source: str | Path) -> dict[str, Any]:
     return data
 
 
+def section(root: dict[str, Any], keys: list[str] | tuple[str, ...], label: str, suffix: str = "") -> dict[str, Any]:
+    """The nested mapping at ``keys`` in ``root``, creating missing sections.
+
+    Raises ``ConfigError("<label>: <key> is not a section<suffix>")`` where a key on the way
+    holds a value instead of a mapping.
+    """
+    node = root
+    for k in keys:
+        nxt = node.get(k)
+        if nxt is None:
+            nxt = node[k] = {}
+        if not isinstance(nxt, dict):
+            raise ConfigError(f"{label}: {k} is not a section{suffix}")
+        node = nxt
+    return node
+
+
 def apply_overrides(data: dict[str, Any], overrides: list[str] | tuple[str, ...]) -> dict[str, Any]:
     """Apply ``dotted.path=value`` overrides (value parsed as YAML) to a raw mapping."""
     out = copy.deepcopy(data)
@@ -249,15 +266,7 @@ def apply_overrides(data: dict[str, Any], overrides: list[str] | tuple[str, ...]
         if not parts:
             raise ConfigError(f"--set {item!r}: empty parameter path")
         value = _parse_yaml(text, f"--set {key}")
-        node = out
-        for p in parts[:-1]:
-            nxt = node.get(p)
-            if nxt is None:
-                nxt = node[p] = {}
-            if not isinstance(nxt, dict):
-                raise ConfigError(f"--set {key}: {p} is not a section")
-            node = nxt
-        node[parts[-1]] = value
+        section(out, parts[:-1], f"--set {key}")[parts[-1]] = value
     return out
 
 

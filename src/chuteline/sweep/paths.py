@@ -17,7 +17,7 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import Any
 
-from chuteline.config import Config
+from chuteline.config import Config, section
 from chuteline.errors import ConfigError
 
 _PATH = re.compile(r"^(?P<dotted>[A-Za-z_][A-Za-z0-9_]*(?:\.[A-Za-z_][A-Za-z0-9_]*)*)(?:\[(?P<index>\d+)\])?$")
@@ -110,14 +110,7 @@ def set_paths(raw: dict[str, Any], resolved: dict[str, Any], values: dict[ParamP
     """
     out = copy.deepcopy(raw)
     for path, value in values.items():
-        node = out
-        for k in path.keys[:-1]:
-            nxt = node.get(k)
-            if nxt is None:
-                nxt = node[k] = {}
-            if not isinstance(nxt, dict):
-                raise ConfigError(f"{path.text}: {k} is not a section in the base config")
-            node = nxt
+        node = section(out, path.keys[:-1], path.text, " in the base config")
         leaf = path.keys[-1]
         if path.index is None:
             node[leaf] = value

@@ -22,8 +22,7 @@ import argparse
 import time
 
 from chuteline.config import load_config
-from chuteline.continuous_line import snatch_characteristics
-from chuteline.line_bundle import axial_stiffness_N, mass_per_length_kg_m
+from chuteline.continuous_line import config_snatch_peak_N
 from chuteline.models.lumped import simulate_lumped
 from chuteline.models.reduced import energy_budget, integrate, result_from_run
 from chuteline.pack import friction_force_N
@@ -46,24 +45,6 @@ def _pct(a: float | None, b: float | None) -> str:
     if a is None or b is None:
         return "-"
     return f"{100.0 * (a / b - 1.0):+.1f} %"
-
-
-def prediction(cfg, dv: float, T0: float, v_pc: float = 0.0) -> float:
-    """Exact continuous-line first-peak tension for the config's masses at dv, N.
-
-    With ``v_pc`` > 0 the pilot chute also feels the rise of its steady drag
-    0.5 rho CdS_steady V^2 above the value at stretch, V = its airspeed (``v_pc`` at stretch).
-    """
-    lines = cfg.lines
-    EA, mu, L = axial_stiffness_N(lines), mass_per_length_kg_m(lines), lines.length_m
-    m0 = cfg.payload.mass_kg + cfg.pack.mass_kg
-    m1 = cfg.pilot_chute.mass_kg
-    q = 0.5 * cfg.flight.air_density_kg_m3 * cfg.pilot_chute.cds_steady_m2 if v_pc > 0 else 0.0
-    # the first peak comes within about a quarter period of the massless spring
-    t_end = 1.5 * 3.1416 / 2 * (m1 * L / EA) ** 0.5 + 4 * L / (EA / mu) ** 0.5
-    return snatch_characteristics(
-        EA, mu, L, m0, m1, dv, t_end, T0_N=T0, n_per_transit=1000, m1_drag_kg_m=q, m1_airspeed_m_s=v_pc
-    ).peak_N
 
 
 def main() -> None:
@@ -102,8 +83,8 @@ def main() -> None:
             closed = m.snatch_closed_form_N
             F = friction_force_N(cfg.pack, cfg.lines.length_m, cfg.lines.length_m)
             v_pc = float(lres.timeseries["v_pilot_chute_m_s"].sel(time=m.extraction_time_s, method="nearest"))
-            p_d = prediction(cfg, dv, F, v_pc)
-            p_0 = prediction(cfg, dv, 0.0)
+            p_d = config_snatch_peak_N(cfg, dv, T0_N=F, drogue_airspeed_m_s=v_pc)
+            p_0 = config_snatch_peak_N(cfg, dv)
             red = r.snatch_load_N
             snatch_rows.append(
                 f"| {label} | {_f(red, '.0f')} | {first:.0f} | {first / red:.3f} | {p_d:.0f} | "

@@ -36,6 +36,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -273,3 +274,34 @@ def peak_ratio(mass_ratio: float, *, transits: float = 12.0, n_per_transit: int 
     t_end = max(transits * L / c, 1.6 * t_quarter)
     r = snatch_characteristics(EA, mu, L, None, M, 1.0, t_end, n_per_transit=n_per_transit)
     return r.peak_N / r.massless_peak_N
+
+
+def config_snatch_peak_N(
+    config: Any,
+    dv_m_s: float,
+    *,
+    T0_N: float = 0.0,
+    drogue_airspeed_m_s: float = 0.0,
+    n_per_transit: int = 1000,
+) -> float:
+    """Exact first-peak snatch tension for a configuration's line and end masses, N.
+
+    :func:`snatch_characteristics` with the bundle of ``config.lines`` (EA, mu, L) between the
+    payload plus pack (end 0) and the pilot chute (end 1), closing at ``dv_m_s``, pre-tension
+    ``T0_N``; with ``drogue_airspeed_m_s`` > 0 the pilot chute also feels the rise of its
+    steady drag 0.5 rho CdS_steady V^2 above its value at that airspeed. The window covers
+    about 1.5 quarter periods of the massless spring plus four wave transits, where the first
+    peak lies.
+    """
+    from chuteline.line_bundle import axial_stiffness_N, mass_per_length_kg_m
+
+    lines = config.lines
+    EA, mu, L = axial_stiffness_N(lines), mass_per_length_kg_m(lines), lines.length_m
+    m0 = config.payload.mass_kg + config.pack.mass_kg
+    m1 = config.pilot_chute.mass_kg
+    q = 0.5 * config.flight.air_density_kg_m3 * config.pilot_chute.cds_steady_m2 if drogue_airspeed_m_s > 0 else 0.0
+    t_end = 0.75 * math.pi * math.sqrt(m1 * L / EA) + 4.0 * L / math.sqrt(EA / mu)
+    return snatch_characteristics(
+        EA, mu, L, m0, m1, dv_m_s, t_end, T0_N=T0_N, n_per_transit=n_per_transit, m1_drag_kg_m=q,
+        m1_airspeed_m_s=drogue_airspeed_m_s,
+    ).peak_N  # fmt: skip

@@ -48,20 +48,14 @@ def test_lumped_snatch_matches_the_continuous_line(preset):
     # the lumped line's first snatch peak against the exact continuous line (characteristics)
     # with the same dv, masses, pre-tension (the pack friction it carries at stretch) and the
     # rise of the pilot chute's steady drag; and it exceeds the massless reduced model's peak
-    from chuteline.continuous_line import snatch_characteristics
-    from chuteline.line_bundle import axial_stiffness_N, mass_per_length_kg_m
+    from chuteline.continuous_line import config_snatch_peak_N
 
     cfg = load_config(preset)
     lum = simulate(cfg, "lumped")
     s = lum.summary
     v_pc = float(lum.timeseries["v_pilot_chute_m_s"].sel(time=s.extraction_time_s, method="nearest"))
-    EA, mu, L = axial_stiffness_N(cfg.lines), mass_per_length_kg_m(cfg.lines), cfg.lines.length_m
-    m1 = cfg.pilot_chute.mass_kg
-    t_end = 0.75 * 3.1416 * (m1 * L / EA) ** 0.5 + 4 * L / (EA / mu) ** 0.5
-    q = 0.5 * cfg.flight.air_density_kg_m3 * cfg.pilot_chute.cds_steady_m2
-    exact = snatch_characteristics(
-        EA, mu, L, cfg.payload.mass_kg, m1, s.straightening_dv_m_s, t_end, T0_N=cfg.pack.friction_N,
-        n_per_transit=500, m1_drag_kg_m=q, m1_airspeed_m_s=v_pc,
-    ).peak_N  # fmt: skip
+    exact = config_snatch_peak_N(
+        cfg, s.straightening_dv_m_s, T0_N=cfg.pack.friction_N, drogue_airspeed_m_s=v_pc, n_per_transit=500
+    )
     assert s.extra["first_snatch_peak_N"] == pytest.approx(exact, rel=0.05)
     assert s.extra["first_snatch_peak_N"] > 1.05 * simulate(cfg, "reduced").summary.snatch_load_N

@@ -82,7 +82,7 @@ def bench_network(name, net, context, batches, threads, compile_, rows, notes):
             torch._dynamo.reset()  # a new BoundNet (configuration) recompiles; keep under the limit
             comp = torch.compile(fast._run, dynamic=False)
             with torch.inference_mode():
-                comp(torch.rand(fast.chunk, 2, generator=gen))
+                comp(torch.rand(fast.chunk, 2 + net.spec.n_state, generator=gen))
             notes.append(f"torch.compile of {name}'s BoundNet: {time.perf_counter() - t0:.1f} s to compile (one shape)")
 
             def compiled(x, comp=comp, fast=fast):
@@ -95,11 +95,11 @@ def bench_network(name, net, context, batches, threads, compile_, rows, notes):
             notes.append(f"torch.compile failed: {type(err).__name__}: {err}"[:200])
     for path, f in paths:
         for b in batches:
-            x = torch.rand(b, 2, generator=gen)
+            x = torch.rand(b, 2 + net.spec.n_state, generator=gen)
             with torch.inference_mode():
                 _row(rows, name, path, "fp32", b, threads, _timeit(lambda f=f, x=x: f(x)))
     big = max(batches)
-    x = torch.rand(big, 2, generator=gen)
+    x = torch.rand(big, 2 + net.spec.n_state, generator=gen)
 
     def bf16(x=x):
         with torch.inference_mode(), torch.autocast("cpu", dtype=torch.bfloat16):
@@ -167,7 +167,7 @@ def main() -> None:
     simulate_lumped(cfg)  # compile / warm the kernel
     t_lumped = min(_timeit_once(lambda: simulate_lumped(cfg)) for _ in range(3))
     res = simulate_lumped(cfg)
-    t_red = _timeit(lambda: simulate_reduced(cfg), min_time=1.0)
+    t_red = _timeit(lambda: simulate_reduced(cfg, record=False), min_time=1.0)
     f = res.fields
     grid = (f["time"].values, f["s"].values)
     vals = np.stack([f["tension_N"].values, f["alpha"].values, f["v_y"].values], axis=-1)
@@ -192,7 +192,12 @@ def main() -> None:
     for n in notes:
         print(n)
     print(f"new solve, lumped model ({cfg.name}, t_end {cfg.solver.t_end_s} s, kernel warm): {t_lumped:.2f} s")
-    print(f"reduced model (the surrogate's event features): {t_red * 1e3:.1f} ms per run")
+    print(f"reduced model (the surrogate's event features), summary only: {t_red * 1e3:.1f} ms per run")
+    if sur is not None and sur.features.n_state:
+        from chuteline.surrogate.features import reduced_state
+
+        t_st = _timeit(lambda: reduced_state(cfg, sur.t_max_s), min_time=1.0)
+        print(f"reduced model tabulated for the state inputs (events+state): {t_st * 1e3:.1f} ms per run")
     if sur is not None:
         firsts = []
         for k in range(3):  # a new configuration each time: events, features, BoundNet, one query

@@ -333,13 +333,18 @@ class _Objective:
 
     def evaluate(self, designs: list[tuple[list[float], float]]) -> np.ndarray:
         """Search-model objective of each (positions, strength), N; infeasible: the penalty."""
-        from chuteline.surrogate.features import events_from_summary  # no torch
+        from chuteline.surrogate.features import events_from_summary, reduced_state  # no torch
 
         f = np.full(len(designs), _PENALTY_N)
         blocks: list[tuple[int, np.ndarray, np.ndarray]] = []
         for j, (pos, strength) in enumerate(designs):
             cfg = _config(self.base_raw, pos, strength)
-            s = simulate_reduced(cfg, record=False).summary
+            state = None
+            if self.sur is not None and self.sur.features.n_state:
+                state = reduced_state(cfg, self.sur.t_max_s)  # one run: summary and state inputs
+                s = state.summary
+            else:
+                s = simulate_reduced(cfg, record=False).summary
             self.n_eval += 1
             if not _full(s):
                 self.n_infeasible += 1
@@ -354,9 +359,9 @@ class _Objective:
                 continue
             t = np.linspace(max(0.0, t_x - b), t_x + a, N_T)
             self.sur.check(cfg, t)  # the bounds keep it inside; a failure here is a bug
-            ctx, _ = self.sur.context(cfg, events_from_summary(s))
+            ctx, _ = self.sur.context(cfg, events_from_summary(s), state)
             tt, ss = np.meshgrid(t, np.linspace(0.0, 1.0, N_S), indexing="ij")
-            X = np.stack([tt.ravel() / self.sur.t_max_s, ss.ravel()], axis=1)
+            X = self.sur.inputs(cfg, tt, ss, state)
             blocks.append((j, X, ctx))
         if blocks:
             X = np.concatenate([x for _, x, _ in blocks])

@@ -46,7 +46,7 @@ def train_cmd(
     lr: Annotated[float | None, typer.Option(help="peak learning rate")] = None,
     seed: Annotated[int, typer.Option(help="seed of weights, batches and data")] = 0,
     features: Annotated[
-        str | None, typer.Option(help="tape features: design, events or events+stretch (paper-a: none)")
+        str | None, typer.Option(help="tape features: design, events, events+stretch or events+state (paper-a: none)")
     ] = None,
     physics: Annotated[str, typer.Option(help="physics residual: none, momentum or monotone")] = "none",
     physics_weight: Annotated[float, typer.Option(help="weight of the physics residual")] = 1.0,

@@ -48,7 +48,14 @@ import numpy as np
 
 from chuteline.config import Config, apply_overrides, config_from_dict, load_config
 from chuteline.errors import ChutelineError
-from chuteline.surrogate.features import FeatureSpec, TapeEvents, events_from_summary, tape_features
+from chuteline.surrogate.features import (
+    FeatureSpec,
+    TapeEvents,
+    events_from_summary,
+    reduced_state,
+    state_features,
+    tape_features,
+)
 from chuteline.tapes import evenly_spaced_positions_m, tape_s
 
 #: Variables taken from the solver field, in target-column order.
@@ -379,7 +386,7 @@ def generate(
 
 @dataclass
 class PointSet:
-    """Sampled points: inputs (t_norm, s), configuration index, normalised targets.
+    """Sampled points: inputs (t_norm, s[, state]), configuration index, normalised targets.
 
     ``Y`` columns: alpha, T / T_scale, v_y / v_scale. ``context[cfg]`` is the feature vector of
     configuration ``cfg`` (row of the context table).
@@ -496,7 +503,11 @@ def build_points(
             it, js = np.nonzero(mask)
         else:
             it, js = sample_points(rec, n_per_config or spec.points_per_config, spec, rng, allowed)
-        X.append(np.stack([rec.t[it] / features.t_max_s, rec.s[js]], axis=1).astype(np.float32))
+        x = np.stack([rec.t[it] / features.t_max_s, rec.s[js]], axis=1).astype(np.float32)
+        if features.n_state:
+            state = reduced_state(rec.config, features.t_max_s)
+            x = np.concatenate([x, state_features(state, rec.t[it], rec.s[js], T_scale, v_scale)], axis=1)
+        X.append(x)
         C.append(np.full(len(it), row, dtype=np.int64))
         Y.append(targets(rec, it, js, T_scale, v_scale))
     context = np.asarray(ctx_rows, dtype=np.float32).reshape(len(idx), features.n_context)

@@ -18,12 +18,20 @@ milliseconds; strength is implied by how long the tape held):
     ``events`` plus one global feature, the reduced model's extraction (line-stretch) time
     :math:`t_{stretch} / T_{max}` (NEVER if it stagnates): 19 context values.
 
+``events+state``:
+    the context of ``events+stretch`` (19 values) and, per query point, 6 inputs read off the
+    same reduced-model run at the point's time (:class:`ReducedState`,
+    :func:`state_features`): where the bag mouth is along the line and which side of it the
+    point lies, the two bodies' velocities, and the reduced model's tension there. The network
+    then learns the lumped field as a correction to the reduced model's picture of it.
+
 Padded slots are all zeros in every choice (s_tape = 0 is the payload end, where no tape can
 sit, so the slot is unambiguous even without a present flag).
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any, Literal
 
@@ -38,8 +46,14 @@ MAX_TAPES = 6
 #: Normalised time given to an event that does not happen (outside [0, 1]).
 NEVER = 2.0
 
-FeatureKind = Literal["none", "design", "events", "events+stretch"]
-KINDS: tuple[str, ...] = ("none", "design", "events", "events+stretch")
+FeatureKind = Literal["none", "design", "events", "events+stretch", "events+state"]
+KINDS: tuple[str, ...] = ("none", "design", "events", "events+stretch", "events+state")
+#: Number of per-point reduced-state inputs of the ``events+state`` kind.
+N_STATE = 6
+#: Width of the deployed-side indicator of the state features, normalised s.
+STATE_FRONT_WIDTH = 0.01
+#: Time step of the reduced-state table, s.
+STATE_DT_S = 2.5e-4
 
 
 @dataclass(frozen=True)
@@ -66,7 +80,7 @@ def reduced_events(config: Config) -> TapeEvents:
     """Tape reach / break times and the extraction time from the reduced model (ms of CPU)."""
     from chuteline.models.reduced import simulate_reduced
 
-    summary = simulate_reduced(config).summary
+    summary = simulate_reduced(config, record=False).summary
     return events_from_summary(summary)
 
 
@@ -108,8 +122,102 @@ class FeatureSpec:
     def needs_events(self) -> bool:
         return self.kind.startswith("events")
 
+    @property
+    def n_state(self) -> int:
+        """Number of per-point reduced-state inputs (:func:`state_features`): 0 or 6."""
+        return N_STATE if self.kind == "events+state" else 0
+
     def to_dict(self) -> dict[str, Any]:
         return {"kind": self.kind, "t_max_s": self.t_max_s, "F_ref_N": self.F_ref_N}
+
+
+@dataclass(frozen=True)
+class ReducedState:
+    r"""The reduced model's run of one configuration, tabulated for per-point features.
+
+    Columns of ``table`` (rows at times ``k * dt_s``, k = 0 .. n-1; held at the last value after
+    the run ends): pilot-chute and payload velocity as the field's component v_y (m/s, y up:
+    :math:`v_y = -\sin\gamma\, v_{path}` for a path angle gamma below the horizontal), the bag
+    mouth's normalised arc length :math:`s_{front} = 1 - l_{out} / L` (the line above it is
+    deployed), bundle tension at the pilot-chute end and at the pack mouth (N).
+    ``events`` are the same run's tape and stretch events, ``summary`` its summary.
+    """
+
+    dt_s: float
+    table: np.ndarray
+    events: TapeEvents
+    summary: Any
+
+
+def reduced_state(config: Config, t_max_s: float, dt_s: float = STATE_DT_S) -> ReducedState:
+    """Integrate the reduced model once and tabulate its state on [0, t_max_s] (ms of CPU)."""
+    from chuteline.models.reduced import integrate, result_from_run, sample_run
+
+    run = integrate(config)
+    summary = result_from_run(run, record=False).summary
+    n = int(round(t_max_s / dt_s)) + 1
+    t = np.minimum(np.arange(n) * dt_s, run.t_final)
+    d = sample_run(run, t)
+    L = config.lines.length_m
+    to_y = -math.sin(math.radians(config.flight.flight_path_angle_deg))  # along the path -> v_y (y up)
+    table = np.stack(
+        [
+            to_y * d["v_pilot_chute_m_s"],
+            to_y * d["v_payload_m_s"],
+            np.clip(1.0 - d["extracted_length_m"] / L, 0.0, 1.0),
+            d["tension_pilot_end_N"],
+            d["tension_pack_mouth_N"],
+        ],
+        axis=1,
+    )
+    return ReducedState(dt_s=dt_s, table=np.nan_to_num(table), events=events_from_summary(summary), summary=summary)
+
+
+def state_features(
+    state: ReducedState, t_s: np.ndarray, s: np.ndarray, T_scale_N: float, v_scale_m_s: float
+) -> np.ndarray:
+    r"""The 6 per-point inputs of ``events+state`` at times ``t_s`` (s) and arc lengths ``s``.
+
+    With the reduced state linearly interpolated to t (:class:`ReducedState`),
+    :math:`d = s - s_{front}(t)`, the deployed-side indicator
+    :math:`\chi = \sigma(d / 0.01)`:
+
+    .. math::
+
+        [\chi,\; d,\; (\chi v_{pc} + (1 - \chi) v_{pl}) / v_s,\;
+         \chi (T_{mouth} + (T_{top} - T_{mouth}) \min(1, d^+ / (1 - s_{front}))) / T_s,\;
+         v_{pc} / v_s,\; v_{pl} / v_s]
+
+    i.e. the reduced model's velocity of the point (the deployed line moves with the pilot
+    chute, the stowed line with the payload), its tension there (linear between the pack
+    mouth and the pilot-chute end on the deployed part, zero in the pack), and the two
+    velocities. float32 array (n, 6).
+    """
+    tq = np.asarray(t_s, dtype=np.float64).ravel()
+    sq = np.asarray(s, dtype=np.float64).ravel()
+    tab = state.table
+    u = np.clip(tq / state.dt_s, 0.0, len(tab) - 1.0)
+    i0 = np.minimum(u.astype(np.int64), len(tab) - 2) if len(tab) > 1 else np.zeros(len(u), dtype=np.int64)
+    w = (u - i0)[:, None]
+    i1 = np.minimum(i0 + 1, len(tab) - 1)
+    v = tab[i0] * (1.0 - w) + tab[i1] * w
+    v_pc, v_pl, s_f, T_top, T_mouth = v.T
+    d = sq - s_f
+    chi = 0.5 * (1.0 + np.tanh(0.5 * d / STATE_FRONT_WIDTH))  # the logistic sigmoid, overflow-free
+    frac = np.clip(d, 0.0, None) / np.maximum(1.0 - s_f, 1e-6)
+    T_here = chi * (T_mouth + (T_top - T_mouth) * np.minimum(frac, 1.0))
+    out = np.stack(
+        [
+            chi,
+            d,
+            (chi * v_pc + (1.0 - chi) * v_pl) / v_scale_m_s,
+            T_here / T_scale_N,
+            v_pc / v_scale_m_s,
+            v_pl / v_scale_m_s,
+        ],
+        axis=1,
+    )
+    return out.astype(np.float32)
 
 
 def _tnorm(t: float | None, t_max: float) -> float:
@@ -162,6 +270,6 @@ def tape_features(config: Config, spec: FeatureSpec, events: TapeEvents | None =
             _tnorm(events.t_break_s[k], spec.t_max_s),
         )
     out = feats.ravel()
-    if spec.kind == "events+stretch":
+    if spec.kind in ("events+stretch", "events+state"):
         out = np.concatenate([out, [_tnorm(events.extraction_time_s, spec.t_max_s)]])
     return out, present

@@ -70,6 +70,19 @@ class ArchSpec:
     event_basis : add event-relative point features computed from (t, s) and the tape event
         times in the context (``events`` feature kinds only; see :func:`event_features`).
     event_tau_s, stretch_tau_s : decay times of those features, s.
+    n_state : number of per-point inputs appended to (t_norm, s_norm) as columns 2.. of x (the
+        reduced-model state of the ``events+state`` feature kind,
+        :func:`chuteline.surrogate.features.state_features`), fed to the projection as they are.
+    v_prior : add the reduced model's velocity of the point (state column 2, v_y / v_scale) to
+        the velocity head, so that the network learns the lumped field's departure from the
+        reduced model's picture (the stowed line moves with the payload, the deployed line
+        with the pilot chute) instead of the whole velocity field.
+    v_payload_bc_width : with ``v_prior``, scale the learned velocity by
+        :math:`1 - e^{-s / w}` (w this width, normalised s; 0: off), so that the payload end
+        (s = 0, the payload's own node) moves exactly with the reduced model's payload.
+    T_prior : add the reduced model's tension at the point (state column 3, T / T_scale) inside
+        the tension head, ``T / T_scale = softplus(beta (T_prior + z)) / beta`` with beta
+        :data:`T_PRIOR_BETA` (T >= 0 still; about ``T_prior + z`` where that is positive).
     t_max_s : the time normalisation T_max, s (to express the decay times in t_norm).
     width, n_blocks, linears_per_block : the residual trunk.
     bottleneck : width of the bottleneck before the heads (0: none, heads read the trunk).
@@ -87,6 +100,10 @@ class ArchSpec:
     event_basis: bool = False
     event_tau_s: tuple[float, float] = (0.003, 0.015)
     stretch_tau_s: tuple[float, float] = (0.015, 0.06)
+    n_state: int = 0
+    v_prior: bool = False
+    v_payload_bc_width: float = 0.0
+    T_prior: bool = False
     t_max_s: float = 1.5
     width: int = 256
     n_blocks: int = 4
@@ -201,6 +218,29 @@ class FourierFeatures(nn.Module):
         return torch.cat([torch.sin(p), torch.cos(p)], dim=-1)
 
 
+#: Column of x holding the reduced model's velocity of the point, v_y / v_scale (``v_prior``).
+V_PRIOR_COLUMN = 4
+
+#: Column of x holding the reduced model's tension at the point, T / T_scale (``T_prior``).
+T_PRIOR_COLUMN = 5
+#: Sharpness of the softplus that keeps ``T_prior + z`` non-negative (1 / T_scale units).
+T_PRIOR_BETA = 50.0
+
+
+def _heads_T_v(zT: torch.Tensor, zv: torch.Tensor, x: torch.Tensor, spec: ArchSpec) -> list[torch.Tensor]:
+    """Normalised T and v_y from the head outputs, with the reduced-model priors when enabled."""
+    if spec.T_prior:
+        zT = zT + x[:, T_PRIOR_COLUMN : T_PRIOR_COLUMN + 1]
+        T = nn.functional.softplus(zT, beta=T_PRIOR_BETA)
+    else:
+        T = nn.functional.softplus(zT)
+    if spec.v_prior:
+        if spec.v_payload_bc_width > 0.0:
+            zv = zv * -torch.expm1(-x[:, 1:2] / spec.v_payload_bc_width)
+        zv = zv + x[:, V_PRIOR_COLUMN : V_PRIOR_COLUMN + 1]
+    return [T, zv]
+
+
 #: Width of the above-the-tape mask of the event features, normalised s.
 EVENT_MASK_WIDTH = 0.01
 
@@ -307,7 +347,9 @@ class SurrogateNet(nn.Module):
             self.in_scale = nn.Parameter(torch.ones(2))
             self.in_shift = nn.Parameter(torch.zeros(2))
         self.fourier = FourierFeatures(spec.n_frequencies, spec.fourier_sigma, spec.fourier_seed)
-        self.n_point = 2 * spec.n_frequencies + (2 if spec.raw_inputs else 0) + n_event_features(spec)
+        if (spec.v_prior or spec.T_prior) and spec.n_state <= T_PRIOR_COLUMN - 2:
+            raise ChutelineError("v_prior and T_prior need the reduced-state inputs (features events+state)")
+        self.n_point = 2 * spec.n_frequencies + (2 if spec.raw_inputs else 0) + n_event_features(spec) + spec.n_state
         self.proj = nn.Linear(self.n_point + spec.n_context, spec.width)
         self.blocks = nn.ModuleList([ResidualBlock(spec.width, spec.linears_per_block) for _ in range(spec.n_blocks)])
         self.bottleneck: nn.Linear | None
@@ -325,7 +367,12 @@ class SurrogateNet(nn.Module):
     # ------------------------------------------------------------------ pieces
 
     def point_features(self, x: torch.Tensor, context: torch.Tensor | None = None) -> torch.Tensor:
-        """Fourier (raw, event) features of (t_norm, s_norm), shape (B, n_point)."""
+        """Fourier (raw, event, state) features of x = (t_norm, s_norm[, state]), shape (B, n_point)."""
+        n_state = self.spec.n_state
+        if x.shape[-1] != 2 + n_state:
+            raise ValueError(f"x has {x.shape[-1]} columns; this network takes 2 + {n_state} (t_norm, s_norm, state)")
+        state = x[:, 2:] if n_state else None
+        x = x[:, :2] if n_state else x
         x0 = x
         if self.spec.input_affine:
             x = x * self.in_scale + self.in_shift
@@ -336,6 +383,8 @@ class SurrogateNet(nn.Module):
             if context is None:
                 raise ValueError("event features need the context")
             parts.append(event_features(x0, context, self.spec))
+        if state is not None:
+            parts.append(state)
         return torch.cat(parts, dim=-1) if len(parts) > 1 else parts[0]
 
     def context_bias(self, context: torch.Tensor | None) -> torch.Tensor:
@@ -360,9 +409,7 @@ class SurrogateNet(nn.Module):
         if self.bottleneck is not None:
             h = self.act(self.bottleneck(h))
         a = torch.sigmoid(self.head_alpha(h))
-        T = nn.functional.softplus(self.head_T(h))
-        v = self.head_v(h)
-        return torch.cat([a, T, v], dim=-1)
+        return torch.cat([a, *_heads_T_v(self.head_T(h), self.head_v(h), x, self.spec)], dim=-1)
 
     def physical(self, x: torch.Tensor, context: torch.Tensor | None = None) -> torch.Tensor:
         """Outputs in physical units: columns alpha [-], T [N, bundle], v_y [m/s]."""
@@ -398,7 +445,7 @@ class BoundNet:
     ``net.forward(x, context)`` to float32 rounding (~1e-6 of each output's scale,
     tests/unit/surrogate/test_surrogate_fast.py).
 
-    Call it on ``x`` of shape (B, 2) = (t_norm, s_norm), float32, under
+    Call it on ``x`` of shape (B, 2 + n_state) = (t_norm, s_norm[, state]), float32, under
     ``torch.inference_mode()`` or ``torch.no_grad()``; returns the (B, 3) normalised outputs
     of :meth:`SurrogateNet.forward` (:meth:`physical`: physical units).
     """
@@ -438,6 +485,8 @@ class BoundNet:
                 if spec.n_context == 19:
                     self.stretch_t = ctx[18:19].clone()
                     cols += [n_base + 24 + i for i in range(3)]
+            n_ev = n_event_features(spec)
+            cols += [n_base + n_ev + i for i in range(spec.n_state)]
             self.tau = [v / spec.t_max_s for v in spec.event_tau_s]
             self.stretch_tau = [v / spec.t_max_s for v in spec.stretch_tau_s]
             self.W_proj = W[:, cols].T.contiguous()
@@ -465,6 +514,10 @@ class BoundNet:
             self.scale = torch.tensor([1.0, spec.T_scale_N, spec.v_scale_m_s], dtype=torch.float32)
 
     def _features(self, x: torch.Tensor) -> torch.Tensor:
+        state = None
+        if self.spec.n_state:
+            state = x[:, 2:]
+            x = x[:, :2]
         xa = x
         if self.in_scale is not None and self.in_shift is not None:
             xa = x * self.in_scale + self.in_shift
@@ -479,6 +532,8 @@ class BoundNet:
                 parts += _tape_terms(t, x[:, 1:2], sk, tr, tb, span, self.tau)
             if self.stretch_t is not None:
                 parts += _stretch_terms(t, self.stretch_t, self.stretch_tau)
+        if state is not None:
+            parts.append(state)
         return torch.cat(parts, dim=1)
 
     def _run(self, x: torch.Tensor) -> torch.Tensor:
@@ -490,7 +545,7 @@ class BoundNet:
         if self.bottleneck is not None:
             h = silu(torch.addmm(self.bottleneck[1], h, self.bottleneck[0]), inplace=True)
         o = torch.addmm(self.b_head, h, self.W_head)
-        return torch.cat([torch.sigmoid(o[:, :1]), nn.functional.softplus(o[:, 1:2]), o[:, 2:]], dim=1)
+        return torch.cat([torch.sigmoid(o[:, :1]), *_heads_T_v(o[:, 1:2], o[:, 2:], x, self.spec)], dim=1)
 
     def __call__(self, x: torch.Tensor) -> torch.Tensor:
         if x.shape[0] <= self.chunk:

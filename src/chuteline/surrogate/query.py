@@ -27,7 +27,15 @@ import numpy as np
 from chuteline.config import Config
 from chuteline.errors import ChutelineError
 from chuteline.surrogate.correction import CorrectionReport, apply_correction
-from chuteline.surrogate.features import FeatureSpec, TapeEvents, reduced_events, tape_features
+from chuteline.surrogate.features import (
+    FeatureSpec,
+    ReducedState,
+    TapeEvents,
+    reduced_events,
+    reduced_state,
+    state_features,
+    tape_features,
+)
 from chuteline.tapes import tape_s
 
 #: Top-level config sections a query may change without leaving the trained range.
@@ -91,6 +99,7 @@ class Surrogate:
         #: use the exact fast path (:class:`~chuteline.surrogate.network.BoundNet`) in :meth:`raw`
         self.fast = True
         self._bound: tuple[bytes, Any] | None = None
+        self._state: tuple[str, ReducedState] | None = None
 
     # ------------------------------------------------------------------ construction
 
@@ -171,12 +180,41 @@ class Surrogate:
 
     # ------------------------------------------------------------------ prediction
 
-    def context(self, config: Config, events: TapeEvents | None = None) -> tuple[np.ndarray, TapeEvents | None]:
-        """Feature vector of ``config`` and the reduced-model events used (None if not needed)."""
-        if self.features.needs_events and events is None:
+    def reduced(self, config: Config) -> ReducedState:
+        """The reduced model's tabulated run of ``config`` (cached for the last configuration)."""
+        import json
+
+        key = json.dumps(config.to_dict(), sort_keys=True)
+        if self._state is None or self._state[0] != key:
+            self._state = (key, reduced_state(config, self.t_max_s))
+        return self._state[1]
+
+    def context(
+        self, config: Config, events: TapeEvents | None = None, state: ReducedState | None = None
+    ) -> tuple[np.ndarray, TapeEvents | None]:
+        """Feature vector of ``config`` and the reduced-model events used (None if not needed).
+
+        With per-point state inputs (``events+state``) the events come from the same reduced
+        run as the state (``state``, else :meth:`reduced`), so that both agree.
+        """
+        if self.features.n_state:
+            events = (state or self.reduced(config)).events
+        elif self.features.needs_events and events is None:
             events = reduced_events(config)
         f, _ = tape_features(config, self.features, events)
         return f, events
+
+    def inputs(self, config: Config, t_s: Any, s: Any, state: ReducedState | None = None) -> np.ndarray:
+        """Network inputs of points (t [s], s [-]): (n, 2) = (t / T_max, s), plus the per-point
+        reduced-state columns of ``events+state`` (:func:`~chuteline.surrogate.features.state_features`)."""
+        tt = np.asarray(t_s, dtype=float).ravel()
+        ss = np.asarray(s, dtype=float).ravel()
+        X = np.stack([tt / self.t_max_s, ss], axis=1)
+        if self.features.n_state:
+            st = state or self.reduced(config)
+            spec = self.net.spec
+            X = np.concatenate([X, state_features(st, tt, ss, spec.T_scale_N, spec.v_scale_m_s)], axis=1)
+        return X
 
     def bound(self, context: np.ndarray) -> Any:
         """The network with the configuration ``context`` folded in (cached for the last one).
@@ -195,7 +233,7 @@ class Surrogate:
         return self._bound[1]
 
     def raw(self, X: np.ndarray, context: np.ndarray) -> np.ndarray:
-        """Network outputs in physical units for normalised inputs X (n, 2), float32 (n, 3).
+        """Network outputs in physical units for inputs X (n, 2 + n_state) of :meth:`inputs`, (n, 3).
 
         ``context`` is one configuration's feature vector, or one row per point (n, n_context).
         With :attr:`fast` (the default) through :meth:`bound`, once per run of consecutive rows
@@ -242,7 +280,7 @@ class Surrogate:
             raise ChutelineError("t: times must be finite numbers, s")
         self.check(config, tt, allow_extrapolation)
         ctx, events = self.context(config, events)
-        X = np.stack([tt.ravel() / self.t_max_s, ss.ravel()], axis=1)
+        X = self.inputs(config, tt, ss)
         out = self.raw(X, ctx).astype(np.float64)
         T = out[:, 1]
         report: CorrectionReport | None = None

@@ -216,6 +216,16 @@ def train(
                 f"{fspec.kind!r} give {fspec.n_context}"
             )
         spec = dataclasses.replace(spec, n_context=fspec.n_context)
+    if spec.n_state != fspec.n_state:  # the state inputs (and the velocity prior) follow the features
+        on = fspec.n_state > 0
+        spec = dataclasses.replace(
+            spec, n_state=fspec.n_state, v_prior=spec.v_prior and on, T_prior=spec.T_prior and on
+        )
+    if spec.n_state and loss.physics != "none":
+        raise ChutelineError(
+            f"--physics {loss.physics}: the residual differentiates the network in (t, s), and the "
+            f"{fspec.kind!r} state inputs are computed outside it; choose --features events+stretch"
+        )
     if spec.event_basis and not fspec.needs_events:
         raise ChutelineError(f"architecture {spec.name} uses event features: choose --features events")
     spec = dataclasses.replace(spec, t_max_s=data.t_max_s)

@@ -99,3 +99,47 @@ def test_raw_with_one_context_per_row(tiny_model):
     plain = sur.raw(X, C)
     assert fast.shape == plain.shape == (len(C), 3)
     assert np.all(np.abs(fast - plain).max(axis=0) <= TOL * np.abs(plain).max(axis=0))
+
+
+def test_bound_matches_forward_with_state_inputs():
+    """Per-point state columns (events+state) go through the fast path exactly too."""
+    rng = np.random.default_rng(5)
+    net = build(arch_preset("cpu", width=32, n_blocks=2, n_frequencies=16, n_state=6), seed=4).eval()
+    ctx = _context(3, net.spec.n_context, rng)
+    fast = BoundNet(net, ctx, chunk=128)
+    with torch.inference_mode():
+        x = torch.from_numpy(rng.uniform(0.0, 1.0, (500, 8)).astype(np.float32))
+        assert _rel(fast(x), net(x, ctx)) < TOL
+        with pytest.raises(ValueError, match="columns"):
+            net(x[:, :2], ctx)
+
+
+def test_velocity_prior_is_added_exactly():
+    """v_prior: with a zero velocity head the network answers the reduced model's velocity."""
+    rng = np.random.default_rng(6)
+    net = build(arch_preset("cpu", width=32, n_blocks=2, n_frequencies=16, n_state=6, v_prior=True), seed=4).eval()
+    with torch.no_grad():
+        net.head_v.weight.zero_()
+        net.head_v.bias.zero_()
+    ctx = _context(2, net.spec.n_context, rng)
+    x = torch.from_numpy(rng.uniform(-1.0, 1.0, (300, 8)).astype(np.float32))
+    with torch.inference_mode():
+        assert torch.equal(net(x, ctx)[:, 2], x[:, 4])
+        assert torch.equal(BoundNet(net, ctx, chunk=64)(x)[:, 2], x[:, 4])
+    with pytest.raises(Exception, match="v_prior and T_prior"):
+        build(arch_preset("cpu", v_prior=True))
+
+
+def test_priors_payload_condition_and_fast_path():
+    """T_prior and the payload-end condition: exact in the fast path; v(s = 0) is the prior."""
+    rng = np.random.default_rng(7)
+    over = {"n_state": 6, "v_prior": True, "T_prior": True, "v_payload_bc_width": 0.01}
+    net = build(arch_preset("cpu", width=32, n_blocks=2, n_frequencies=16, **over), seed=5).eval()
+    ctx = _context(4, net.spec.n_context, rng)
+    x = torch.from_numpy(rng.uniform(0.0, 1.0, (400, 8)).astype(np.float32))
+    x[:50, 1] = 0.0  # the payload end
+    with torch.inference_mode():
+        out = net(x, ctx)
+        assert _rel(BoundNet(net, ctx, chunk=64)(x), out) < TOL
+        assert torch.equal(out[:50, 2], x[:50, 4])
+        assert (out[:, 1] >= 0).all()

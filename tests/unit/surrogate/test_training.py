@@ -78,3 +78,21 @@ def test_learning_rate_schedule():
     assert lr_at(9, ts) == pytest.approx(1e-3)
     assert lr_at(99, ts) == pytest.approx(1e-4, rel=0.01)
     assert all(lr_at(k, ts) >= lr_at(k + 1, ts) for k in range(10, 99))
+
+
+def test_state_inputs_train_and_refuse_the_physics_residual(tmp_path, data):
+    """events+state: the state columns reach the network; the (t, s) residual is refused."""
+    from chuteline.errors import ChutelineError
+    from chuteline.surrogate.query import Surrogate
+
+    r = _train(tmp_path / "st", data, steps=10, features="events+state")
+    sur = Surrogate.load(tmp_path / "st")
+    assert sur.net.spec.n_state == 6 and sur.features.n_state == 6
+    cfg = data[1][1].config
+    X = sur.inputs(cfg, [0.1, 0.2], [0.5, 0.5])
+    assert X.shape == (2, 8)
+    out = sur.predict(cfg, [0.1, 0.2], [0.5, 0.5], allow_extrapolation=True)
+    assert out["tension_N"].shape == (2,) and (out["tension_N"] >= 0).all()
+    assert r["history"][-1]["step"] == 10
+    with pytest.raises(ChutelineError, match="physics"):
+        _train(tmp_path / "ph", data, steps=2, features="events+state", loss=LossSpec(physics="momentum"))

@@ -37,7 +37,7 @@ def _need_torch() -> None:
 
 
 def train_cmd(
-    arch: Annotated[str, typer.Option("--arch", help="architecture preset: cpu, paper-a or paper-b")] = "cpu",
+    arch: Annotated[str, typer.Option("--arch", help="architecture preset: cpu, cpu-fast, paper-a or paper-b")] = "cpu",
     out: Annotated[Path, typer.Option("--out", help="model directory (weights, model.json, checkpoints, data)")] = Path(
         "surrogate-model"
     ),

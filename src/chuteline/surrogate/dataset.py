@@ -85,7 +85,7 @@ class DataSpec:
     """
 
     base: str = "paper-notape"
-    n_configs: int = 320
+    n_configs: int = 640
     tape_count: tuple[int, int] = (0, 6)
     positions_m: tuple[float, float] = (2.0, 22.0)
     min_spacing_m: float = 2.0
@@ -495,7 +495,9 @@ def build_points(
     ctx_rows = []
     for row, i in enumerate(idx):
         rec = by_index[i]
-        f, _ = tape_features(rec.config, features, rec.reduced)
+        # with per-point state inputs the context's events come from the same reduced run, as in a query
+        state = reduced_state(rec.config, features.t_max_s) if features.n_state else None
+        f, _ = tape_features(rec.config, features, state.events if state is not None else rec.reduced)
         ctx_rows.append(f)
         allowed = grid_split_masks(rec, spec.point_split, spec.seed)[which] if spec.single_config else None
         if all_points:
@@ -504,8 +506,7 @@ def build_points(
         else:
             it, js = sample_points(rec, n_per_config or spec.points_per_config, spec, rng, allowed)
         x = np.stack([rec.t[it] / features.t_max_s, rec.s[js]], axis=1).astype(np.float32)
-        if features.n_state:
-            state = reduced_state(rec.config, features.t_max_s)
+        if state is not None:
             x = np.concatenate([x, state_features(state, rec.t[it], rec.s[js], T_scale, v_scale)], axis=1)
         X.append(x)
         C.append(np.full(len(it), row, dtype=np.int64))

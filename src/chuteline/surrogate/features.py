@@ -50,8 +50,11 @@ FeatureKind = Literal["none", "design", "events", "events+stretch", "events+stat
 KINDS: tuple[str, ...] = ("none", "design", "events", "events+stretch", "events+state")
 #: Number of per-point reduced-state inputs of the ``events+state`` kind.
 N_STATE = 6
-#: Width of the deployed-side indicator of the state features, normalised s.
-STATE_FRONT_WIDTH = 0.01
+#: Width and offset of the deployed-side indicator of the state features, normalised s: the
+#: step sits half a node spacing of the 122-node training line above the bag mouth, so that the
+#: node at the mouth (after line stretch: the payload's own node, s = 0) is on the stowed side.
+STATE_FRONT_WIDTH = 0.001
+STATE_FRONT_OFFSET = 0.004
 #: Time step of the reduced-state table, s.
 STATE_DT_S = 2.5e-4
 
@@ -180,7 +183,7 @@ def state_features(
 
     With the reduced state linearly interpolated to t (:class:`ReducedState`),
     :math:`d = s - s_{front}(t)`, the deployed-side indicator
-    :math:`\chi = \sigma(d / 0.01)`:
+    :math:`\chi = \sigma((d - 0.004) / 0.001)` (:data:`STATE_FRONT_OFFSET`, :data:`STATE_FRONT_WIDTH`):
 
     .. math::
 
@@ -203,7 +206,7 @@ def state_features(
     v = tab[i0] * (1.0 - w) + tab[i1] * w
     v_pc, v_pl, s_f, T_top, T_mouth = v.T
     d = sq - s_f
-    chi = 0.5 * (1.0 + np.tanh(0.5 * d / STATE_FRONT_WIDTH))  # the logistic sigmoid, overflow-free
+    chi = 0.5 * (1.0 + np.tanh(0.5 * (d - STATE_FRONT_OFFSET) / STATE_FRONT_WIDTH))  # logistic, overflow-free
     frac = np.clip(d, 0.0, None) / np.maximum(1.0 - s_f, 1e-6)
     T_here = chi * (T_mouth + (T_top - T_mouth) * np.minimum(frac, 1.0))
     out = np.stack(

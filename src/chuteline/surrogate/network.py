@@ -32,8 +32,11 @@ Parameter counts (trainable; the Fourier matrix B is a fixed buffer):
 - ``paper-b`` (18 tape features concatenated to the 96 Fourier features, 6 blocks of width 512,
   one Linear each, bottleneck 128): **1,707,015** (1,707,011 without the affine); the paper's
   "about 2.05 M" fits neither one (1.71 M) nor two (3.28 M) Linears per block.
-- ``cpu`` (``events+stretch`` features, 19 context values; 32 frequencies plus raw (t, s) plus
-  27 event-relative features; 3 blocks of width 128, no bottleneck): **65,159**.
+- ``cpu`` (``events+state`` features: 19 context values and 6 reduced-state inputs per point;
+  32 frequencies plus raw (t, s) plus 27 event-relative features plus the 6 state inputs; 3
+  blocks of width 128, no bottleneck; the velocity head adds the reduced model's velocity of the
+  point, held exactly at both ends): **65,927** (65,159 with ``events+stretch``, no state).
+- ``cpu-fast``: ``cpu`` at width 64 (faster per query, less accurate; docs/SURROGATE.md): 20,679.
 """
 
 from __future__ import annotations
@@ -80,6 +83,8 @@ class ArchSpec:
     v_payload_bc_width : with ``v_prior``, scale the learned velocity by
         :math:`1 - e^{-s / w}` (w this width, normalised s; 0: off), so that the payload end
         (s = 0, the payload's own node) moves exactly with the reduced model's payload.
+    v_pilot_bc_width : the same at the pilot-chute end, ``1 - exp(-(1 - s) / w)``: the node at
+        s = 1 carries the pilot chute's mass and moves with the reduced model's pilot chute.
     T_prior : add the reduced model's tension at the point (state column 3, T / T_scale) inside
         the tension head, ``T / T_scale = softplus(beta (T_prior + z)) / beta`` with beta
         :data:`T_PRIOR_BETA` (T >= 0 still; about ``T_prior + z`` where that is positive).
@@ -103,6 +108,7 @@ class ArchSpec:
     n_state: int = 0
     v_prior: bool = False
     v_payload_bc_width: float = 0.0
+    v_pilot_bc_width: float = 0.0
     T_prior: bool = False
     t_max_s: float = 1.5
     width: int = 256
@@ -166,6 +172,10 @@ def _cpu(n_lines: int) -> ArchSpec:  # noqa: ARG001 - same signature as the othe
         n_context=19,
         raw_inputs=True,
         event_basis=True,
+        n_state=6,
+        v_prior=True,
+        v_payload_bc_width=0.01,
+        v_pilot_bc_width=0.01,
         width=128,
         n_blocks=3,
         bottleneck=0,
@@ -173,8 +183,12 @@ def _cpu(n_lines: int) -> ArchSpec:  # noqa: ARG001 - same signature as the othe
     )
 
 
+def _cpu_fast(n_lines: int) -> ArchSpec:
+    return dataclasses.replace(_cpu(n_lines), name="cpu-fast", width=64)
+
+
 #: Architecture presets by name; each takes the number of lines (for the per-line head scale).
-PRESETS = {"paper-a": _paper_a, "paper-b": _paper_b, "cpu": _cpu}
+PRESETS = {"paper-a": _paper_a, "paper-b": _paper_b, "cpu": _cpu, "cpu-fast": _cpu_fast}
 
 
 def arch_preset(name: str, n_lines: int = 10, **overrides: Any) -> ArchSpec:
@@ -235,8 +249,11 @@ def _heads_T_v(zT: torch.Tensor, zv: torch.Tensor, x: torch.Tensor, spec: ArchSp
     else:
         T = nn.functional.softplus(zT)
     if spec.v_prior:
+        sc = torch.clamp(x[:, 1:2], 0.0, 1.0)  # the line's ends: no overflow outside [0, 1]
         if spec.v_payload_bc_width > 0.0:
-            zv = zv * -torch.expm1(-x[:, 1:2] / spec.v_payload_bc_width)
+            zv = zv * -torch.expm1(-sc / spec.v_payload_bc_width)
+        if spec.v_pilot_bc_width > 0.0:
+            zv = zv * -torch.expm1((sc - 1.0) / spec.v_pilot_bc_width)
         zv = zv + x[:, V_PRIOR_COLUMN : V_PRIOR_COLUMN + 1]
     return [T, zv]
 

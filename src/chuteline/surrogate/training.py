@@ -69,7 +69,8 @@ def lr_at(step: int, spec: TrainSpec) -> float:
 
 #: Optimisation settings of each preset (``chuteline train --arch NAME``).
 PRESET_TRAINING: dict[str, TrainSpec] = {
-    "cpu": TrainSpec(steps=12000, batch_size=4096, lr=2e-3),
+    "cpu": TrainSpec(steps=6000, batch_size=4096, lr=2e-3),
+    "cpu-fast": TrainSpec(steps=6000, batch_size=4096, lr=2e-3),
     "paper-a": TrainSpec(steps=3000, batch_size=4096, lr=1e-3),
     "paper-b": TrainSpec(steps=5000, batch_size=4096, lr=5e-4),
 }
@@ -83,8 +84,8 @@ def default_data(arch: str) -> ds.DataSpec:
 
 
 def default_features(arch: str) -> str:
-    """Feature kind of a preset: none (paper-a), events (paper-b: 18), events+stretch (cpu: 19)."""
-    return {"paper-a": "none", "paper-b": "events"}.get(arch, "events+stretch")
+    """Feature kind of a preset: none (paper-a), events (paper-b: 18), events+state (cpu: 19 + 6 per point)."""
+    return {"paper-a": "none", "paper-b": "events"}.get(arch, "events+state")
 
 
 # ---------------------------------------------------------------- checkpoints

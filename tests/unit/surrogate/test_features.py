@@ -72,6 +72,12 @@ def test_reduced_state_features_follow_the_reduced_run():
     np.testing.assert_allclose(T_here[[0, 2]], [0.0, T_top / 5000], atol=1e-6, rtol=1e-5)
     lo, hi = sorted([T_mouth, T_top])
     assert lo / 5000 - 1e-6 <= T_here[1] <= hi / 5000 + 1e-6
+    # after line stretch the whole line is out, and the payload's own node (s = 0) still moves with it
+    k2 = int(round(1.3 / st.dt_s))
+    assert st.table[k2, 2] == 0.0
+    f2 = state_features(st, np.full(2, 1.3), np.array([0.0, 1.0 / 121]), 5000.0, 50.0)
+    assert f2[0, 0] < 0.02 and f2[1, 0] > 0.98
+    assert f2[0, 2] == pytest.approx(st.table[k2, 1] / 50, rel=0.02 * abs(st.table[k2, 0] / st.table[k2, 1] - 1) + 1e-6)
     # held at the last value past the table, and linear between rows
     late = state_features(st, np.array([5.0]), np.array([0.5]), 5000.0, 50.0)
     np.testing.assert_allclose(late, state_features(st, np.array([1.5]), np.array([0.5]), 5000.0, 50.0))

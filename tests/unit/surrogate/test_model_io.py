@@ -21,7 +21,7 @@ def test_round_trip_gives_identical_outputs(tmp_path):
     net = build(arch_preset("cpu"), seed=5).eval()
     model_io.save(tmp_path, net, _meta())
     net2, meta = model_io.load(tmp_path)
-    x = torch.rand(1000, 2)
+    x = torch.rand(1000, 2 + net.spec.n_state)
     c = torch.randn(net.spec.n_context)
     with torch.no_grad():
         assert torch.equal(net(x, c), net2(x, c))
@@ -33,7 +33,7 @@ def test_round_trip_through_the_query_api(tiny_model):
     from chuteline.surrogate.query import Surrogate
 
     a, b = Surrogate.load(tiny_model.dir), Surrogate.load(tiny_model.dir)
-    X = np.random.default_rng(0).random((500, 2))
+    X = np.random.default_rng(0).random((500, 2 + a.net.spec.n_state))
     ctx = np.zeros(a.net.spec.n_context)
     assert np.array_equal(a.raw(X, ctx), b.raw(X, ctx))
 

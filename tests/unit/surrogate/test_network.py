@@ -30,8 +30,8 @@ def test_paper_b_count():
 
 
 def test_cpu_count():
-    assert count_parameters(build(arch_preset("cpu"))) == 65_159
-    plain = dataclasses.replace(arch_preset("cpu"), event_basis=False, n_context=18, width=96)
+    assert count_parameters(build(arch_preset("cpu"))) == 65_927  # 65,159 + 6 state inputs x 128
+    plain = dataclasses.replace(arch_preset("cpu"), event_basis=False, n_context=18, width=96, n_state=0, v_prior=False)
     assert count_parameters(build(plain)) == 36_967
 
 
@@ -58,7 +58,7 @@ def test_output_ranges(name):
             h.weight.mul_(200.0)
             h.bias.add_(50.0 * torch.randn_like(h.bias))
     g = torch.Generator().manual_seed(0)
-    x = torch.rand(5000, 2, generator=g) * 3 - 1
+    x = torch.rand(5000, 2 + spec.n_state, generator=g) * 3 - 1
     ctx = torch.randn(5000, spec.n_context, generator=g) if spec.n_context else None
     out = net.physical(x, ctx)
     a, T = out[:, 0], out[:, 1]
@@ -70,7 +70,7 @@ def test_output_ranges(name):
 def test_context_vector_broadcasts_like_per_row_context():
     spec = arch_preset("cpu")
     net = build(spec, seed=1)
-    x = torch.rand(64, 2)
+    x = torch.rand(64, 2 + spec.n_state)
     f = torch.randn(spec.n_context)
     a = net(x, f)
     b = net(x, f.expand(64, -1))
@@ -103,5 +103,11 @@ def test_event_features_follow_the_loading_envelope():
 
 
 def test_event_basis_count():
-    spec = arch_preset("cpu", event_basis=True, n_context=19, width=96)
+    spec = arch_preset("cpu", event_basis=True, n_context=19, width=96, n_state=0, v_prior=False)
     assert count_parameters(build(spec)) == 36_967 + 96 + 27 * 96  # 1 more context value, 27 features
+
+
+def test_cpu_fast_is_the_cpu_preset_at_width_64():
+    fast, cpu = arch_preset("cpu-fast"), arch_preset("cpu")
+    assert dataclasses.replace(fast, name="cpu", width=128) == cpu
+    assert count_parameters(build(fast)) == 20_679

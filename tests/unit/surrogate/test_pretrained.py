@@ -16,7 +16,7 @@ pytestmark = pytest.mark.skipif(not (pretrained_dir("cpu") / "model.json").is_fi
 
 def test_shipped_cpu_model():
     sur = Surrogate.pretrained("cpu")
-    assert count_parameters(sur.net) == 65_159
+    assert count_parameters(sur.net) == 65_927
     assert (pretrained_dir("cpu") / "model.safetensors").stat().st_size < 2_000_000
     cfg = config_from_dict(sur.base)  # the base it was trained for (presets may be recalibrated)
     ev = TapeEvents((), (), 1.0)  # reduced-model events given, to keep the test fast

@@ -30,8 +30,8 @@ def _context(n_tapes: int, n_context: int, rng: np.random.Generator) -> torch.Te
     return torch.from_numpy(c)
 
 
-def _points(n: int, rng: np.random.Generator) -> torch.Tensor:
-    return torch.from_numpy(rng.uniform(0.0, 1.0, (n, 2)).astype(np.float32))
+def _points(n: int, rng: np.random.Generator, cols: int = 2) -> torch.Tensor:
+    return torch.from_numpy(rng.uniform(0.0, 1.0, (n, cols)).astype(np.float32))
 
 
 @pytest.mark.parametrize("n_tapes", [0, 1, 6])
@@ -42,7 +42,7 @@ def test_bound_matches_forward_cpu_preset(n_tapes):
     fast = BoundNet(net, ctx, chunk=256)
     with torch.inference_mode():
         for n in (1, 7, 1000):  # one query, a small batch, several chunks with a ragged end
-            x = _points(n, rng)
+            x = _points(n, rng, 2 + net.spec.n_state)
             assert _rel(fast(x), net(x, ctx)) < TOL
             assert _rel(fast.physical(x), net.physical(x, ctx)) < TOL
 
@@ -93,7 +93,7 @@ def test_raw_with_one_context_per_row(tiny_model):
     n_ctx = sur.net.spec.n_context
     blocks = [np.broadcast_to(_context(k, n_ctx, rng).numpy(), (50 + k, n_ctx)) for k in (0, 2, 2, 6)]
     C = np.concatenate(blocks)
-    X = rng.uniform(0.0, 1.0, (len(C), 2))
+    X = rng.uniform(0.0, 1.0, (len(C), 2 + sur.net.spec.n_state))
     fast = sur.raw(X, C)
     sur.fast = False
     plain = sur.raw(X, C)
@@ -127,19 +127,21 @@ def test_velocity_prior_is_added_exactly():
         assert torch.equal(net(x, ctx)[:, 2], x[:, 4])
         assert torch.equal(BoundNet(net, ctx, chunk=64)(x)[:, 2], x[:, 4])
     with pytest.raises(Exception, match="v_prior and T_prior"):
-        build(arch_preset("cpu", v_prior=True))
+        build(arch_preset("cpu", n_state=0))
 
 
 def test_priors_payload_condition_and_fast_path():
-    """T_prior and the payload-end condition: exact in the fast path; v(s = 0) is the prior."""
+    """T_prior and the end conditions: exact in the fast path; v at s = 0 and s = 1 is the prior."""
     rng = np.random.default_rng(7)
-    over = {"n_state": 6, "v_prior": True, "T_prior": True, "v_payload_bc_width": 0.01}
+    over = {"n_state": 6, "v_prior": True, "T_prior": True, "v_payload_bc_width": 0.01, "v_pilot_bc_width": 0.01}
     net = build(arch_preset("cpu", width=32, n_blocks=2, n_frequencies=16, **over), seed=5).eval()
     ctx = _context(4, net.spec.n_context, rng)
     x = torch.from_numpy(rng.uniform(0.0, 1.0, (400, 8)).astype(np.float32))
     x[:50, 1] = 0.0  # the payload end
+    x[50:100, 1] = 1.0  # the pilot-chute end
     with torch.inference_mode():
         out = net(x, ctx)
         assert _rel(BoundNet(net, ctx, chunk=64)(x), out) < TOL
-        assert torch.equal(out[:50, 2], x[:50, 4])
+        assert torch.equal(out[:100, 2], x[:100, 4])
+        assert not torch.equal(out[100:, 2], x[100:, 4])
         assert (out[:, 1] >= 0).all()

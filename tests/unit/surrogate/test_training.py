@@ -67,7 +67,7 @@ def test_reproducible_and_resume_equals_uninterrupted(tmp_path, data):
 
 @pytest.mark.parametrize("physics", ["momentum", "monotone"])
 def test_physics_terms_run_and_are_finite(tmp_path, data, physics):
-    r = _train(tmp_path, data, steps=10, loss=LossSpec(physics=physics, w_physics=1.0))
+    r = _train(tmp_path, data, steps=10, features="events+stretch", loss=LossSpec(physics=physics, w_physics=1.0))
     assert "physics" in r["history"][-1]
     assert r["history"][-1]["physics"] >= 0.0
 

@@ -244,7 +244,7 @@ def _default_lumped(config: Config) -> Any:
 def _default_reduced(config: Config) -> Any:
     from chuteline.models.reduced import simulate_reduced
 
-    return simulate_reduced(config)
+    return simulate_reduced(config, record=False)  # the events only: no time series
 
 
 def run_config(

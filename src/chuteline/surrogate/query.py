@@ -16,6 +16,7 @@ warning (:class:`ExtrapolationWarning`). s outside [0, 1] is always refused.
 
 from __future__ import annotations
 
+import json
 import math
 import warnings
 from importlib import resources
@@ -182,8 +183,6 @@ class Surrogate:
 
     def reduced(self, config: Config) -> ReducedState:
         """The reduced model's tabulated run of ``config`` (cached for the last configuration)."""
-        import json
-
         key = json.dumps(config.to_dict(), sort_keys=True)
         if self._state is None or self._state[0] != key:
             self._state = (key, reduced_state(config, self.t_max_s))
@@ -279,8 +278,9 @@ class Surrogate:
         if not np.all(np.isfinite(tt)):
             raise ChutelineError("t: times must be finite numbers, s")
         self.check(config, tt, allow_extrapolation)
-        ctx, events = self.context(config, events)
-        X = self.inputs(config, tt, ss)
+        state = self.reduced(config) if self.features.n_state else None  # one cache lookup for both
+        ctx, events = self.context(config, events, state)
+        X = self.inputs(config, tt, ss, state)
         out = self.raw(X, ctx).astype(np.float64)
         T = out[:, 1]
         report: CorrectionReport | None = None

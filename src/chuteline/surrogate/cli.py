@@ -146,6 +146,14 @@ def evaluate_cmd(
         ),
     ] = None,
     figure: Annotated[bool, typer.Option(help="write the tension figure")] = True,
+    max_configs: Annotated[
+        int | None,
+        typer.Option(
+            "--max-configs",
+            min=1,
+            help="evaluate a subset: the G1 layout and the first N-1 other held-out configurations",
+        ),
+    ] = None,
 ) -> None:
     """Evaluate on the held-out data: Table 4 metrics, RMS field errors, a tension figure."""
     _need_torch()
@@ -156,9 +164,10 @@ def evaluate_cmd(
         d = resolve_model_dir(model_dir)
         if out is None and (not _writable(d) or d.resolve().parent == pretrained_dir("x").resolve().parent):
             out = Path("evaluation-" + d.name)  # never write into the installed package
-        res = evaluate(d, out, figure=figure)
+        res = evaluate(d, out, figure=figure, max_configs=max_configs)
     except ChutelineError as e:
         _fail(str(e))
+    print(f"held-out configurations evaluated: {res['n_held_out_evaluated']} of {res['n_held_out']}")
     for key in ("uncorrected", "corrected"):
         agg = res[key]
         print(

@@ -169,11 +169,17 @@ def evaluate_record(sur: Any, rec: ds.ConfigRecord, mask: np.ndarray | None = No
             )
         },
     }
+    # one network pass; the correction is applied to its tensions (what predict(correction=True) does)
+    p0 = sur.predict_grid(rec.config, t, s, events=rec.reduced, allow_extrapolation=True)
     for corr in (False, True):
         if corr and not rec.config.tapes.count:
             result["corrected"] = result["uncorrected"]
             continue
-        p = sur.predict_grid(rec.config, t, s, correction=corr, events=rec.reduced, allow_extrapolation=True)
+        p = dict(p0)
+        if corr:
+            tt, ss = np.meshgrid(t, s, indexing="ij")
+            Tc, rep_c = sur.correct(rec.config, tt, ss, p0["tension_N"], rec.reduced)
+            p["tension_N"], p["correction"] = Tc.reshape(tt.shape), rep_c
         sm = field_metrics(t, s, p["tension_N"], p["alpha"], p["v_y_m_s"], rec)
         sel = np.ones_like(ref["T"], dtype=bool) if m is None else m
         eT = (p["tension_N"] - ref["T"])[sel]
@@ -275,11 +281,14 @@ def evaluate(
     figure: bool = True,
     progress: bool = True,
     records: list[ds.ConfigRecord] | None = None,
+    max_configs: int | None = None,
 ) -> dict[str, Any]:
     """Evaluate a model on its held-out data; writes ``evaluation.json`` (and the figure).
 
     ``records`` gives the solver data directly (its test-split members are used) instead of
-    remaking them.
+    remaking them. ``max_configs`` evaluates a subset (for the large presets on this CPU): the
+    last held-out configuration (the paper's G1 layout when the data has it) and the first
+    ``max_configs - 1`` others by index; evaluation.json says which.
 
     The held-out configurations are remade from the model's ``data`` spec with the solvers (and
     cached in ``data_dir``, default ``<out_dir>/data``; for a model trained in ``out_dir`` that is
@@ -294,19 +303,25 @@ def evaluate(
     out.mkdir(parents=True, exist_ok=True)
     spec = ds.DataSpec.from_dict(sur.meta["data"])
     split = sur.meta["split"]
+    test = list(split["test"])
+    if max_configs is not None:
+        if max_configs < 1:
+            raise ChutelineError(f"max_configs = {max_configs}: must be at least 1")
+        if max_configs < len(test):
+            test = sorted([*test[: max_configs - 1], test[-1]])
     if data_dir is None:
         data_dir = out / "data"
     if records is None:
         records, _ = ds.generate(
             spec,
             data_dir,
-            indices=split["test"],
+            indices=test,
             simulate=simulate,
             simulate_reduced=simulate_reduced,
             progress=progress,
         )
     else:
-        records = [r for r in records if r.index in split["test"]]
+        records = [r for r in records if r.index in test]
     per = []
     for rec in records:
         mask = ds.grid_split_masks(rec, spec.point_split, spec.seed)["test"] if spec.single_config else None
@@ -319,6 +334,8 @@ def evaluate(
         "features": sur.meta["features"],
         "n_parameters": sur.meta.get("n_parameters"),
         "held_out": "grid points of the one configuration" if spec.single_config else "configurations",
+        "n_held_out_evaluated": len(per),
+        "n_held_out": len(split["test"]),
         "paper_table4_pct": PAPER_TABLE4_PCT,
         "uncorrected": _aggregate(per, "uncorrected"),
         "corrected": _aggregate(per, "corrected"),

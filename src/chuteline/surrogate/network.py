@@ -455,7 +455,7 @@ class BoundNet:
     the tape slots of the event features (slots without a tape give zero features, so they
     and their projection columns are dropped), the stretch-time constants, and transposed,
     contiguous copies of every weight (one ``addmm`` per Linear, the three heads merged into
-    one). The trunk runs in place (SiLU) and large batches in chunks of ``chunk`` rows so that
+    one). The trunk runs in place (SiLU, the residual add) and large batches in chunks of ``chunk`` rows so that
     the activations stay in cache. The point features are computed in the same operation order
     as :meth:`SurrogateNet.point_features` (the Fourier phases reach ~10^2 rad, so a fused
     multiply-add there would already change the result at 1e-5); the outputs match
@@ -558,7 +558,7 @@ class BoundNet:
         h = silu(torch.addmm(self.b_proj, self._features(x), self.W_proj), inplace=True)
         for W, b, g, beta, eps in self.blocks:
             z = silu(torch.addmm(b, h, W), inplace=True)
-            h = h + nn.functional.layer_norm(z, (z.shape[1],), g, beta, eps)
+            h.add_(nn.functional.layer_norm(z, (z.shape[1],), g, beta, eps))  # h is this call's own buffer
         if self.bottleneck is not None:
             h = silu(torch.addmm(self.bottleneck[1], h, self.bottleneck[0]), inplace=True)
         o = torch.addmm(self.b_head, h, self.W_head)

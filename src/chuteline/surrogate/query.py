@@ -285,14 +285,7 @@ class Surrogate:
         T = out[:, 1]
         report: CorrectionReport | None = None
         if correction and config.tapes.count:
-            if events is None:
-                events = reduced_events(config)
-            order = np.argsort(config.tapes.positions_m)
-            s_t = np.atleast_1d(tape_s(np.asarray(config.tapes.positions_m)[order], config.lines.length_m))
-            fb = np.asarray(config.tapes.break_strength_N, dtype=float)[order]
-            T, report = apply_correction(
-                T, X[:, 0] * self.t_max_s, X[:, 1], s_t, fb, list(events.t_reach_s), list(events.t_break_s)
-            )
+            T, report = self.correct(config, tt.ravel(), ss.ravel(), T, events)
         shape = tt.shape
         return {
             "alpha": out[:, 0].reshape(shape),
@@ -300,6 +293,34 @@ class Surrogate:
             "v_y_m_s": out[:, 2].reshape(shape),
             "correction": report,
         }
+
+    def correct(
+        self, config: Config, t_s: np.ndarray, s: np.ndarray, T_N: np.ndarray, events: TapeEvents | None = None
+    ) -> tuple[np.ndarray, CorrectionReport]:
+        """The max() correction of eq. 18 applied to surrogate tensions ``T_N`` at (t [s], s [-]).
+
+        ``T_N`` is what :meth:`predict` returns uncorrected, for the same points; the tape event
+        times are those :meth:`context` uses (``events``, else the reduced model's run), so that
+        ``correct(predict(...))`` equals ``predict(..., correction=True)``. Returns the corrected
+        tensions (never lower) and the :class:`~chuteline.surrogate.correction.CorrectionReport`.
+        """
+        if self.features.n_state:
+            events = self.reduced(config).events
+        elif events is None:
+            events = reduced_events(config)
+        order = np.argsort(config.tapes.positions_m)
+        s_t = np.atleast_1d(tape_s(np.asarray(config.tapes.positions_m)[order], config.lines.length_m))
+        fb = np.asarray(config.tapes.break_strength_N, dtype=float)[order]
+        tt = np.asarray(t_s, dtype=float).ravel()
+        return apply_correction(
+            np.asarray(T_N, dtype=float).ravel(),
+            tt,
+            np.asarray(s, dtype=float).ravel(),
+            s_t,
+            fb,
+            list(events.t_reach_s),
+            list(events.t_break_s),
+        )
 
     def predict_grid(self, config: Config, t: np.ndarray, s: np.ndarray, **kw: Any) -> dict[str, Any]:
         """:meth:`predict` on the grid t x s; arrays of shape (len(t), len(s))."""

@@ -68,3 +68,22 @@ def test_evaluate_writes_json_and_figure(tiny_model, tmp_path):
     for key in ("uncorrected", "corrected"):
         assert data[key]["rms_T_N_pooled"] > 0
         assert set(data[key]["relative_error_pct"]) >= {"peak_snatch_load_N", "dv_m_s"}
+
+
+def test_evaluate_subset_keeps_the_last_held_out_configuration(tiny_model, tmp_path):
+    from chuteline.errors import ChutelineError
+    from chuteline.surrogate.evaluate import evaluate
+
+    kw = {
+        "data_dir": tiny_model.dir / "data",
+        "simulate": synthetic_simulate,
+        "simulate_reduced": synthetic_reduced,
+        "progress": False,
+        "figure": False,
+    }
+    test = json.loads((tiny_model.dir / "model.json").read_text())["split"]["test"]
+    res = evaluate(tiny_model.dir, tmp_path / "one", max_configs=1, **kw)
+    assert [r["index"] for r in res["per_config"]] == [test[-1]]
+    assert (res["n_held_out_evaluated"], res["n_held_out"]) == (1, len(test))
+    with pytest.raises(ChutelineError, match="max_configs = 0"):
+        evaluate(tiny_model.dir, tmp_path / "none", max_configs=0, **kw)

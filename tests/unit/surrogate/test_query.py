@@ -52,6 +52,10 @@ def test_correction_switch_never_lowers(sur):
     assert np.all(on["tension_N"] >= off["tension_N"])
     assert on["correction"].n_acted > 0
     assert np.array_equal(on["alpha"], off["alpha"])
+    # the correction applied afterwards (what evaluate does, one network pass) is the same
+    T_after, rep = sur.correct(cfg, t, s, off["tension_N"], _ev(cfg))
+    assert np.array_equal(T_after.reshape(t.shape), on["tension_N"])
+    assert rep.n_acted == on["correction"].n_acted
 
 
 @pytest.mark.parametrize(

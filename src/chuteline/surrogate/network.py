@@ -88,6 +88,10 @@ class ArchSpec:
     T_prior : add the reduced model's tension at the point (state column 3, T / T_scale) inside
         the tension head, ``T / T_scale = softplus(beta (T_prior + z)) / beta`` with beta
         :data:`T_PRIOR_BETA` (T >= 0 still; about ``T_prior + z`` where that is positive).
+    T_ic_tau_s : the initial condition T(t = 0, s) = 0 (the line is unloaded when the pilot
+        chute is released; every solver field starts so): the tension is multiplied by
+        ``1 - exp(-t / tau)`` with tau this time constant, s (0: off). Without it the smooth
+        fit reads a few hundred newtons at t = 0, where the inflation peak is sought.
     t_max_s : the time normalisation T_max, s (to express the decay times in t_norm).
     width, n_blocks, linears_per_block : the residual trunk.
     bottleneck : width of the bottleneck before the heads (0: none, heads read the trunk).
@@ -110,6 +114,7 @@ class ArchSpec:
     v_payload_bc_width: float = 0.0
     v_pilot_bc_width: float = 0.0
     T_prior: bool = False
+    T_ic_tau_s: float = 0.0
     t_max_s: float = 1.5
     width: int = 256
     n_blocks: int = 4
@@ -248,6 +253,8 @@ def _heads_T_v(zT: torch.Tensor, zv: torch.Tensor, x: torch.Tensor, spec: ArchSp
         T = nn.functional.softplus(zT, beta=T_PRIOR_BETA)
     else:
         T = nn.functional.softplus(zT)
+    if spec.T_ic_tau_s > 0.0:  # T = 0 at t = 0 (t clamped: no overflow before t = 0)
+        T = T * -torch.expm1(-torch.clamp(x[:, :1], min=0.0) * (spec.t_max_s / spec.T_ic_tau_s))
     if spec.v_prior:
         sc = torch.clamp(x[:, 1:2], 0.0, 1.0)  # the line's ends: no overflow outside [0, 1]
         if spec.v_payload_bc_width > 0.0:

@@ -145,3 +145,23 @@ def test_priors_payload_condition_and_fast_path():
         assert torch.equal(out[:100, 2], x[:100, 4])
         assert not torch.equal(out[100:, 2], x[100:, 4])
         assert (out[:, 1] >= 0).all()
+
+
+def test_initial_condition_on_tension_is_exact():
+    """T_ic_tau_s: T = 0 at t = 0 for every s, T > 0 after, the same in the fast path."""
+    rng = np.random.default_rng(8)
+    over = {"n_state": 6, "v_prior": True, "T_ic_tau_s": 0.002}
+    net = build(arch_preset("cpu", width=32, n_blocks=2, n_frequencies=16, **over), seed=6).eval()
+    ctx = _context(3, net.spec.n_context, rng)
+    x = torch.from_numpy(rng.uniform(0.0, 1.0, (300, 8)).astype(np.float32))
+    x[:100, 0] = 0.0  # t = 0
+    with torch.inference_mode():
+        out = net(x, ctx)
+        assert _rel(BoundNet(net, ctx, chunk=64)(x), out) < TOL
+        assert torch.equal(out[:100, 1], torch.zeros(100))
+        assert (out[100:, 1] > 0).all()
+        plain = build(arch_preset("cpu", width=32, n_blocks=2, n_frequencies=16, n_state=6, v_prior=True), seed=6)
+        plain.load_state_dict(net.state_dict())
+        late = x[100:].clone()
+        late[:, 0] = 0.5  # 0.75 s: the factor is 1 to float32 rounding
+        assert torch.allclose(net(late, ctx)[:, 1], plain.eval()(late, ctx)[:, 1], rtol=1e-6, atol=0)

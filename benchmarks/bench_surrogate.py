@@ -115,6 +115,9 @@ def main() -> None:
     ap.add_argument("--compile", action="store_true", help="also time torch.compile (slow to compile)")
     ap.add_argument("--quick", action="store_true", help="fewer batch sizes")
     ap.add_argument("--repeats", type=int, default=7, help="repeats per timing; the best is reported")
+    ap.add_argument(
+        "--also", nargs="+", default=[], help="more trained model directories to time (BoundNet and predict)"
+    )
     a = ap.parse_args()
     global REPEATS
     REPEATS = a.repeats
@@ -156,6 +159,23 @@ def main() -> None:
                 s = np.random.default_rng(1).uniform(0, 1, b)
                 dt = _timeit(lambda t=t, s=s: sur.predict(cfg, t, s, events=ev))
                 _row(rows, cpu_label, "Surrogate.predict (checks, features, BoundNet)", "fp32", b, threads, dt)
+        for other in a.also:
+            o = Surrogate.load(other)
+            o_cfg = config_from_dict(
+                {**o.base, "name": "tapes6-on-model-base", "tapes": cfg6.to_dict()["tapes"]} if o.uses_tapes else o.base
+            )
+            o_ev = reduced_events(o_cfg)
+            o_ctx = o.context(o_cfg, o_ev)[0]
+            label = f"{o.meta['arch']['name']} ({Path(other).name}, trained, {o.meta.get('n_parameters'):,} parameters)"
+            fast = o.bound(o_ctx)
+            for b in (1, 16384):
+                t = np.random.default_rng(0).uniform(0, o.t_max_s, b)
+                s = np.random.default_rng(1).uniform(0, 1, b)
+                x = torch.from_numpy(o.inputs(o_cfg, t, s).astype(np.float32))
+                with torch.inference_mode():
+                    _row(rows, label, "BoundNet (fast, exact)", "fp32", b, threads, _timeit(lambda f=fast, x=x: f(x)))
+                dt = _timeit(lambda t=t, s=s, o=o, c=o_cfg, e=o_ev: o.predict(c, t, s, events=e))
+                _row(rows, label, "Surrogate.predict (checks, features, BoundNet)", "fp32", b, threads, dt)
     torch.set_num_threads(a.threads[0])
 
     # the solvers

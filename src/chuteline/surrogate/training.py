@@ -71,7 +71,7 @@ def lr_at(step: int, spec: TrainSpec) -> float:
 PRESET_TRAINING: dict[str, TrainSpec] = {
     "cpu": TrainSpec(steps=6000, batch_size=4096, lr=2e-3),
     "cpu-fast": TrainSpec(steps=6000, batch_size=4096, lr=2e-3),
-    "paper-a": TrainSpec(steps=3000, batch_size=4096, lr=1e-3),
+    "paper-a": TrainSpec(steps=12000, batch_size=4096, lr=1e-3),
     "paper-b": TrainSpec(steps=5000, batch_size=4096, lr=5e-4),
 }
 

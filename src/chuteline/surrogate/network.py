@@ -92,6 +92,9 @@ class ArchSpec:
         chute is released; every solver field starts so): the tension is multiplied by
         ``1 - exp(-t / tau)`` with tau this time constant, s (0: off). Without it the smooth
         fit reads a few hundred newtons at t = 0, where the inflation peak is sought.
+    wave_delay_s : L / c, the time an elastic wave takes along the whole line (line length over
+        sqrt(EA / mu), s; 0: off). When set, each tape slot gets two more event features read at
+        the retarded time of the point above the tape (see :func:`event_features`).
     t_max_s : the time normalisation T_max, s (to express the decay times in t_norm).
     width, n_blocks, linears_per_block : the residual trunk.
     bottleneck : width of the bottleneck before the heads (0: none, heads read the trunk).
@@ -115,6 +118,7 @@ class ArchSpec:
     v_pilot_bc_width: float = 0.0
     T_prior: bool = False
     T_ic_tau_s: float = 0.0
+    wave_delay_s: float = 0.0
     t_max_s: float = 1.5
     width: int = 256
     n_blocks: int = 4
@@ -273,7 +277,12 @@ def n_event_features(spec: ArchSpec) -> int:
     """Number of event-relative point features: 4 per tape slot, 3 for the stretch time."""
     if not spec.event_basis:
         return 0
-    return 4 * 6 + (3 if spec.n_context == 19 else 0)
+    return n_tape_terms(spec) * 6 + (3 if spec.n_context == 19 else 0)
+
+
+def n_tape_terms(spec: ArchSpec) -> int:
+    """Event features per tape slot: 4, and 2 more at the retarded time with ``wave_delay_s``."""
+    return 6 if spec.wave_delay_s > 0.0 else 4
 
 
 def _tape_terms(
@@ -285,8 +294,9 @@ def _tape_terms(
     span: torch.Tensor,
     tau: list[float],
     present: torch.Tensor | None = None,
+    delay: float = 0.0,
 ) -> list[torch.Tensor]:
-    """The four event features of each tape slot (see :func:`event_features`), one op order."""
+    """The event features of each tape slot (see :func:`event_features`), one op order."""
     load = torch.clamp((t - tr) / span, 0.0, 1.0)
     if present is not None:
         load = load * present
@@ -294,7 +304,15 @@ def _tape_terms(
     a = torch.sigmoid((s - sk) / EVENT_MASK_WIDTH)
     e1 = load * torch.exp(-after / tau[0])
     e2 = load * torch.exp(-after / tau[1])
-    return [e1, e2, a * e1, a * e2]
+    out = [e1, e2, a * e1, a * e2]
+    if delay > 0.0:
+        t_ret = t - torch.relu(s - sk) * delay
+        load_r = torch.clamp((t_ret - tr) / span, 0.0, 1.0)
+        if present is not None:
+            load_r = load_r * present
+        after_r = torch.relu(t_ret - tb)
+        out += [a * (load_r * torch.exp(-after_r / tau[0])), a * (load_r * torch.exp(-after_r / tau[1]))]
+    return out
 
 
 def _stretch_terms(t: torch.Tensor, te: torch.Tensor, tau: list[float]) -> list[torch.Tensor]:
@@ -317,7 +335,11 @@ def event_features(x: torch.Tensor, context: torch.Tensor, spec: ArchSpec) -> to
         e_{k,j} = l_k \exp(-\max(0, t - t_{break,k}) / \tau_j),\qquad
         [e_{k,1}, e_{k,2}, a_k e_{k,1}, a_k e_{k,2}]
 
-    with the decay times ``event_tau_s``; and, with the stretch time t_e in the context
+    with the decay times ``event_tau_s``. With ``wave_delay_s`` = L / c (c = sqrt(EA / mu), the
+    line's elastic wave speed) two more per slot, :math:`a_k e_{k,j}` evaluated at the retarded
+    time :math:`t - \max(0, s - s_k) L / c`: a change of the tape's load reaches a point
+    (s - s_k) L above it that much later (d'Alembert; the tape-release front). And, with the
+    stretch time t_e in the context
     (``events+stretch``), :math:`[h, h e^{-\max(0, t - t_e)/\tau_1}, h e^{-\max(0, t - t_e)/\tau_2}]`,
     :math:`h = \sigma((t - t_e) / \tau_1)`, decay times ``stretch_tau_s``. They give the network
     the shapes the max() correction assumes, at the reduced model's event times, which it
@@ -331,7 +353,7 @@ def event_features(x: torch.Tensor, context: torch.Tensor, spec: ArchSpec) -> to
     present = (sk > 0).to(x.dtype)
     span = torch.clamp(tb - tr, min=1e-5)
     tau = [v / spec.t_max_s for v in spec.event_tau_s]
-    feats = _tape_terms(t, s, sk, tr, tb, span, tau, present)
+    feats = _tape_terms(t, s, sk, tr, tb, span, tau, present, spec.wave_delay_s / spec.t_max_s)
     if spec.n_context == 19:
         feats += _stretch_terms(t, ctx[:, 18:19], [v / spec.t_max_s for v in spec.stretch_tau_s])
     return torch.cat(feats, dim=1)
@@ -504,14 +526,15 @@ class BoundNet:
                     # (s_k, t_reach, t_break, span): the same values event_features computes
                     span = torch.clamp(t_k[:, 2] - t_k[:, 1], min=1e-5)
                     self.tapes = torch.stack([t_k[:, 0], t_k[:, 1], t_k[:, 2], span], dim=0).contiguous()
-                for j in range(4):
+                for j in range(n_tape_terms(spec)):
                     cols += [n_base + 6 * j + k for k in idx]
                 if spec.n_context == 19:
                     self.stretch_t = ctx[18:19].clone()
-                    cols += [n_base + 24 + i for i in range(3)]
+                    cols += [n_base + 6 * n_tape_terms(spec) + i for i in range(3)]
             n_ev = n_event_features(spec)
             cols += [n_base + n_ev + i for i in range(spec.n_state)]
             self.tau = [v / spec.t_max_s for v in spec.event_tau_s]
+            self.delay = spec.wave_delay_s / spec.t_max_s
             self.stretch_tau = [v / spec.t_max_s for v in spec.stretch_tau_s]
             self.W_proj = W[:, cols].T.contiguous()
             self.b_proj = net.context_bias(ctx).detach().clone()
@@ -553,7 +576,7 @@ class BoundNet:
             t = x[:, :1]
             if self.tapes is not None:
                 sk, tr, tb, span = self.tapes
-                parts += _tape_terms(t, x[:, 1:2], sk, tr, tb, span, self.tau)
+                parts += _tape_terms(t, x[:, 1:2], sk, tr, tb, span, self.tau, delay=self.delay)
             if self.stretch_t is not None:
                 parts += _stretch_terms(t, self.stretch_t, self.stretch_tau)
         if state is not None:

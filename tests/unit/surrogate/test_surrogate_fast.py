@@ -165,3 +165,26 @@ def test_initial_condition_on_tension_is_exact():
         late = x[100:].clone()
         late[:, 0] = 0.5  # 0.75 s: the factor is 1 to float32 rounding
         assert torch.allclose(net(late, ctx)[:, 1], plain.eval()(late, ctx)[:, 1], rtol=1e-6, atol=0)
+
+
+@pytest.mark.parametrize("n_tapes", [0, 2, 6])
+def test_retarded_event_features_exact_and_delayed(n_tapes):
+    """wave_delay_s: the two extra features per tape are the masked ones at t - (s - s_k) L / c."""
+    from chuteline.surrogate.network import event_features, n_event_features
+
+    rng = np.random.default_rng(10 + n_tapes)
+    delay_s = 0.01
+    net = build(arch_preset("cpu", width=32, n_blocks=2, n_frequencies=16, wave_delay_s=delay_s), seed=7).eval()
+    assert n_event_features(net.spec) == 6 * 6 + 3
+    ctx = _context(n_tapes, net.spec.n_context, rng)
+    x = torch.from_numpy(rng.uniform(0.0, 1.0, (400, 8)).astype(np.float32))
+    with torch.inference_mode():
+        assert _rel(BoundNet(net, ctx, chunk=64)(x), net(x, ctx)) < TOL
+        if n_tapes:
+            s_k = float(ctx[0])
+            pts = torch.tensor([[0.3, s_k + 0.5]], dtype=torch.float32)
+            late = event_features(pts, ctx, net.spec)
+            dt = 0.5 * delay_s / net.spec.t_max_s
+            early = event_features(pts - torch.tensor([[dt, 0.0]]), ctx, net.spec)
+            # slot 0: masked terms are columns 2*6, 3*6; their retarded copies 4*6, 5*6
+            assert torch.allclose(late[0, [24, 30]], early[0, [12, 18]], atol=1e-6)

@@ -138,11 +138,12 @@ def report(
 
 
 # the surrogate's commands (torch is imported only when one runs)
-from chuteline.surrogate.cli import evaluate_cmd, query_cmd, train_cmd  # noqa: E402
+from chuteline.surrogate.cli import evaluate_cmd, field_cmd, query_cmd, train_cmd  # noqa: E402
 
 app.command("train", help="Train the surrogate on solver fields (resumable, seeded).")(train_cmd)
 app.command("query", help="Ask a trained surrogate for alpha, tension_N and v_y at (t, s).")(query_cmd)
 app.command("evaluate", help="Held-out accuracy of a surrogate (the paper's Table 4 metrics).")(evaluate_cmd)
+app.command("field", help="Write a surrogate's field T(t, s), alpha, v_y to netCDF.")(field_cmd)
 
 # sweeps, Monte Carlo and calibration (dask is imported only when a sweep runs)
 from chuteline.sweep.cli import calibrate_cmd, sweep_cmd  # noqa: E402

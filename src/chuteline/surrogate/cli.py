@@ -136,6 +136,71 @@ def query_cmd(
     print(json.dumps(out))
 
 
+def field_cmd(
+    model_dir: Annotated[str, typer.Argument(help="model directory, or the name of a shipped model (cpu)")],
+    config: Annotated[str, typer.Option("--config", help="preset name, YAML file or summary.json")],
+    out: Annotated[Path, typer.Option("--out", help="netCDF file to write (dims time, s)")],
+    set_: Annotated[list[str] | None, typer.Option("--set", help="override a parameter: dotted.path=value")] = None,
+    dt_ms: Annotated[float, typer.Option("--dt-ms", help="time step of the grid, ms (0.01 to 100)")] = 1.0,
+    n_s: Annotated[
+        int | None, typer.Option("--n-s", help="points along the line, 2 to 10000 (default: the training nodes)")
+    ] = None,
+    allow_extrapolation: Annotated[
+        bool, typer.Option(help="answer outside the trained range (with a warning)")
+    ] = False,
+    correction: Annotated[
+        bool, typer.Option(help="apply the paper's max() correction of eq. 18 (off: see docs/SURROGATE.md)")
+    ] = False,
+) -> None:
+    """Write the surrogate's field T, alpha, v_y on a (t, s) grid to netCDF, laid out as a solver's fields.nc."""
+    _need_torch()
+    import os
+    import tempfile
+
+    import numpy as np
+
+    from chuteline.config import load_config
+    from chuteline.io import write_netcdf
+    from chuteline.surrogate.query import Surrogate
+
+    try:
+        if out.suffix != ".nc":
+            raise ChutelineError(f"--out {out}: give a .nc file name")
+        if not 0.01 <= dt_ms <= 100.0:
+            raise ChutelineError(f"--dt-ms = {dt_ms:g}: must be in [0.01, 100] ms")
+        if n_s is not None and not 2 <= n_s <= 10000:
+            raise ChutelineError(f"--n-s = {n_s}: must be in [2, 10000]")
+        cfg = load_config(config, set_ or [])
+        sur = Surrogate.load(model_dir)
+        t = np.arange(0.0, sur.t_max_s + 1e-9, dt_ms * 1e-3)
+        s = None if n_s is None else np.linspace(0.0, 1.0, n_s)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            ds = sur.field(cfg, t, s, correction=correction, allow_extrapolation=allow_extrapolation)
+        for w in caught:
+            print(f"warning: {w.message}", file=sys.stderr)
+        try:
+            out.resolve().parent.mkdir(parents=True, exist_ok=True)
+            fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", suffix=".tmp", dir=out.resolve().parent)
+            os.close(fd)
+        except OSError as err:
+            raise ChutelineError(f"--out {out}: cannot write there ({err.strerror})") from None
+        try:
+            write_netcdf(ds, Path(tmp))
+            os.replace(tmp, out)
+        finally:
+            if os.path.exists(tmp):
+                os.remove(tmp)
+    except ChutelineError as e:
+        _fail(str(e))
+    T = ds["tension_N"].values
+    it, js = np.unravel_index(int(np.argmax(T)), T.shape)
+    print(
+        f"wrote {out}: {T.shape[0]} times x {T.shape[1]} points; largest tension {T[it, js]:.0f} N "
+        f"at t = {float(ds['time'][it]):.3f} s, s = {float(ds['s'][js]):.3f}"
+    )
+
+
 def evaluate_cmd(
     model_dir: Annotated[str, typer.Argument(help="model directory, or the name of a shipped model (cpu)")],
     out: Annotated[
@@ -150,7 +215,6 @@ def evaluate_cmd(
         int | None,
         typer.Option(
             "--max-configs",
-            min=1,
             help="evaluate a subset: the G1 layout and the first N-1 other held-out configurations",
         ),
     ] = None,
@@ -161,6 +225,8 @@ def evaluate_cmd(
     from chuteline.surrogate.query import pretrained_dir, resolve_model_dir
 
     try:
+        if max_configs is not None and max_configs < 1:
+            raise ChutelineError(f"--max-configs = {max_configs}: must be at least 1")
         d = resolve_model_dir(model_dir)
         if out is None and (not _writable(d) or d.resolve().parent == pretrained_dir("x").resolve().parent):
             out = Path("evaluation-" + d.name)  # never write into the installed package

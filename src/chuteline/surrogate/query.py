@@ -326,3 +326,49 @@ class Surrogate:
         """:meth:`predict` on the grid t x s; arrays of shape (len(t), len(s))."""
         tt, ss = np.meshgrid(np.asarray(t, float), np.asarray(s, float), indexing="ij")
         return self.predict(config, tt, ss, **kw)
+
+    def field(
+        self,
+        config: Config,
+        t_s: Any = None,
+        s: Any = None,
+        *,
+        correction: bool = False,
+        allow_extrapolation: bool = False,
+    ) -> Any:
+        """The surrogate's field on a grid, as the lumped model's ``fields`` Dataset is laid out.
+
+        An ``xarray.Dataset`` with dims (time, s) and variables ``tension_N`` (bundle, N),
+        ``alpha`` (1) and ``v_y`` (m/s, y up), units in the attributes. ``t_s`` defaults to
+        0 ... T_max every 1 ms (the training fields' output step) and ``s`` to the training
+        line's nodes (0 payload, 1 pilot chute), so the result can be set beside a solver's
+        ``fields.nc``. The same range checks as :meth:`predict`.
+        """
+        import xarray as xr
+
+        t = np.arange(0.0, self.t_max_s + 5e-7, 1e-3) if t_s is None else np.asarray(t_s, dtype=float).ravel()
+        if s is None:
+            n = self.meta.get("data", {}).get("n_nodes") or self.base.get("lumped", {}).get("n_nodes") or 101
+            s = np.linspace(0.0, 1.0, int(n))
+        s = np.asarray(s, dtype=float).ravel()
+        p = self.predict_grid(config, t, s, correction=correction, allow_extrapolation=allow_extrapolation)
+        what = "surrogate" + (" with the max() correction of eq. 18" if correction and config.tapes.count else "")
+        dv = {
+            "tension_N": (("time", "s"), p["tension_N"], {"units": "N", "long_name": f"bundle tension ({what})"}),
+            "alpha": (("time", "s"), p["alpha"], {"units": "1", "long_name": "deployment: 0 stowed, 1 deployed"}),
+            "v_y": (("time", "s"), p["v_y_m_s"], {"units": "m/s", "long_name": "velocity, y (up)"}),
+        }
+        coords = {
+            "time": ("time", t, {"units": "s", "long_name": "time"}),
+            "s": ("s", s, {"units": "1", "long_name": "normalised arc length, 0 payload, 1 pilot chute"}),
+        }
+        attrs = {
+            "model": "surrogate",
+            "title": "chuteline neural surrogate field",
+            "arch": str(self.meta["arch"]["name"]),
+            "features": str(self.features.kind),
+            "model_dir": str(self.model_dir) if self.model_dir is not None else "",
+            "config_name": config.name,
+            "correction": int(bool(correction and config.tapes.count)),
+        }
+        return xr.Dataset(dv, coords=coords, attrs=attrs)

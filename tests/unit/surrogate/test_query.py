@@ -86,3 +86,16 @@ def test_too_many_tapes_and_bad_s_are_refused(sur):
         sur.predict(cfg, 0.5, 0.5, events=_ev(cfg))
     with pytest.raises(ChutelineError, match=r"s = .* outside \[0, 1\]"):
         sur.predict(_cfg(), 0.5, 1.2)
+
+
+def test_field_dataset_is_the_grid_prediction(sur):
+    cfg = _cfg([5.0, 12.0], [1500.0, 1200.0])
+    ds = sur.field(cfg, np.linspace(0, 1.2, 7), np.linspace(0, 1, 5))
+    p = sur.predict_grid(cfg, np.linspace(0, 1.2, 7), np.linspace(0, 1, 5))
+    assert np.array_equal(ds["tension_N"].values, p["tension_N"])
+    assert np.array_equal(ds["v_y"].values, p["v_y_m_s"]) and np.array_equal(ds["alpha"].values, p["alpha"])
+    assert ds["time"].attrs["units"] == "s" and ds["tension_N"].attrs["units"] == "N"
+    full = sur.field(cfg)  # 1 ms over the trained time range, the training line's nodes
+    assert full.sizes["time"] == 1201 and full["time"].values[-1] == pytest.approx(1.2)
+    with pytest.raises(ChutelineError, match="outside the trained range"):
+        sur.field(cfg, [2.0], [0.5])

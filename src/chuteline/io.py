@@ -10,13 +10,36 @@ import json
 import os
 import shutil
 import tempfile
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 import xarray as xr
 
 from chuteline.errors import ChutelineError
 from chuteline.results import SimulationResult
+
+
+@contextmanager
+def atomic_path(target: str | Path) -> Iterator[Path]:
+    """A temporary file beside ``target`` that replaces it (``os.replace``) when the block succeeds.
+
+    The parent folder is made if missing; on an error the temporary file is removed and
+    ``target`` is left as it was.
+    """
+    target = Path(target)
+    try:
+        target.resolve().parent.mkdir(parents=True, exist_ok=True)
+        fd, name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.resolve().parent)
+        os.close(fd)
+    except OSError as err:
+        raise ChutelineError(f"--out {target}: cannot write there ({err.strerror})") from None
+    tmp = Path(name)
+    try:
+        yield tmp
+        os.replace(tmp, target)
+    finally:
+        tmp.unlink(missing_ok=True)
 
 
 class OutputDir:

@@ -58,8 +58,6 @@ from __future__ import annotations
 
 import json
 import math
-import os
-import tempfile
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -72,6 +70,7 @@ from scipy.optimize import differential_evolution
 
 from chuteline.config import Config, apply_overrides, config_from_dict, load_raw
 from chuteline.errors import ChutelineError, ConfigError
+from chuteline.io import atomic_path
 from chuteline.models import MODELS, simulate
 from chuteline.models.reduced import simulate_reduced
 from chuteline.results import finite_json
@@ -714,14 +713,8 @@ def markdown_table(result: dict[str, Any]) -> str:
 
 
 def _atomic_write(path: Path, text: str) -> None:
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w") as f:
-            f.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    with atomic_path(path) as tmp:
+        tmp.write_text(text)
 
 
 def write_optimize(result: dict[str, Any], folder: Path) -> None:

@@ -154,13 +154,10 @@ def field_cmd(
 ) -> None:
     """Write the surrogate's field T, alpha, v_y on a (t, s) grid to netCDF, laid out as a solver's fields.nc."""
     _need_torch()
-    import os
-    import tempfile
-
     import numpy as np
 
     from chuteline.config import load_config
-    from chuteline.io import write_netcdf
+    from chuteline.io import atomic_path, write_netcdf
     from chuteline.surrogate.query import Surrogate
 
     try:
@@ -179,18 +176,8 @@ def field_cmd(
             ds = sur.field(cfg, t, s, correction=correction, allow_extrapolation=allow_extrapolation)
         for w in caught:
             print(f"warning: {w.message}", file=sys.stderr)
-        try:
-            out.resolve().parent.mkdir(parents=True, exist_ok=True)
-            fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", suffix=".tmp", dir=out.resolve().parent)
-            os.close(fd)
-        except OSError as err:
-            raise ChutelineError(f"--out {out}: cannot write there ({err.strerror})") from None
-        try:
-            write_netcdf(ds, Path(tmp))
-            os.replace(tmp, out)
-        finally:
-            if os.path.exists(tmp):
-                os.remove(tmp)
+        with atomic_path(out) as tmp:
+            write_netcdf(ds, tmp)
     except ChutelineError as e:
         _fail(str(e))
     T = ds["tension_N"].values

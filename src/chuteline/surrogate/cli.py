@@ -36,6 +36,16 @@ def _need_torch() -> None:
         _fail("the surrogate needs torch and safetensors: pip install 'chuteline[surrogate]'")
 
 
+def _warnings_to_stderr(ask: Any) -> Any:
+    """Call ``ask()`` and print each warning it raised (extrapolation) as one stderr line."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        answer = ask()
+    for w in caught:
+        print(f"warning: {w.message}", file=sys.stderr)
+    return answer
+
+
 def train_cmd(
     arch: Annotated[str, typer.Option("--arch", help="architecture preset: cpu, cpu-fast, paper-a or paper-b")] = "cpu",
     out: Annotated[Path, typer.Option("--out", help="model directory (weights, model.json, checkpoints, data)")] = Path(
@@ -120,11 +130,9 @@ def query_cmd(
             raise ChutelineError(f"--t and --s: {len(t)} times for {len(s)} positions (give as many, or one)")
         cfg = load_config(config, set_ or [])
         sur = Surrogate.load(model_dir)
-        with warnings.catch_warnings(record=True) as caught:
-            warnings.simplefilter("always")
-            p = sur.predict(cfg, t, s, correction=correction, allow_extrapolation=allow_extrapolation)
-        for w in caught:
-            print(f"warning: {w.message}", file=sys.stderr)
+        p = _warnings_to_stderr(
+            lambda: sur.predict(cfg, t, s, correction=correction, allow_extrapolation=allow_extrapolation)
+        )
     except ChutelineError as e:
         _fail(str(e))
     keys = ("alpha", "tension_N", "v_y_m_s")
@@ -171,11 +179,9 @@ def field_cmd(
         sur = Surrogate.load(model_dir)
         t = np.arange(0.0, sur.t_max_s + 1e-9, dt_ms * 1e-3)
         s = None if n_s is None else np.linspace(0.0, 1.0, n_s)
-        with warnings.catch_warnings(record=True) as caught:
-            warnings.simplefilter("always")
-            ds = sur.field(cfg, t, s, correction=correction, allow_extrapolation=allow_extrapolation)
-        for w in caught:
-            print(f"warning: {w.message}", file=sys.stderr)
+        ds = _warnings_to_stderr(
+            lambda: sur.field(cfg, t, s, correction=correction, allow_extrapolation=allow_extrapolation)
+        )
         with atomic_path(out) as tmp:
             write_netcdf(ds, tmp)
     except ChutelineError as e:

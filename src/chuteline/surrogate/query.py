@@ -285,7 +285,7 @@ class Surrogate:
         T = out[:, 1]
         report: CorrectionReport | None = None
         if correction and config.tapes.count:
-            T, report = self.correct(config, tt.ravel(), ss.ravel(), T, events)
+            T, report = self._correct(config, tt.ravel(), ss.ravel(), T, events)  # context's events
         shape = tt.shape
         return {
             "alpha": out[:, 0].reshape(shape),
@@ -306,15 +306,20 @@ class Surrogate:
         """
         if self.features.n_state:
             events = self.reduced(config).events
-        elif events is None:
+        return self._correct(config, t_s, s, T_N, events)
+
+    def _correct(
+        self, config: Config, t_s: np.ndarray, s: np.ndarray, T_N: np.ndarray, events: TapeEvents | None
+    ) -> tuple[np.ndarray, CorrectionReport]:
+        """:meth:`correct` with the events already resolved (None: the reduced model's run)."""
+        if events is None:
             events = reduced_events(config)
         order = np.argsort(config.tapes.positions_m)
         s_t = np.atleast_1d(tape_s(np.asarray(config.tapes.positions_m)[order], config.lines.length_m))
         fb = np.asarray(config.tapes.break_strength_N, dtype=float)[order]
-        tt = np.asarray(t_s, dtype=float).ravel()
         return apply_correction(
             np.asarray(T_N, dtype=float).ravel(),
-            tt,
+            np.asarray(t_s, dtype=float).ravel(),
             np.asarray(s, dtype=float).ravel(),
             s_t,
             fb,

@@ -218,8 +218,6 @@ def evaluate_cmd(
     from chuteline.surrogate.query import pretrained_dir, resolve_model_dir
 
     try:
-        if max_configs is not None and max_configs < 1:
-            raise ChutelineError(f"--max-configs = {max_configs}: must be at least 1")
         d = resolve_model_dir(model_dir)
         if out is None and (not _writable(d) or d.resolve().parent == pretrained_dir("x").resolve().parent):
             out = Path("evaluation-" + d.name)  # never write into the installed package

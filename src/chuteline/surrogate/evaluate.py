@@ -296,6 +296,8 @@ def evaluate(
     """
     from chuteline.surrogate.query import Surrogate
 
+    if max_configs is not None and max_configs < 1:  # before anything is written
+        raise ChutelineError(f"--max-configs = {max_configs}: must be at least 1")
     sur = Surrogate.load(model_dir)
     model_path = sur.model_dir
     assert model_path is not None
@@ -304,11 +306,8 @@ def evaluate(
     spec = ds.DataSpec.from_dict(sur.meta["data"])
     split = sur.meta["split"]
     test = list(split["test"])
-    if max_configs is not None:
-        if max_configs < 1:
-            raise ChutelineError(f"max_configs = {max_configs}: must be at least 1")
-        if max_configs < len(test):
-            test = sorted([*test[: max_configs - 1], test[-1]])
+    if max_configs is not None and max_configs < len(test):
+        test = sorted([*test[: max_configs - 1], test[-1]])
     if data_dir is None:
         data_dir = out / "data"
     if records is None:

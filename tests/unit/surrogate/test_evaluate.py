@@ -85,5 +85,6 @@ def test_evaluate_subset_keeps_the_last_held_out_configuration(tiny_model, tmp_p
     res = evaluate(tiny_model.dir, tmp_path / "one", max_configs=1, **kw)
     assert [r["index"] for r in res["per_config"]] == [test[-1]]
     assert (res["n_held_out_evaluated"], res["n_held_out"]) == (1, len(test))
-    with pytest.raises(ChutelineError, match="max_configs = 0"):
+    with pytest.raises(ChutelineError, match="--max-configs = 0: must be at least 1"):
         evaluate(tiny_model.dir, tmp_path / "none", max_configs=0, **kw)
+    assert not (tmp_path / "none").exists()  # nothing written on bad input

@@ -108,6 +108,30 @@ def bench_network(name, net, context, batches, threads, compile_, rows, notes):
     _row(rows, name, "plain forward", "bf16 autocast", big, threads, _timeit(bf16))
 
 
+def _query_config(sur, cfg6):
+    """The model's own base configuration with paper-tapes6's tapes (presets may be recalibrated);
+    the base alone for a model without tapes."""
+    from chuteline.config import config_from_dict
+
+    if not sur.uses_tapes:
+        return config_from_dict(sur.base)
+    return config_from_dict({**sur.base, "name": "tapes6-on-model-base", "tapes": cfg6.to_dict()["tapes"]})
+
+
+def _bench_predict(label, sur, cfg, ev, threads, rows, bound=False):
+    """Surrogate.predict at batch 1 and 16384 (and the BoundNet alone with ``bound``)."""
+    fast = sur.bound(sur.context(cfg, ev)[0]) if bound else None
+    for b in (1, 16384):
+        t = np.random.default_rng(0).uniform(0, sur.t_max_s, b)
+        s = np.random.default_rng(1).uniform(0, 1, b)
+        if fast is not None:
+            x = torch.from_numpy(sur.inputs(cfg, t, s).astype(np.float32))
+            with torch.inference_mode():
+                _row(rows, label, "BoundNet (fast, exact)", "fp32", b, threads, _timeit(lambda x=x: fast(x)))
+        dt = _timeit(lambda t=t, s=s: sur.predict(cfg, t, s, events=ev))
+        _row(rows, label, "Surrogate.predict (checks, features, BoundNet)", "fp32", b, threads, dt)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--model", default=None, help="cpu model directory (default: shipped, else untrained)")
@@ -136,8 +160,7 @@ def main() -> None:
     src = a.model or (str(pretrained_dir("cpu")) if (pretrained_dir("cpu") / "model.json").is_file() else None)
     if src:
         sur = Surrogate.load(src)
-        # the model's own base configuration with paper-tapes6's tapes (presets may be recalibrated)
-        cfg = config_from_dict({**sur.base, "name": "tapes6-on-model-base", "tapes": cfg6.to_dict()["tapes"]})
+        cfg = _query_config(sur, cfg6)
         ev = reduced_events(cfg)
         cpu_net = sur.net
         ctx = torch.as_tensor(sur.context(cfg, ev)[0], dtype=torch.float32)
@@ -154,28 +177,12 @@ def main() -> None:
         bench_network(cpu_label, cpu_net, ctx, batches, threads, a.compile, rows, notes)
         bench_network("paper-a (untrained)", pa, None, batches, threads, a.compile, rows, notes)
         if sur is not None:
-            for b in (1, 16384):
-                t = np.random.default_rng(0).uniform(0, sur.t_max_s, b)
-                s = np.random.default_rng(1).uniform(0, 1, b)
-                dt = _timeit(lambda t=t, s=s: sur.predict(cfg, t, s, events=ev))
-                _row(rows, cpu_label, "Surrogate.predict (checks, features, BoundNet)", "fp32", b, threads, dt)
+            _bench_predict(cpu_label, sur, cfg, ev, threads, rows)
         for other in a.also:
             o = Surrogate.load(other)
-            o_cfg = config_from_dict(
-                {**o.base, "name": "tapes6-on-model-base", "tapes": cfg6.to_dict()["tapes"]} if o.uses_tapes else o.base
-            )
-            o_ev = reduced_events(o_cfg)
-            o_ctx = o.context(o_cfg, o_ev)[0]
+            o_cfg = _query_config(o, cfg6)
             label = f"{o.meta['arch']['name']} ({Path(other).name}, trained, {o.meta.get('n_parameters'):,} parameters)"
-            fast = o.bound(o_ctx)
-            for b in (1, 16384):
-                t = np.random.default_rng(0).uniform(0, o.t_max_s, b)
-                s = np.random.default_rng(1).uniform(0, 1, b)
-                x = torch.from_numpy(o.inputs(o_cfg, t, s).astype(np.float32))
-                with torch.inference_mode():
-                    _row(rows, label, "BoundNet (fast, exact)", "fp32", b, threads, _timeit(lambda f=fast, x=x: f(x)))
-                dt = _timeit(lambda t=t, s=s, o=o, c=o_cfg, e=o_ev: o.predict(c, t, s, events=e))
-                _row(rows, label, "Surrogate.predict (checks, features, BoundNet)", "fp32", b, threads, dt)
+            _bench_predict(label, o, o_cfg, reduced_events(o_cfg), threads, rows, bound=True)
     torch.set_num_threads(a.threads[0])
 
     # the solvers

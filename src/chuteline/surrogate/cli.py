@@ -101,7 +101,7 @@ def train_cmd(
     v = res["val"]
     print(
         f"trained {arch} ({res['params']:,} parameters, {res['steps']} steps, "
-        f"{res['seconds']:.0f} s this session): validation RMS T {v['val_rms_T_N']:.1f} N, "
+        f"{res['seconds']:.0f} s in this run): validation RMS T {v['val_rms_T_N']:.1f} N, "
         f"alpha {v['val_rms_alpha']:.4f}, v_y {v['val_rms_v_m_s']:.3f} m/s"
     )
     print(f"wrote {out}/")

@@ -283,7 +283,7 @@ def train(
 
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
-    if step == 0 and not history:  # the untrained network, for the record (and the tests)
+    if step == 0 and not history:  # the untrained network: the start of the learning curve
         net.eval()
         history.append({"step": 0, **_val_metrics(net, val_pts, spec, loss)})
     t0 = time.perf_counter()
@@ -358,7 +358,7 @@ def train(
         "data": data.to_dict(),
         "split": split,
         "loss": loss.to_dict(),
-        "training": {**tspec.to_dict(), "seconds_last_session": seconds, "torch": torch.__version__},
+        "training": {**tspec.to_dict(), "seconds_last_run": seconds, "torch": torch.__version__},
         "n_parameters": count_parameters(net),
         "val": val,
     }

@@ -196,8 +196,8 @@ def main() -> None:
     res = simulate_lumped(cfg)
     t_red = _timeit(lambda: simulate_reduced(cfg, record=False), min_time=1.0)
     f = res.fields
-    grid = (f["time"].values, f["s"].values)
-    vals = np.stack([f["tension_N"].values, f["alpha"].values, f["v_y"].values], axis=-1)
+    grid = (f["time"].values, f["s_norm"].values)
+    vals = np.stack([f["tension_N"].values, f["alpha"].values, f["v_y_m_s"].values], axis=-1)
     rgi = RegularGridInterpolator(grid, vals, method="linear")
     for b in (1, 1024, 65536):
         pts = np.column_stack([np.random.default_rng(2).uniform(0, grid[0][-1], b), np.random.default_rng(3).random(b)])

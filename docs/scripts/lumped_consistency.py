@@ -54,7 +54,7 @@ def main() -> None:
             )
         fr = lum.fields.sel(time=s.extraction_time_s - 0.002, method="nearest")
         dep = fr["alpha"].values > 0
-        sp = np.hypot(fr["v_x"].values, fr["v_y"].values)[dep]
+        sp = np.hypot(fr["v_x_m_s"].values, fr["v_y_m_s"].values)[dep]
         print(
             f"  2 ms before stretch: mean tension of the deployed line {fr['tension_N'].values[dep].mean():.0f} N, "
             f"node speeds spread over {sp.max() - sp.min():.1f} m/s; last break {s.tapes[-1].t_break_s:.3f} s, "
@@ -66,7 +66,7 @@ def main() -> None:
     for label, lum in runs:
         ex = lum.summary.extra
         print(
-            f"{label}: largest dT/dt {ex['max_dT_dt_N_s'] / 1e6:.2f} MN/s at s = {ex['max_dT_dt_s']:.2f}, "
+            f"{label}: largest dT/dt {ex['max_dT_dt_N_per_s'] / 1e6:.2f} MN/s at s = {ex['max_dT_dt_s_norm']:.2f}, "
             f"t = {ex['max_dT_dt_time_s']:.3f} s (stretch {lum.summary.extraction_time_s:.3f} s)"
         )
     print()

@@ -51,7 +51,7 @@ def main() -> None:
             s = run(preset, n, safety)
             print(
                 f"| {preset} | {n} | {safety:g} | {s.extraction_time_s:.4f} | {s.straightening_dv_m_s:.3f} | "
-                f"{s.snatch_load_N:.0f} | {s.peak_inflation_tension_N:.0f} | {s.extra['max_dT_dt_N_s'] / 1e6:.2f} |"
+                f"{s.snatch_load_N:.0f} | {s.peak_inflation_tension_N:.0f} | {s.extra['max_dT_dt_N_per_s'] / 1e6:.2f} |"
             )
 
 

@@ -147,10 +147,10 @@ def _table6(d: _Doc, P: dict, studies: dict, models: list[str], figdir: Path) ->
                     _f(None if stag else r.extraction_time_s),
                     _rel(None if stag else r.extraction_time_s, None if p.get("stagnated") else p["t_extract_s"]),
                     _f(p["dv_m_s"], 2),
-                    _f(None if stag else r.dv_m_s, 2),
-                    _rel(None if stag else r.dv_m_s, None if p.get("stagnated") else p["dv_m_s"]),
+                    _f(None if stag else r.straightening_dv_m_s, 2),
+                    _rel(None if stag else r.straightening_dv_m_s, None if p.get("stagnated") else p["dv_m_s"]),
                     p["straightening_tension_N"],
-                    _f(r.straightening_tension_N, 0),
+                    _f(r.snatch_load_N, 0),
                     f"{p['broken']}/{p['total']}",
                     f"{int(r.tapes_broken)}/{int(r.tapes_total)}",
                     _f(p["substage_b_tape6_ms"], 2),
@@ -203,13 +203,13 @@ def _table6(d: _Doc, P: dict, studies: dict, models: list[str], figdir: Path) ->
         ok = t[~t.stagnated]
         trend = (
             "falls"
-            if ok.straightening_tension_N.is_monotonic_decreasing
-            else ("rises" if ok.straightening_tension_N.is_monotonic_increasing else "is not monotone")
+            if ok.snatch_load_N.is_monotonic_decreasing
+            else ("rises" if ok.snatch_load_N.is_monotonic_increasing else "is not monotone")
         )
         stag = t[t.stagnated]
         d(
             f"- {model}: the straightening tension {trend} with the strength "
-            f"({' / '.join(_f(v, 0) for v in ok.straightening_tension_N)} N); "
+            f"({' / '.join(_f(v, 0) for v in ok.snatch_load_N)} N); "
             + (
                 f"stagnation at {', '.join(f'{f:.0f}' for f in stag.break_strength_N)} N with "
                 f"{', '.join(str(int(b)) for b in stag.tapes_broken)} of 6 broken."
@@ -360,7 +360,7 @@ def _tape_count(d: _Doc, P: dict, studies: dict, models: list[str], figdir: Path
                 model,
                 "largest loading rate dT/dt, no tapes / with tapes [N/s]",
                 "largest at tape breaks",
-                f"{_f(f['max_loading_rate_no_tapes_N_s'], 0)} / {_f(f['max_loading_rate_with_tapes_N_s'], 0)}",
+                f"{_f(f['max_loading_rate_no_tapes_N_per_s'], 0)} / {_f(f['max_loading_rate_with_tapes_N_per_s'], 0)}",
                 "-",
             ],
         ]
@@ -437,7 +437,7 @@ def _particles(d: _Doc, P: dict, models: list[str], figdir: Path, console: Conso
                 model,
                 "largest dT/dt at the bends / elsewhere, no tapes [N/s]",
                 "largest at the bends",
-                f"{_f(f0['max_dT_dt_at_bends_N_s'], 0)} / {_f(f0['max_dT_dt_elsewhere_N_s'], 0)}",
+                f"{_f(f0['max_dT_dt_at_bends_N_per_s'], 0)} / {_f(f0['max_dT_dt_elsewhere_N_per_s'], 0)}",
                 "-",
             ],
         ]
@@ -455,7 +455,11 @@ def _particles(d: _Doc, P: dict, models: list[str], figdir: Path, console: Conso
                     "largest at tape breaks",
                     " / ".join(
                         _f(f1.get(k), 0)
-                        for k in ("max_dT_dt_at_tapes_N_s", "max_dT_dt_at_bends_N_s", "max_dT_dt_elsewhere_N_s")
+                        for k in (
+                            "max_dT_dt_at_tapes_N_per_s",
+                            "max_dT_dt_at_bends_N_per_s",
+                            "max_dT_dt_elsewhere_N_per_s",
+                        )
                     ),
                     "-",
                 ],

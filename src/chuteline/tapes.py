@@ -4,7 +4,7 @@ Conventions (MODEL.md section 1):
 
 - A tape's position is the distance along the line from the pilot-chute end, m: the extracted
   length at which it is reached. Its normalised arc length is ``s_tape = 1 - position / L``
-  (s = 0 at the payload); :func:`tape_s` is the one place that conversion is made.
+  (s = 0 at the payload); :func:`tape_s_norm` is the one place that conversion is made.
 - Break strengths are whole-bundle forces, N. A tape breaks when the bundle tension at it
   reaches its strength: ``T >= F_break`` (:func:`tape_breaks`). On contact the damper term
   jumps to c v_rel, so a tape already overloaded when it is reached breaks at once.
@@ -75,7 +75,7 @@ class Tapes(Params):
         return len(self.positions_m)
 
 
-def tape_s(position_m: float | np.ndarray, length_m: float) -> float | np.ndarray:
+def tape_s_norm(position_m: float | np.ndarray, length_m: float) -> float | np.ndarray:
     """Normalised arc length of a tape, s = 1 - position / L (s = 0 at the payload end)."""
     return (
         1.0 - np.asarray(position_m, dtype=float) / length_m

@@ -53,7 +53,7 @@ def test_lumped_snatch_matches_the_continuous_line(preset):
     cfg = load_config(preset)
     lum = simulate(cfg, "lumped")
     s = lum.summary
-    v_pc = float(lum.timeseries["v_pilot_chute_m_s"].sel(time=s.extraction_time_s, method="nearest"))
+    v_pc = float(lum.timeseries["pilot_chute_v_along_path_m_s"].sel(time=s.extraction_time_s, method="nearest"))
     exact = config_snatch_peak_N(
         cfg, s.straightening_dv_m_s, T0_N=cfg.pack.friction_N, drogue_airspeed_m_s=v_pc, n_per_transit=500
     )

@@ -31,10 +31,10 @@ def test_simulate_reduced_writes_outputs(tmp_path):
     assert s["model"] == "reduced" and s["tapes_total"] == 6
     ds = xr.open_dataset(out / "timeseries.nc", engine="h5netcdf")
     for v in (
-        "x_payload_m",
-        "v_payload_m_s",
-        "x_pilot_chute_m",
-        "v_pilot_chute_m_s",
+        "payload_along_path_m",
+        "payload_v_along_path_m_s",
+        "pilot_chute_along_path_m",
+        "pilot_chute_v_along_path_m_s",
         "extracted_length_m",
         "tension_pilot_end_N",
         "tension_pack_mouth_N",

@@ -25,11 +25,11 @@ def test_shipped_field_and_query_agree(tmp_path):
     assert r.returncode == 0, r.stderr
     with xr.open_dataset(out, engine="h5netcdf") as ds:
         T = ds["tension_N"]
-        assert T.dims == ("time", "s") and T.attrs["units"] == "N"
+        assert T.dims == ("time", "s_norm") and T.attrs["units"] == "N"
         assert float(T.min()) >= 0.0 and 2000.0 < float(T.max()) < 5000.0  # the snatch is there
         it = int(np.argmin(np.abs(ds["time"].values - 1.1)))
-        js = int(np.argmin(np.abs(ds["s"].values - 0.5)))
-        t, s, T_grid = float(ds["time"][it]), float(ds["s"][js]), float(T[it, js])
+        js = int(np.argmin(np.abs(ds["s_norm"].values - 0.5)))
+        t, s, T_grid = float(ds["time"][it]), float(ds["s_norm"][js]), float(T[it, js])
     q = chuteline("query", "cpu", "--config", "paper-tapes6", "--t", f"{t!r}", "--s", f"{s!r}")
     assert q.returncode == 0, q.stderr
     assert json.loads(q.stdout)["tension_N"] == pytest.approx(T_grid, rel=1e-4, abs=1e-3)

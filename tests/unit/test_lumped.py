@@ -254,7 +254,7 @@ def test_strong_tape_keeps_its_node_and_stagnates():
     assert s.stagnated and s.stagnation_time_s is not None and s.stagnation_time_s >= e.t_reach_s
     assert s.extraction_time_s is None and s.straightening_dv_m_s is None and s.snatch_load_N is None
     # the tape's node and everything below it never left the pack
-    j = LM.tape_nodes(cfg, res.fields.sizes["s"])[0]
+    j = LM.tape_nodes(cfg, res.fields.sizes["s_norm"])[0]
     assert np.all(res.fields["alpha"].values[:, : j + 1] == 0.0)
     assert e.peak_tension_N < 1.0e6
     # same verdict as the reduced model
@@ -267,9 +267,9 @@ def test_summary_keys_fields_and_units(tapes6_short):
     assert set(red.summary_dict()) - {"release_loss_J", "stages"} <= set(res.summary_dict())
     assert set(red.timeseries.data_vars) - {"stage"} <= set(res.timeseries.data_vars)
     f = res.fields
-    assert f["tension_N"].dims == ("time", "s")
-    assert f["s"].values[0] == 0.0 and f["s"].values[-1] == 1.0
-    for name in ("tension_N", "alpha", "v_x", "v_y", "x", "y", "dT_dt"):
+    assert f["tension_N"].dims == ("time", "s_norm")
+    assert f["s_norm"].values[0] == 0.0 and f["s_norm"].values[-1] == 1.0
+    for name in ("tension_N", "alpha", "v_x_m_s", "v_y_m_s", "x_m", "y_m", "dT_dt_N_per_s"):
         assert "units" in f[name].attrs
     for name in res.timeseries.data_vars:
         assert "units" in res.timeseries[name].attrs
@@ -279,7 +279,7 @@ def test_summary_keys_fields_and_units(tapes6_short):
     s = res.summary
     assert s.tapes_broken == 6 and not s.stagnated
     assert s.snatch_load_N >= max(s.snatch_load_payload_end_N, s.snatch_load_pilot_end_N)
-    assert {"max_dT_dt_N_s", "max_dT_dt_s", "max_dT_dt_time_s"} <= set(s.extra)
+    assert {"max_dT_dt_N_per_s", "max_dT_dt_s_norm", "max_dT_dt_time_s"} <= set(s.extra)
     # the tapes break in order, each after it was reached
     times = [(e.t_reach_s, e.t_break_s) for e in s.tapes]
     assert all(r <= b for r, b in times)

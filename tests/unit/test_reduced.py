@@ -34,9 +34,9 @@ def test_free_fall_without_drag_friction_or_tapes():
     ts = r.timeseries
     t = ts.time.values
     g, v0 = c.flight.g_m_s2, c.flight.v0_m_s
-    np.testing.assert_allclose(ts.v_payload_m_s, v0 + g * t, rtol=1e-10)
-    np.testing.assert_allclose(ts.v_pilot_chute_m_s, v0 + g * t, rtol=1e-10)
-    np.testing.assert_allclose(ts.x_payload_m, v0 * t + 0.5 * g * t**2, rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(ts.payload_v_along_path_m_s, v0 + g * t, rtol=1e-10)
+    np.testing.assert_allclose(ts.pilot_chute_v_along_path_m_s, v0 + g * t, rtol=1e-10)
+    np.testing.assert_allclose(ts.payload_along_path_m, v0 * t + 0.5 * g * t**2, rtol=1e-9, atol=1e-9)
     assert r.summary.extraction_time_s is None  # nothing pulls the line out
     assert np.all(ts.extracted_length_m.values < 1e-9)
 
@@ -277,7 +277,7 @@ def test_impedance_contact_breaks_a_tape_the_damper_contact_does_not():
     # v_rel at contact, from the run without the tape reaching its strength
     r = simulate_reduced(base)
     ts = r.timeseries.sel(time=t_reach, method="nearest")
-    v_rel = float(ts.v_payload_m_s - ts.v_pilot_chute_m_s)
+    v_rel = float(ts.payload_v_along_path_m_s - ts.pilot_chute_v_along_path_m_s)
     z = math.sqrt(axial_stiffness_N(base.lines) * mass_per_length_kg_m(base.lines))
     contact = base.pack.friction_N + z * v_rel
     fb = 0.97 * contact  # above the damper's jump c v_rel (< 1 N), below the impact load

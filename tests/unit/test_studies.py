@@ -41,7 +41,7 @@ def test_pulses_and_mean_on_a_known_signal():
     area = (1000 + 600) * 0.005 * np.sqrt(2 * np.pi)
     assert m.mean_tension_N == pytest.approx(base + area / 0.9, rel=1e-4)
     # largest loading rate: a Gaussian's steepest rise is A / (sigma sqrt(e)) at t0 - sigma
-    assert m.max_loading_rate_N_s == pytest.approx(1000 / (0.005 * np.sqrt(np.e)), rel=1e-3)
+    assert m.max_loading_rate_N_per_s == pytest.approx(1000 / (0.005 * np.sqrt(np.e)), rel=1e-3)
     assert m.max_loading_rate_time_s == pytest.approx(0.295, abs=2e-4)
 
 
@@ -93,10 +93,10 @@ def test_tape_strength_study_reduced():
 
 def test_fold_bends_lie_in_the_folded_part(tapes6):
     from chuteline.stowage import fold_layout
-    from chuteline.studies.particles import fold_bend_s
+    from chuteline.studies.particles import fold_bend_s_norm
 
     st = tapes6.pack.stowage
-    b = fold_bend_s(tapes6)
+    b = fold_bend_s_norm(tapes6)
     lay = fold_layout(tapes6.lines.length_m, st.folded_s_start, st.folded_s_end, st.fold_height_m, st.fold_spacing_m)
     assert len(b) == lay.n_bights
     assert np.all((b > st.folded_s_start) & (b < st.folded_s_end))
@@ -124,4 +124,4 @@ def test_particles_study_lumped():
         res.results[1].summary.snatch_load_N, rel=0.05
     )
     f = res.findings["tapes"]
-    assert f["max_dT_dt_at_tapes_N_s"] is not None and f["nearest_tape_peak_time_s"] > 0
+    assert f["max_dT_dt_at_tapes_N_per_s"] is not None and f["nearest_tape_peak_time_s"] > 0

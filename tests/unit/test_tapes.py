@@ -5,13 +5,13 @@ from __future__ import annotations
 import pytest
 from pydantic import ValidationError
 
-from chuteline.tapes import Tapes, evenly_spaced_positions_m, tape_breaks, tape_s
+from chuteline.tapes import Tapes, evenly_spaced_positions_m, tape_breaks, tape_s_norm
 
 
 def test_tape_s_convention():
-    assert tape_s(0.0, 24.0) == 1.0  # reached first: at the pilot-chute end
-    assert tape_s(24.0, 24.0) == 0.0
-    assert tape_s(6.0, 24.0) == pytest.approx(0.75)
+    assert tape_s_norm(0.0, 24.0) == 1.0  # reached first: at the pilot-chute end
+    assert tape_s_norm(24.0, 24.0) == 0.0
+    assert tape_s_norm(6.0, 24.0) == pytest.approx(0.75)
 
 
 def test_evenly_spaced_is_g1_like():

@@ -72,12 +72,13 @@ from chuteline.line_bundle import (
     tangential_drag_factor_kg_m2,
 )
 from chuteline.models import _lumped_kernel as K
+from chuteline.naming import ARC_LONG_NAME
 from chuteline.pack import FRICTION_LAW_CODE
 from chuteline.pilot_chute import inflation_time_s, inflation_window_s
 from chuteline.results import SimulationResult, Summary, TapeEvent, strength_checks
 from chuteline.snatch import damping_ratio, paper_eq9_snatch_N, peak_total_force_N, reduced_mass_kg
 from chuteline.stowage import stowed_positions
-from chuteline.tapes import tape_s
+from chuteline.tapes import tape_s_norm
 
 #: Ramp of the deployment factor alpha after a node's release, s (output only; no force
 #: depends on alpha).
@@ -178,7 +179,7 @@ def segment_period_s(l_seg_m: float, EA_N: float, mu_kg_m: float) -> float:
 
 
 def tape_nodes(config: Config, n: int) -> list[int]:
-    """Node index of each tape: round(s_tape (n - 1)), s_tape from :func:`chuteline.tapes.tape_s`.
+    """Node index of each tape: round(s_tape (n - 1)), s_tape from :func:`chuteline.tapes.tape_s_norm`.
 
     Raises ConfigError (naming ``tapes.positions_m``) when a tape falls on the payload node,
     on the pilot-chute node, or on the same node as another tape.
@@ -187,7 +188,7 @@ def tape_nodes(config: Config, n: int) -> list[int]:
     l0 = L / (n - 1)
     out: list[int] = []
     for i, pos in enumerate(config.tapes.positions_m):
-        j = int(round(float(tape_s(pos, L)) * (n - 1)))
+        j = int(round(float(tape_s_norm(pos, L)) * (n - 1)))
         if j <= 0:
             raise ConfigError(
                 f"tapes.positions_m[{i}] = {pos} m falls on the payload node (node 0) of the "
@@ -396,10 +397,10 @@ def run_problem(prob: LumpedProblem) -> LumpedRun:
 # ---------------------------------------------------------------------- outputs
 
 _TS_UNITS = {
-    "x_payload_m": ("m", "payload position along the initial flight path"),
-    "v_payload_m_s": ("m/s", "payload velocity along the initial flight path"),
-    "x_pilot_chute_m": ("m", "pilot-chute position along the initial flight path"),
-    "v_pilot_chute_m_s": ("m/s", "pilot-chute velocity along the initial flight path"),
+    "payload_along_path_m": ("m", "payload position along the initial flight path"),
+    "payload_v_along_path_m_s": ("m/s", "payload velocity along the initial flight path"),
+    "pilot_chute_along_path_m": ("m", "pilot-chute position along the initial flight path"),
+    "pilot_chute_v_along_path_m_s": ("m/s", "pilot-chute velocity along the initial flight path"),
     "extracted_length_m": ("m", "extracted (paid-out, unstretched) line length"),
     "tension_pilot_end_N": ("N", "bundle tension at the pilot-chute end (last segment)"),
     "tension_pack_mouth_N": ("N", "bundle tension just outside the pack mouth (payload end after stretch)"),
@@ -421,10 +422,10 @@ def timeseries_dataset(run: LumpedRun) -> xr.Dataset:
     # along-path coordinates measured from the pilot chute's start, as the reduced model
     x_pc0 = prob.x0[-1] * ex + prob.y0[-1] * ey
     data = {
-        "x_payload_m": ts[:, K.TS_BX] * ex + ts[:, K.TS_BY] * ey - x_pc0,
-        "v_payload_m_s": ts[:, K.TS_BVX] * ex + ts[:, K.TS_BVY] * ey,
-        "x_pilot_chute_m": ts[:, K.TS_PX] * ex + ts[:, K.TS_PY] * ey - x_pc0,
-        "v_pilot_chute_m_s": ts[:, K.TS_PVX] * ex + ts[:, K.TS_PVY] * ey,
+        "payload_along_path_m": ts[:, K.TS_BX] * ex + ts[:, K.TS_BY] * ey - x_pc0,
+        "payload_v_along_path_m_s": ts[:, K.TS_BVX] * ex + ts[:, K.TS_BVY] * ey,
+        "pilot_chute_along_path_m": ts[:, K.TS_PX] * ex + ts[:, K.TS_PY] * ey - x_pc0,
+        "pilot_chute_v_along_path_m_s": ts[:, K.TS_PVX] * ex + ts[:, K.TS_PVY] * ey,
         "extracted_length_m": ts[:, K.TS_EXTR],
         "tension_pilot_end_N": ts[:, K.TS_TTOP],
         "tension_pack_mouth_N": ts[:, K.TS_TMOUTH],
@@ -465,7 +466,7 @@ def timeseries_dataset(run: LumpedRun) -> xr.Dataset:
 
 
 def fields_dataset(run: LumpedRun) -> xr.Dataset:
-    """The field (dims time, s): tension_N, alpha, v_x, v_y, x, y, dT_dt.
+    """The field (dims time, s_norm): tension_N, alpha, v_x_m_s, v_y_m_s, x_m, y_m, dT_dt_N_per_s.
 
     Node tension = mean of the two adjacent segments' tensions (the end segment's at the ends).
     dT_dt at t_k is (Tbar(t_k, t_k+1) - Tbar(t_k-1, t_k)) / dt_out, Tbar the mean of the node
@@ -483,20 +484,21 @@ def fields_dataset(run: LumpedRun) -> xr.Dataset:
     spec = {
         "tension_N": ("T", "N", "bundle tension at the node (mean of the adjacent segments)"),
         "alpha": ("alpha", "1", f"deployment: 0 stowed, ramps to 1 over {ALPHA_RAMP_S * 1e3:g} ms after release"),
-        "v_x": ("vx", "m/s", "velocity, x (horizontal)"),
-        "v_y": ("vy", "m/s", "velocity, y (up)"),
-        "x": ("x", "m", "position, x (horizontal, from the payload's start)"),
-        "y": ("y", "m", "position, y (up, from the payload's start)"),
+        "v_x_m_s": ("vx", "m/s", "velocity, x (horizontal)"),
+        "v_y_m_s": ("vy", "m/s", "velocity, y (up)"),
+        "x_m": ("x", "m", "position, x (horizontal, from the payload's start)"),
+        "y_m": ("y", "m", "position, y (up, from the payload's start)"),
     }
-    dv = {k: (("time", "s"), f[src][:nt], {"units": unit, "long_name": name}) for k, (src, unit, name) in spec.items()}
-    dv["dT_dt"] = (
-        ("time", "s"),
+    dims = ("time", "s_norm")
+    dv = {k: (dims, f[src][:nt], {"units": unit, "long_name": name}) for k, (src, unit, name) in spec.items()}
+    dv["dT_dt_N_per_s"] = (
+        dims,
         rate,
         {"units": "N/s", "long_name": f"tension rate, smoothed over {dtf * 1e3:.3g} ms (see docs/LUMPED_MODEL.md)"},
     )
     coords = {
         "time": ("time", run.t_field, {"units": "s", "long_name": "time"}),
-        "s": ("s", run.problem.s, {"units": "1", "long_name": "normalised arc length, 0 payload, 1 pilot chute"}),
+        "s_norm": ("s_norm", run.problem.s, {"units": "1", "long_name": ARC_LONG_NAME}),
     }
     return xr.Dataset(dv, coords=coords, attrs={"model": "lumped", "title": "chuteline lumped-mass line field"})
 
@@ -545,19 +547,19 @@ def _summary(run: LumpedRun, fields: xr.Dataset) -> Summary:
         extra["first_snatch_peak_N"] = float(res[K.R_SNATCH1])
         extra["first_snatch_peak_time_s"] = float(res[K.R_SNATCH1_T])
         extra["snatch_over_closed_form"] = float(res[K.R_SNATCH1]) / closed if closed else None
-        extra["snatch_location_s"] = float(prob.s[int(res[K.R_SNATCH_J])] + 0.5 * (prob.s[1] - prob.s[0]))
+        extra["snatch_location_s_norm"] = float(prob.s[int(res[K.R_SNATCH_J])] + 0.5 * (prob.s[1] - prob.s[0]))
     elif t_st is None and not stagnated:
         warns.append(
             f"the line did not stretch by solver.t_end_s = {cfg.solver.t_end_s} s and no tape holds "
             "it: extraction is stalled or slow (pack.friction_N against the pilot-chute drag)"
         )
     # largest loading rate in the field
-    rate = fields["dT_dt"].values
+    rate = fields["dT_dt_N_per_s"].values
     if np.isfinite(rate).any():
         q = int(np.nanargmax(rate))
         it, js = np.unravel_index(q, rate.shape)
-        extra["max_dT_dt_N_s"] = float(rate[it, js])
-        extra["max_dT_dt_s"] = float(prob.s[js])
+        extra["max_dT_dt_N_per_s"] = float(rate[it, js])
+        extra["max_dT_dt_s_norm"] = float(prob.s[js])
         extra["max_dT_dt_time_s"] = float(fields["time"].values[it])
     t_max = float(res[K.R_TMAX])
     t_line, strain, margin, w2 = strength_checks(cfg, t_max)
@@ -568,7 +570,7 @@ def _summary(run: LumpedRun, fields: xr.Dataset) -> Summary:
             "dt_s": prob.dt_s,
             "dt_limit_s": prob.dt_limit_s,
             "max_tension_time_s": float(res[K.R_TMAX_T]),
-            "max_tension_s": float(prob.s[int(res[K.R_TMAX_J])] + 0.5 * (prob.s[1] - prob.s[0])),
+            "max_tension_s_norm": float(prob.s[int(res[K.R_TMAX_J])] + 0.5 * (prob.s[1] - prob.s[0])),
         }
     )
     ts = run.ts[~np.isnan(run.ts[:, K.TS_T])]
@@ -634,7 +636,7 @@ def simulate_lumped(config: Config, *, record: bool = True) -> SimulationResult:
     SimulationResult
         Summary (the reduced model's keys, events from the field, plus ``extra``: the largest
         dT/dt with its s and time, the first snatch peak, step, budgets), the time series
-        (dim time) and the field (dims time, s).
+        (dim time) and the field (dims time, s_norm).
 
     Raises
     ------

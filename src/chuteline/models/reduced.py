@@ -463,10 +463,10 @@ def integrate(config: Config) -> Run:
 # ---------------------------------------------------------------------- outputs
 
 _UNITS = {
-    "x_payload_m": ("m", "payload position along the flight path"),
-    "v_payload_m_s": ("m/s", "payload velocity along the flight path"),
-    "x_pilot_chute_m": ("m", "pilot-chute position along the flight path"),
-    "v_pilot_chute_m_s": ("m/s", "pilot-chute velocity along the flight path"),
+    "payload_along_path_m": ("m", "payload position along the flight path"),
+    "payload_v_along_path_m_s": ("m/s", "payload velocity along the flight path"),
+    "pilot_chute_along_path_m": ("m", "pilot-chute position along the flight path"),
+    "pilot_chute_v_along_path_m_s": ("m/s", "pilot-chute velocity along the flight path"),
     "extracted_length_m": ("m", "extracted line length"),
     "tension_pilot_end_N": ("N", "bundle tension at the pilot-chute end"),
     "tension_pack_mouth_N": ("N", "bundle tension at the pack mouth"),
@@ -488,10 +488,10 @@ def sample_run(run: Run, times: np.ndarray) -> dict[str, np.ndarray]:
         aux[sel] = sub
         stage[sel] = mode.stage
     return {
-        "x_payload_m": ys[:, K.XP],
-        "v_payload_m_s": ys[:, K.VP],
-        "x_pilot_chute_m": ys[:, K.XD],
-        "v_pilot_chute_m_s": ys[:, K.VD],
+        "payload_along_path_m": ys[:, K.XP],
+        "payload_v_along_path_m_s": ys[:, K.VP],
+        "pilot_chute_along_path_m": ys[:, K.XD],
+        "pilot_chute_v_along_path_m_s": ys[:, K.VD],
         "extracted_length_m": aux[:, K.N_FORCES + 1],
         "tension_pilot_end_N": aux[:, K.F_TTOP],
         "tension_pack_mouth_N": aux[:, K.F_TMOUTH],

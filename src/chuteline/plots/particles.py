@@ -17,7 +17,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from chuteline.results import SimulationResult  # noqa: E402
-from chuteline.tapes import tape_s  # noqa: E402
+from chuteline.tapes import tape_s_norm  # noqa: E402
 
 
 def profile_times_s(result: SimulationResult, n: int = 6) -> list[float]:
@@ -43,7 +43,7 @@ def plot_particles(result: SimulationResult, path: Path, times_s: list[float] | 
     Parameters
     ----------
     result
-        A result with ``fields`` (dims time, s; variable ``tension_N``).
+        A result with ``fields`` (dims time, s_norm; variable ``tension_N``).
     path
         Output file (PNG).
     times_s
@@ -55,7 +55,7 @@ def plot_particles(result: SimulationResult, path: Path, times_s: list[float] | 
     s = result.summary
     cfg = result.config
     t = f["time"].values
-    sn = f["s"].values
+    sn = f["s_norm"].values
     T = f["tension_N"].values
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(13, 4.8), dpi=110)
     cmap = plt.get_cmap("viridis")
@@ -81,7 +81,7 @@ def plot_particles(result: SimulationResult, path: Path, times_s: list[float] | 
         j = int(np.argmin(np.abs(t - tq)))
         ax2.plot(sn, T[j], lw=1.0, color=cm2(k / max(1, len(times) - 1) * 0.9), label=f"t = {t[j]:.3f} s")
     for pos in cfg.tapes.positions_m:
-        ax2.axvline(float(tape_s(pos, cfg.lines.length_m)), color="tab:red", ls="--", lw=0.6)
+        ax2.axvline(float(tape_s_norm(pos, cfg.lines.length_m)), color="tab:red", ls="--", lw=0.6)
     ax2.set_xlabel("normalised arc length s [-] (0 payload, 1 pilot chute; tapes dashed)")
     ax2.set_ylabel("bundle tension T [N]")
     ax2.set_title("(b) tension along the line at chosen times", fontsize=9)

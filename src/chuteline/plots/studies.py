@@ -40,7 +40,7 @@ def tape_count_figure(res: StudyResult, folder: Path) -> Path:
     items = [(f"{n} tapes", r) for n, r in zip(res.table.n_tapes, res.results, strict=True) if n in (0, 2, 6, 10)]
     tension_curves(axes[0], items, "tension curves (cf. paper Fig. 6)")
     for ax, col, key, unit in (
-        (axes[1], "dv_m_s", "dv_vs_count", "m/s"),
+        (axes[1], "straightening_dv_m_s", "dv_vs_count", "m/s"),
         (axes[2], "snatch_load_N", "snatch_vs_count", "N"),
     ):
         ax.plot(res.table.n_tapes, res.table[col], "o", label=res.model)
@@ -55,7 +55,7 @@ def tape_count_figure(res: StudyResult, folder: Path) -> Path:
                 label=f"fit: {fit['slope']:+.3g} ± {fit['slope_stderr']:.2g} {unit}/tape",
             )
         ax.set_xlabel("number of tapes N")
-        ax.set_ylabel(("dv at line stretch" if col == "dv_m_s" else "snatch load") + f" [{unit}]")
+        ax.set_ylabel(("dv at line stretch" if col == "straightening_dv_m_s" else "snatch load") + f" [{unit}]")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
     return _save(fig, folder / "tape_count.png")
@@ -87,7 +87,7 @@ def tape_strength_figure(res: StudyResult, folder: Path) -> Path:
     tension_curves(axes[0], items, "break strength (cf. paper Table 6)")
     ax = axes[1]
     t = res.table
-    ax.plot(t.break_strength_N, t.dv_m_s, "o-", label="dv at line stretch [m/s]")
+    ax.plot(t.break_strength_N, t.straightening_dv_m_s, "o-", label="dv at line stretch [m/s]")
     ax.set_xlabel("tape break strength F_break [N]")
     ax.set_ylabel("dv at line stretch [m/s]")
     if "F_crit_N" in res.findings:

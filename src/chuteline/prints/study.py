@@ -12,7 +12,7 @@ from chuteline.studies import StudyResult
 _COLS = [
     ("label", "case", None),
     ("extraction_time_s", "t_extract [s]", 4),
-    ("dv_m_s", "dv [m/s]", 2),
+    ("straightening_dv_m_s", "dv [m/s]", 2),
     ("snatch_load_N", "snatch [N]", 0),
     ("tapes_broken", "broken", None),
     ("stagnation_time_s", "stagnation [s]", 3),

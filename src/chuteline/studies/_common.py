@@ -75,7 +75,7 @@ def base_row(case: Case, r: SimulationResult) -> dict[str, Any]:
         "case": case.case_id,
         "label": case.label,
         "extraction_time_s": s.extraction_time_s,
-        "dv_m_s": s.straightening_dv_m_s,
+        "straightening_dv_m_s": s.straightening_dv_m_s,
         "snatch_load_N": s.snatch_load_N,
         "tapes_broken": s.tapes_broken,
         "tapes_total": s.tapes_total,
@@ -85,7 +85,7 @@ def base_row(case: Case, r: SimulationResult) -> dict[str, Any]:
         "n_pulses": m.n_pulses,
         "mean_pulse_amplitude_N": m.mean_pulse_amplitude_N,
         "mean_tension_N": m.mean_tension_N,
-        "max_loading_rate_N_s": m.max_loading_rate_N_s,
+        "max_loading_rate_N_per_s": m.max_loading_rate_N_per_s,
         "max_loading_rate_time_s": m.max_loading_rate_time_s,
     }
 

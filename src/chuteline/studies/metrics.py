@@ -37,7 +37,7 @@ class ExtractionMetrics:
     max_pulse_amplitude_N: float | None
     pulse_times_s: tuple[float, ...]
     mean_tension_N: float
-    max_loading_rate_N_s: float
+    max_loading_rate_N_per_s: float
     max_loading_rate_time_s: float
 
 
@@ -67,6 +67,6 @@ def extraction_metrics(result: SimulationResult) -> ExtractionMetrics:
         max_pulse_amplitude_N=float(amps.max()) if len(amps) else None,
         pulse_times_s=tuple(float(x) for x in tw[peaks]),
         mean_tension_N=mean_t,
-        max_loading_rate_N_s=float(rate[k]) if len(rate) else 0.0,
+        max_loading_rate_N_per_s=float(rate[k]) if len(rate) else 0.0,
         max_loading_rate_time_s=float(0.5 * (tw[k] + tw[k + 1])) if len(rate) else 0.0,
     )

@@ -4,7 +4,7 @@ Needs a field model (``--model lumped``). For paper-notape and paper-tapes6 (or 
 and without its tapes) it tabulates, for the nodes nearest s = 0.0, 0.1, ..., 1.0, the peak
 tension during extraction and after line stretch with their times; and the loading at the
 Z-fold bends and at the tapes: the largest tension and the largest dT/dt during extraction
-at the nodes nearest each bend (the turns of the fold, :func:`fold_bend_s`) and each tape,
+at the nodes nearest each bend (the turns of the fold, :func:`fold_bend_s_norm`) and each tape,
 against the largest dT/dt at the other nodes (paper conclusion 3).
 """
 
@@ -25,12 +25,12 @@ from chuteline.results import SimulationResult
 from chuteline.stowage import fold_layout
 from chuteline.studies._common import Case, StudyResult, make_cases, run_cases
 from chuteline.studies.metrics import extraction_window_end_s
-from chuteline.tapes import tape_s
+from chuteline.tapes import tape_s_norm
 
 S_TARGETS = tuple(round(0.1 * k, 1) for k in range(11))
 
 
-def fold_bend_s(config: Config) -> np.ndarray:
+def fold_bend_s_norm(config: Config) -> np.ndarray:
     """Normalised arc length of each turn of the Z-fold (bight ends), s = s_f0 + k (H + w) / L."""
     st, L = config.pack.stowage, config.lines.length_m
     lay = fold_layout(L, st.folded_s_start, st.folded_s_end, st.fold_height_m, st.fold_spacing_m)
@@ -49,15 +49,15 @@ def _nearest(s_grid: np.ndarray, targets: ArrayLike) -> np.ndarray:
 
 
 def node_rows(case: Case, r: SimulationResult) -> list[dict]:
-    """Peak tension of the nodes nearest s = 0.0 ... 1.0, during extraction and after stretch."""
+    """Peak tension of the nodes nearest s_norm = 0.0 ... 1.0, during extraction and after stretch."""
     f = _fields(r)
-    t, s, T = f["time"].values, f["s"].values, f["tension_N"].values
+    t, s, T = f["time"].values, f["s_norm"].values, f["tension_N"].values
     t_x = extraction_window_end_s(r)
     during, after = t <= t_x, t > t_x
     rows = []
     for st in S_TARGETS:
         j = int(np.abs(s - st).argmin())
-        row = {"case": case.case_id, "s_target": st, "s_node": float(s[j])}
+        row = {"case": case.case_id, "s_norm_target": st, "s_norm_node": float(s[j])}
         for name, w in (("extraction", during), ("after_stretch", after)):
             if w.any():
                 i = int(np.nanargmax(T[w, j]))
@@ -72,12 +72,12 @@ def node_rows(case: Case, r: SimulationResult) -> list[dict]:
 def loading_findings(r: SimulationResult) -> dict:
     """Largest tension and dT/dt during extraction at fold bends, at tapes, and elsewhere."""
     f, cfg = _fields(r), r.config
-    t, s = f["time"].values, f["s"].values
-    T, dT = f["tension_N"].values, f["dT_dt"].values
+    t, s = f["time"].values, f["s_norm"].values
+    T, dT = f["tension_N"].values, f["dT_dt_N_per_s"].values
     w = t <= extraction_window_end_s(r)
-    bends = _nearest(s, fold_bend_s(cfg))
+    bends = _nearest(s, fold_bend_s_norm(cfg))
     tapes = (
-        _nearest(s, tape_s(np.array(cfg.tapes.positions_m), cfg.lines.length_m))
+        _nearest(s, tape_s_norm(np.array(cfg.tapes.positions_m), cfg.lines.length_m))
         if cfg.tapes.count
         else np.array([], dtype=int)
     )
@@ -91,18 +91,18 @@ def loading_findings(r: SimulationResult) -> dict:
         return None if v is None else float(v)
 
     out = {
-        "n_fold_bends": len(fold_bend_s(cfg)),
-        "fold_bends_s_range": [float(fold_bend_s(cfg)[0]), float(fold_bend_s(cfg)[-1])],
+        "n_fold_bends": len(fold_bend_s_norm(cfg)),
+        "fold_bends_s_norm_range": [float(fold_bend_s_norm(cfg)[0]), float(fold_bend_s_norm(cfg)[-1])],
         "max_tension_at_bends_N": peak(bends, T),
-        "max_dT_dt_at_bends_N_s": peak(bends, dT),
-        "max_dT_dt_elsewhere_N_s": peak(other, dT),
+        "max_dT_dt_at_bends_N_per_s": peak(bends, dT),
+        "max_dT_dt_elsewhere_N_per_s": peak(other, dT),
     }
     if cfg.tapes.count:
-        j = int(_nearest(s, np.atleast_1d(tape_s(cfg.tapes.positions_m[0], cfg.lines.length_m)))[0])
+        j = int(_nearest(s, np.atleast_1d(tape_s_norm(cfg.tapes.positions_m[0], cfg.lines.length_m)))[0])
         i = int(np.nanargmax(np.where(w, T[:, j], -np.inf)))
         out.update(
             {
-                "max_dT_dt_at_tapes_N_s": peak(tapes, dT),
+                "max_dT_dt_at_tapes_N_per_s": peak(tapes, dT),
                 "nearest_tape_peak_time_s": float(t[i]),
                 "nearest_tape_peak_N": float(T[i, j]),
             }

@@ -78,17 +78,17 @@ def run(
         rows.append(row)
     table = pd.DataFrame(rows)
     ns = table["n_tapes"].to_numpy(float)
-    dv = table["dv_m_s"].to_numpy(float)
+    dv = table["straightening_dv_m_s"].to_numpy(float)
     sn = table["snatch_load_N"].to_numpy(float)
     findings = {
         "break_strength_N": fb,
         "dv_vs_count": linear_law(ns, dv),
         "snatch_vs_count": linear_law(ns, sn),
         "snatch_reduction_6_tapes_pct": _reduction(table, 6),
-        "max_loading_rate_no_tapes_N_s": float(table.loc[table.n_tapes == 0, "max_loading_rate_N_s"].iloc[0])
+        "max_loading_rate_no_tapes_N_per_s": float(table.loc[table.n_tapes == 0, "max_loading_rate_N_per_s"].iloc[0])
         if (table.n_tapes == 0).any()
         else None,
-        "max_loading_rate_with_tapes_N_s": float(table.loc[table.n_tapes > 0, "max_loading_rate_N_s"].max())
+        "max_loading_rate_with_tapes_N_per_s": float(table.loc[table.n_tapes > 0, "max_loading_rate_N_per_s"].max())
         if (table.n_tapes > 0).any()
         else None,
     }

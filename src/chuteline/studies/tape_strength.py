@@ -63,7 +63,6 @@ def run(
             {
                 "break_strength_N": f,
                 **base_row(c, r),
-                "straightening_tension_N": s.snatch_load_N,
                 "substage_b_last_tape_ms": last.substage_b_ms if last else None,
                 "tapes_left": s.tapes_total - s.tapes_broken,
             }

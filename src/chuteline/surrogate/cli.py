@@ -190,7 +190,7 @@ def field_cmd(
     it, js = np.unravel_index(int(np.argmax(T)), T.shape)
     print(
         f"wrote {out}: {T.shape[0]} times x {T.shape[1]} points; largest tension {T[it, js]:.0f} N "
-        f"at t = {float(ds['time'][it]):.3f} s, s = {float(ds['s'][js]):.3f}"
+        f"at t = {float(ds['time'][it]):.3f} s, s = {float(ds['s_norm'][js]):.3f}"
     )
 
 

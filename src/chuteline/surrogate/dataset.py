@@ -56,10 +56,10 @@ from chuteline.surrogate.features import (
     state_features,
     tape_features,
 )
-from chuteline.tapes import evenly_spaced_positions_m, tape_s
+from chuteline.tapes import evenly_spaced_positions_m, tape_s_norm
 
 #: Variables taken from the solver field, in target-column order.
-FIELD_VARS = ("alpha", "tension_N", "v_y")
+FIELD_VARS = ("alpha", "tension_N", "v_y_m_s")
 
 
 @dataclass(frozen=True)
@@ -257,11 +257,11 @@ def run_config(
     """Run the field model (and the reduced model for events) for one configuration."""
     res = (simulate or _default_lumped)(config)
     if res.fields is None:
-        raise ChutelineError("the field model returned no fields (time, s)")
+        raise ChutelineError("the field model returned no fields (time, s_norm)")
     ds = res.fields.sel(time=res.fields["time"] <= t_max_s + 1e-12)
     t = np.asarray(ds["time"].values, dtype=np.float64)
-    s = np.asarray(ds["s"].values, dtype=np.float64)
-    arrays = {v: np.asarray(ds[v].transpose("time", "s").values, dtype=np.float32) for v in FIELD_VARS}
+    s = np.asarray(ds["s_norm"].values, dtype=np.float64)
+    arrays = {v: np.asarray(ds[v].transpose("time", "s_norm").values, dtype=np.float32) for v in FIELD_VARS}
     red = (simulate_reduced or _default_reduced)(config)
     summary = _summary_dict(res.summary)
     return ConfigRecord(
@@ -271,7 +271,7 @@ def run_config(
         s=s,
         alpha=arrays["alpha"],
         T=arrays["tension_N"],
-        v_y=arrays["v_y"],
+        v_y=arrays["v_y_m_s"],
         events=events_from_summary(res.summary),
         reduced=events_from_summary(red.summary),
         summary=summary,
@@ -408,7 +408,7 @@ def event_times(rec: ConfigRecord) -> tuple[list[float], list[float | None]]:
     L = rec.config.lines.length_m
     order = np.argsort(rec.config.tapes.positions_m)
     for k, j in enumerate(order):
-        st = float(tape_s(rec.config.tapes.positions_m[j], L))
+        st = float(tape_s_norm(rec.config.tapes.positions_m[j], L))
         for tt in (rec.events.t_reach_s[k], rec.events.t_break_s[k]):
             if tt is not None:
                 times.append(float(tt))

@@ -48,14 +48,14 @@ from chuteline.errors import ChutelineError
 from chuteline.pilot_chute import inflation_time_s, inflation_window_s
 from chuteline.results import finite_json
 from chuteline.surrogate import dataset as ds
-from chuteline.tapes import tape_s
+from chuteline.tapes import tape_s_norm
 
 METRICS = (
     "peak_inflation_tension_N",
     "mean_tension_at_tape_fracture_N",
     "peak_snatch_load_N",
     "extraction_time_s",
-    "dv_m_s",
+    "straightening_dv_m_s",
 )
 #: Paper Table 4 relative errors, % (copied from the paper; fracture, time, dv are "< 1.0").
 PAPER_TABLE4_PCT = {
@@ -63,7 +63,7 @@ PAPER_TABLE4_PCT = {
     "mean_tension_at_tape_fracture_N": 1.0,
     "peak_snatch_load_N": 0.4,
     "extraction_time_s": 1.0,
-    "dv_m_s": 1.0,
+    "straightening_dv_m_s": 1.0,
 }
 
 
@@ -72,7 +72,7 @@ PAPER_TABLE4_PCT = {
 #: (node-scale waves of ~0.4 ms period, aliased by the 1 ms output), a floor for any smooth fit.
 SMOOTH_BOX = (5, 3)
 #: The loaded side of a tape read for its fracture tension: s_tape < s <= s_tape + this.
-FRACTURE_BAND_S = 0.05
+FRACTURE_BAND_S_NORM = 0.05
 #: ... and times up to this after the break, s (the release pulse at 1 ms output).
 FRACTURE_AFTER_S = 5e-3
 
@@ -109,8 +109,8 @@ def field_metrics(
         tr, tb = rec.events.t_reach_s[k], rec.events.t_break_s[k]
         if tr is None or tb is None:
             continue
-        st = float(tape_s(cfg.tapes.positions_m[j], cfg.lines.length_m))
-        band = (s > st + 1e-9) & (s <= st + FRACTURE_BAND_S)
+        st = float(tape_s_norm(cfg.tapes.positions_m[j], cfg.lines.length_m))
+        band = (s > st + 1e-9) & (s <= st + FRACTURE_BAND_S_NORM)
         w = (t >= tr - 2e-3) & (t <= tb + FRACTURE_AFTER_S)
         if w.any() and band.any():
             fr.append(float(T[np.ix_(w, band)].max()))
@@ -118,10 +118,10 @@ def field_metrics(
     t_e = _crossing(t, alpha[:, 1], 0.5)
     out["extraction_time_s"] = t_e
     if t_e is None:
-        out["dv_m_s"] = None
+        out["straightening_dv_m_s"] = None
         out["peak_snatch_load_N"] = None
     else:
-        out["dv_m_s"] = float(-np.interp(t_e, t, v_y[:, 0]) + np.interp(t_e, t, v_y[:, -1]))
+        out["straightening_dv_m_s"] = float(-np.interp(t_e, t, v_y[:, 0]) + np.interp(t_e, t, v_y[:, -1]))
         after = t >= t_e - 0.01
         out["peak_snatch_load_N"] = float(T[after].max()) if after.any() else None
     return out

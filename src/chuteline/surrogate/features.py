@@ -7,7 +7,7 @@ MODEL.md section 1); slot k holds the k-th tape reached; slots past the tape cou
 
 ``design`` (from the parameter file alone, no solver):
     :math:`(s_{tape}, F_{break} / F_{ref}, 1)`, with :math:`s_{tape} = 1 - position / L`
-    (:func:`chuteline.tapes.tape_s`) and :math:`F_{ref}` the top of the trained strength range.
+    (:func:`chuteline.tapes.tape_s_norm`) and :math:`F_{ref}` the top of the trained strength range.
 
 ``events`` (design plus the tape's event times from the reduced two-body model, which costs
 milliseconds; strength is implied by how long the tape held):
@@ -39,7 +39,7 @@ import numpy as np
 
 from chuteline.config import Config
 from chuteline.errors import ChutelineError
-from chuteline.tapes import tape_s
+from chuteline.tapes import tape_s_norm
 
 #: Most tapes a tape model takes (the paper's 18 = 3 x 6 features).
 MAX_TAPES = 6
@@ -165,8 +165,8 @@ def reduced_state(config: Config, t_max_s: float, dt_s: float = STATE_DT_S) -> R
     to_y = -math.sin(math.radians(config.flight.flight_path_angle_deg))  # along the path -> v_y (y up)
     table = np.stack(
         [
-            to_y * d["v_pilot_chute_m_s"],
-            to_y * d["v_payload_m_s"],
+            to_y * d["pilot_chute_v_along_path_m_s"],
+            to_y * d["payload_v_along_path_m_s"],
             np.clip(1.0 - d["extracted_length_m"] / L, 0.0, 1.0),
             d["tension_pilot_end_N"],
             d["tension_pack_mouth_N"],
@@ -256,7 +256,7 @@ def tape_features(config: Config, spec: FeatureSpec, events: TapeEvents | None =
     order = np.argsort(config.tapes.positions_m)
     pos = np.asarray(config.tapes.positions_m, dtype=float)[order]
     fb = np.asarray(config.tapes.break_strength_N, dtype=float)[order]
-    s_tape = np.atleast_1d(tape_s(pos, config.lines.length_m)) if n else np.zeros(0)
+    s_tape = np.atleast_1d(tape_s_norm(pos, config.lines.length_m)) if n else np.zeros(0)
     feats = np.zeros((MAX_TAPES, 3))
     if spec.kind == "design":
         for k in range(n):

@@ -37,7 +37,7 @@ from chuteline.surrogate.features import (
     state_features,
     tape_features,
 )
-from chuteline.tapes import tape_s
+from chuteline.tapes import tape_s_norm
 
 #: Top-level config sections a query may change without leaving the trained range.
 FREE_SECTIONS = ("name", "tapes", "solver", "lumped", "reduced")
@@ -315,7 +315,7 @@ class Surrogate:
         if events is None:
             events = reduced_events(config)
         order = np.argsort(config.tapes.positions_m)
-        s_t = np.atleast_1d(tape_s(np.asarray(config.tapes.positions_m)[order], config.lines.length_m))
+        s_t = np.atleast_1d(tape_s_norm(np.asarray(config.tapes.positions_m)[order], config.lines.length_m))
         fb = np.asarray(config.tapes.break_strength_N, dtype=float)[order]
         return apply_correction(
             np.asarray(T_N, dtype=float).ravel(),
@@ -343,13 +343,15 @@ class Surrogate:
     ) -> Any:
         """The surrogate's field on a grid, as the lumped model's ``fields`` Dataset is laid out.
 
-        An ``xarray.Dataset`` with dims (time, s) and variables ``tension_N`` (bundle, N),
-        ``alpha`` (1) and ``v_y`` (m/s, y up), units in the attributes. ``t_s`` defaults to
+        An ``xarray.Dataset`` with dims (time, s_norm) and variables ``tension_N`` (bundle, N),
+        ``alpha`` (1) and ``v_y_m_s`` (m/s, y up), units in the attributes. ``t_s`` defaults to
         0 ... T_max every 1 ms (the training fields' output step) and ``s`` to the training
         line's nodes (0 payload, 1 pilot chute), so the result can be set beside a solver's
         ``fields.nc``. The same range checks as :meth:`predict`.
         """
         import xarray as xr
+
+        from chuteline.naming import ARC_LONG_NAME
 
         t = np.arange(0.0, self.t_max_s + 5e-7, 1e-3) if t_s is None else np.asarray(t_s, dtype=float).ravel()
         if s is None:
@@ -359,13 +361,13 @@ class Surrogate:
         p = self.predict_grid(config, t, s, correction=correction, allow_extrapolation=allow_extrapolation)
         what = "surrogate" + (" with the max() correction of eq. 18" if correction and config.tapes.count else "")
         dv = {
-            "tension_N": (("time", "s"), p["tension_N"], {"units": "N", "long_name": f"bundle tension ({what})"}),
-            "alpha": (("time", "s"), p["alpha"], {"units": "1", "long_name": "deployment: 0 stowed, 1 deployed"}),
-            "v_y": (("time", "s"), p["v_y_m_s"], {"units": "m/s", "long_name": "velocity, y (up)"}),
+            "tension_N": (("time", "s_norm"), p["tension_N"], {"units": "N", "long_name": f"bundle tension ({what})"}),
+            "alpha": (("time", "s_norm"), p["alpha"], {"units": "1", "long_name": "deployment: 0 stowed, 1 deployed"}),
+            "v_y_m_s": (("time", "s_norm"), p["v_y_m_s"], {"units": "m/s", "long_name": "velocity, y (up)"}),
         }
         coords = {
             "time": ("time", t, {"units": "s", "long_name": "time"}),
-            "s": ("s", s, {"units": "1", "long_name": "normalised arc length, 0 payload, 1 pilot chute"}),
+            "s_norm": ("s_norm", s, {"units": "1", "long_name": ARC_LONG_NAME}),
         }
         attrs = {
             "model": "surrogate",

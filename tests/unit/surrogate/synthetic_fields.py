@@ -15,7 +15,7 @@ import xarray as xr
 
 from chuteline.config import Config
 from chuteline.results import TapeEvent
-from chuteline.tapes import tape_s
+from chuteline.tapes import tape_s_norm
 
 
 def synthetic_events(config: Config) -> SimpleNamespace:
@@ -66,7 +66,7 @@ def synthetic_simulate(config: Config) -> SimpleNamespace:
     for e in ev.tapes:
         ramp = np.clip((t - e.t_reach_s) / (e.t_break_s - e.t_reach_s), 0, 1)
         ramp = ramp * np.exp(-np.clip(t - e.t_break_s, 0, None) / 0.003)
-        st = tape_s(e.position_m, L)
+        st = tape_s_norm(e.position_m, L)
         T = T + (e.break_strength_N * ramp)[:, None] / (1.0 + np.exp(-(s[None, :] - st) / 0.01))
     snatch = np.clip(t - ev.extraction_time_s, 0, None)
     T = T + (4000.0 * np.sin(np.pi * np.clip(snatch / 0.04, 0, 1)))[:, None] * np.ones_like(s)[None, :]
@@ -74,15 +74,15 @@ def synthetic_simulate(config: Config) -> SimpleNamespace:
     zeros = np.zeros_like(T)
     fields = xr.Dataset(
         {
-            "tension_N": (("time", "s"), T),
-            "alpha": (("time", "s"), alpha),
-            "v_y": (("time", "s"), v_y),
-            "v_x": (("time", "s"), zeros),
-            "x": (("time", "s"), zeros),
-            "y": (("time", "s"), zeros),
-            "dT_dt": (("time", "s"), np.gradient(T, dt, axis=0)),
+            "tension_N": (("time", "s_norm"), T),
+            "alpha": (("time", "s_norm"), alpha),
+            "v_y_m_s": (("time", "s_norm"), v_y),
+            "v_x_m_s": (("time", "s_norm"), zeros),
+            "x_m": (("time", "s_norm"), zeros),
+            "y_m": (("time", "s_norm"), zeros),
+            "dT_dt_N_per_s": (("time", "s_norm"), np.gradient(T, dt, axis=0)),
         },
-        coords={"time": t, "s": s},
+        coords={"time": t, "s_norm": s},
     )
     return SimpleNamespace(summary=ev, fields=fields, config=config)
 

@@ -79,12 +79,12 @@ def test_field_writes_netcdf_that_matches_query(tiny_model, tmp_path):
     r = CliRunner().invoke(app, args)
     assert r.exit_code == 0, r.output
     ds = xr.open_dataset(out, engine="h5netcdf")
-    assert ds["tension_N"].dims == ("time", "s") and ds["tension_N"].shape == (121, 11)  # t_max 1.2 s
-    assert ds["tension_N"].attrs["units"] == "N" and ds["v_y"].attrs["units"] == "m/s"
+    assert ds["tension_N"].dims == ("time", "s_norm") and ds["tension_N"].shape == (121, 11)  # t_max 1.2 s
+    assert ds["tension_N"].attrs["units"] == "N" and ds["v_y_m_s"].attrs["units"] == "m/s"
     assert ds.attrs["model"] == "surrogate"
     q = CliRunner().invoke(app, ["query", str(tiny_model.dir), "--config", str(cfg), "--t", "0.5", "--s", "0.3"])
     point = json.loads(q.stdout.strip().splitlines()[-1])
-    it, js = int(np.argmin(np.abs(ds["time"].values - 0.5))), int(np.argmin(np.abs(ds["s"].values - 0.3)))
+    it, js = int(np.argmin(np.abs(ds["time"].values - 0.5))), int(np.argmin(np.abs(ds["s_norm"].values - 0.3)))
     assert float(ds["tension_N"][it, js]) == pytest.approx(point["tension_N"], rel=1e-5)
     ds.close()
 

@@ -42,7 +42,7 @@ def test_read_offs_on_a_known_field():
     assert m["peak_inflation_tension_N"] == 900.0
     assert m["mean_tension_at_tape_fracture_N"] == pytest.approx(1490.0)
     assert m["extraction_time_s"] == pytest.approx(0.9995)  # 0 at 0.999 s, 1 at 1.000 s: linear
-    assert m["dv_m_s"] == pytest.approx(20.0)
+    assert m["straightening_dv_m_s"] == pytest.approx(20.0)
     assert m["peak_snatch_load_N"] == 4321.0
     assert relative_errors_pct(m, m) == {k: 0.0 for k in m}
     m2 = dict(m, peak_snatch_load_N=4321.0 * 1.01)
@@ -67,7 +67,7 @@ def test_evaluate_writes_json_and_figure(tiny_model, tmp_path):
     assert len(data["per_config"]) == len(res["per_config"]) >= 1
     for key in ("uncorrected", "corrected"):
         assert data[key]["rms_T_N_pooled"] > 0
-        assert set(data[key]["relative_error_pct"]) >= {"peak_snatch_load_N", "dv_m_s"}
+        assert set(data[key]["relative_error_pct"]) >= {"peak_snatch_load_N", "straightening_dv_m_s"}
 
 
 def test_evaluate_subset_keeps_the_last_held_out_configuration(tiny_model, tmp_path):

@@ -93,7 +93,7 @@ def test_field_dataset_is_the_grid_prediction(sur):
     ds = sur.field(cfg, np.linspace(0, 1.2, 7), np.linspace(0, 1, 5))
     p = sur.predict_grid(cfg, np.linspace(0, 1.2, 7), np.linspace(0, 1, 5))
     assert np.array_equal(ds["tension_N"].values, p["tension_N"])
-    assert np.array_equal(ds["v_y"].values, p["v_y_m_s"]) and np.array_equal(ds["alpha"].values, p["alpha"])
+    assert np.array_equal(ds["v_y_m_s"].values, p["v_y_m_s"]) and np.array_equal(ds["alpha"].values, p["alpha"])
     assert ds["time"].attrs["units"] == "s" and ds["tension_N"].attrs["units"] == "N"
     full = sur.field(cfg)  # 1 ms over the trained time range, the training line's nodes
     assert full.sizes["time"] == 1201 and full["time"].values[-1] == pytest.approx(1.2)

@@ -22,6 +22,7 @@ from __future__ import annotations
 import dataclasses
 import importlib.util
 import math
+import sys
 import time
 from pathlib import Path
 
@@ -32,6 +33,7 @@ from chuteline.continuous_line import snatch_characteristics
 from chuteline.models import lumped as LM
 
 ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "tests" / "unit"))  # the tests' helpers (lumped_lines.py)
 _spec = importlib.util.spec_from_file_location("test_lumped", ROOT / "tests" / "unit" / "test_lumped.py")
 TL = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(TL)
@@ -71,7 +73,7 @@ def step_and_rk2() -> None:
         print(f"| {label} | {h:.3e} | {g:.3g} |")
     # the kernel, undamped, at the default step (as in the unit test)
     rng = np.random.default_rng(1)
-    tp = LM.taut_line_problem(
+    tp = TL.taut_line_problem(
         EA_N=EA, mu_kg_m=MU, length_m=L, n=n, m_end_kg=1e9, m_body_kg=None, dv_m_s=0.0,
         t_end_s=4000 * dt_default, BA_Ns=0.0, field_dt_s=1.0,
     )  # fmt: skip
@@ -89,7 +91,7 @@ def step_and_rk2() -> None:
     for steps in (4000, 40000):
         vy0 = tp.vy0.copy()
         vy0[-1] = 0.0
-        tq = LM.taut_line_problem(
+        tq = TL.taut_line_problem(
             EA_N=EA, mu_kg_m=MU, length_m=L, n=n, m_end_kg=1e9, m_body_kg=None, dv_m_s=0.0,
             t_end_s=steps * dt_default, BA_Ns=0.0, field_dt_s=1.0,
         )  # fmt: skip
@@ -103,7 +105,7 @@ def step_and_rk2() -> None:
 
 def wave_and_plateau() -> tuple[float, float]:
     n, v = 200, 5.0
-    prob = LM.taut_line_problem(
+    prob = TL.taut_line_problem(
         EA_N=EA, mu_kg_m=MU, length_m=L, n=n, m_end_kg=1e9, m_body_kg=None, dv_m_s=v,
         t_end_s=1.8 * TAU, BA_Ns=TL.default_ba(n), onset_s=0.0, field_dt_s=TAU / 500,
     )  # fmt: skip
@@ -145,13 +147,25 @@ def energy_residual() -> tuple[float, float, float, float]:
     return float(resid[-1]), float(resid[-1] / wg[-1]), float(np.max(np.abs(resid)) / own[-1]), float(wg[-1])
 
 
+def damping(n: int, kind: str | bool) -> float:
+    """BA of the checks: none, the line's own (the default), or with zeta_num = 0.1 added."""
+    if not kind:
+        return 0.0
+    ba = TL.default_ba(n)
+    return ba + (ZETA_NUM * (L / (n - 1)) * Z if kind == "num" else 0.0)
+
+
+ZETA_NUM = 0.1  # the optional numerical damping shown beside the default
+
+
 def snatch_vs_characteristics() -> None:
     dv = 10.0
     print("| case | m_line / M | n = 50 | 100 | 200 | 400 |\n|---|---|---|---|---|---|")
     for label, onset_tr, damped in (
         ("smooth onset (3 transits), undamped", 3.0, False),
         ("sudden onset, undamped", 0.0, False),
-        ("sudden onset, default damping", 0.0, True),
+        ("sudden onset, the line's BA (default)", 0.0, "line"),
+        ("sudden onset, zeta_num = 0.1", 0.0, "num"),
     ):
         for ratio in (0.01, 0.1):
             m_end = MU * L / ratio
@@ -160,7 +174,7 @@ def snatch_vs_characteristics() -> None:
                 EA, MU, L, None, m_end, dv, t_end, onset_s=onset_tr * TAU, n_per_transit=800
             ).peak_N
             errs = [
-                TL.peak_tension(n, m_end, dv, t_end, TL.default_ba(n) if damped else 0.0, onset_tr * TAU) / ex - 1
+                TL.peak_tension(n, m_end, dv, t_end, damping(n, damped), onset_tr * TAU) / ex - 1
                 for n in (50, 100, 200, 400)
             ]
             print(f"| {label} | {ratio} | " + " | ".join(f"{100 * e:+.2g} %" for e in errs) + " |")
@@ -180,7 +194,7 @@ def clean_problem() -> None:
     print("|---|---|---|---|---|")
     ba_line = CFG.lines.damping_BA_Ns * CFG.lines.n_lines
     for n in (122, 244, 488, 976):
-        p1 = TL.peak_tension(n, m1, dv, t_end, TL.default_ba(n), 0.0, m_body=m0)
+        p1 = TL.peak_tension(n, m1, dv, t_end, damping(n, "num"), 0.0, m_body=m0)
         p0 = TL.peak_tension(n, m1, dv, t_end, ba_line, 0.0, m_body=m0)
         e1, e0 = 100 * (p1 / ex.peak_N - 1), 100 * (p0 / ex.peak_N - 1)
         print(f"| {n} | {p1:.0f} | {e1:+.1f} % | {p0:.0f} | {e0:+.1f} % |")

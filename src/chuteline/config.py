@@ -92,15 +92,14 @@ class Lumped(Params):
     dt_safety: float = Field(0.7, gt=0, le=1, description="fraction of the stability limit used for the default step")
     output_dt_s: float = Field(1e-3, gt=0, le=0.1, description="time step of the written field, s")
     numerical_damping_ratio: float = Field(
-        0.1,
+        0.0,
         ge=0,
         le=2,
-        description="extra damping ratio of the chain's highest mode, zeta_num: the segments get "
-        "BA + zeta_num l_seg sqrt(EA mu), which vanishes as l_seg -> 0 (MoorDyn's damping-ratio "
-        "form of BA). It suppresses the dispersive overshoot of a lumped line at a sudden wave "
-        "front (MODEL.md section 5). 0.1: the paper-tapes6 snatch changes by 0.7 % from 122 to "
-        "244 nodes and by 0.24 % when the step is halved (4.0 % and 0.6 % with 0; "
-        "docs/LUMPED_MODEL.md); 0 leaves the line's damping alone",
+        description="optional numerical damping, zeta_num: the segments get BA + zeta_num l_seg "
+        "sqrt(EA mu) (l_seg = L / (n - 1)), a damping ratio zeta_num added to the chain's highest "
+        "mode that vanishes as l_seg -> 0 (MoorDyn's damping-ratio form of BA). Default 0: the "
+        "line's own BA only. A value > 0 smooths the dispersive ringing of a lumped line behind a "
+        "sudden wave front at the price of accuracy at the front (docs/LUMPED_MODEL.md section 4)",
     )
 
 

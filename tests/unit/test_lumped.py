@@ -9,6 +9,7 @@ import sys
 
 import numpy as np
 import pytest
+from lumped_lines import taut_line_problem
 
 from chuteline.config import Config, load_config
 from chuteline.continuous_line import snatch_characteristics
@@ -22,7 +23,6 @@ from chuteline.models.lumped import (
     run_problem,
     simulate_lumped,
     stability_limit_s,
-    taut_line_problem,
     with_changes,
 )
 from chuteline.models.reduced import simulate_reduced
@@ -324,3 +324,103 @@ def test_cli_exit_2_for_a_step_above_the_limit(tmp_path):
     assert r.returncode == 2
     assert "lumped.dt_s" in r.stderr and "stability limit" in r.stderr
     assert not (tmp_path / "o").exists()
+
+
+# ---------------------------------------------------------------- nodes at tapes, no hidden numerics
+
+
+@pytest.mark.parametrize("n", [61, 122, 244, 977])
+def test_every_tape_lies_exactly_on_a_node(n):
+    cfg = load_config("paper-tapes6", [f"lumped.n_nodes={n}"])
+    s, nodes = LM.node_grid(cfg, n)
+    L_line = cfg.lines.length_m
+    assert len(s) == n and s[0] == 0.0 and s[-1] == 1.0
+    assert np.all(np.diff(s) > 0)
+    for pos, j in zip(cfg.tapes.positions_m, nodes, strict=True):
+        assert s[j] * L_line == pytest.approx(L_line - pos, abs=1e-9)
+    # segments stay close to the nominal length (uniform between tapes)
+    h = np.diff(s) * (n - 1)
+    assert h.min() > 1 - (cfg.tapes.count + 1) / (n - 1) and h.max() < 1 + (cfg.tapes.count + 1) / (n - 1)
+    prob = build_problem(cfg)
+    assert prob.l0.sum() == pytest.approx(L_line, rel=1e-12)
+    assert prob.m_node[:-1].sum() + prob.m_node[-1] - cfg.pilot_chute.mass_kg == pytest.approx(
+        mass_per_length_kg_m(cfg.lines) * L_line, rel=1e-12
+    )
+    assert [int(i) for i in np.nonzero(prob.tape_of_node >= 0)[0]] == sorted(nodes)
+
+
+def test_no_tapes_gives_the_uniform_grid():
+    cfg = load_config("paper-notape")
+    s, nodes = LM.node_grid(cfg, 100)
+    assert nodes == [] and np.allclose(s, np.linspace(0, 1, 100), rtol=0, atol=1e-15)
+
+
+def test_default_damping_is_the_lines_own():
+    cfg = load_config("paper-tapes6")
+    assert Config().lumped.numerical_damping_ratio == 0.0
+    from chuteline.line_bundle import internal_damping_Ns
+
+    assert build_problem(cfg).p[LM.K.P_BA] == internal_damping_Ns(cfg.lines)
+    z = load_config("paper-tapes6", ["lumped.numerical_damping_ratio=0.1"])
+    added = build_problem(z).p[LM.K.P_BA] - internal_damping_Ns(cfg.lines)
+    assert added == pytest.approx(0.1 * cfg.lines.length_m / 121 * math.sqrt(EA_T6 * MU_T6), rel=1e-12)
+
+
+CFG_T6 = load_config("paper-tapes6")
+EA_T6 = axial_stiffness_N(CFG_T6.lines)
+MU_T6 = mass_per_length_kg_m(CFG_T6.lines)
+
+
+def law_tension(f, it):
+    """Segment tensions from the written positions, velocities and line constants, N."""
+    x, y = f["x_m"].values[it], f["y_m"].values[it]
+    vx, vy = f["v_x_m_s"].values[it], f["v_y_m_s"].values[it]
+    l0 = f["rest_length_m"].values
+    dx, dy = np.diff(x), np.diff(y)
+    ln = np.hypot(dx, dy)
+    rate = (np.diff(vx) * dx + np.diff(vy) * dy) / np.where(ln > 0, ln, 1.0)
+    T = (f.attrs["axial_stiffness_N"] * (ln - l0) + f.attrs["damping_BA_N_s"] * rate) / l0
+    return np.where(ln > l0, np.maximum(T, 0.0), 0.0)
+
+
+def test_written_tension_is_the_law_at_every_segment_with_tapes():
+    """fields.nc: x, y, v, EA, BA and T = max(0, (EA (l - l0) + BA dl/dt) / l0) give the tension.
+
+    On paper-tapes6 through all six tape holds and breaks, line stretch and the snatch; also at
+    the tape segments and the payload segment, where a rest length once drifted.
+    """
+    cfg = load_config("paper-tapes6", ["solver.t_end_s=1.2", "lumped.output_dt_s=2e-4"])
+    res = simulate_lumped(cfg)
+    f = res.fields
+    el = f["segment_elastic"].values.astype(bool)
+    Tw = f["segment_tension_N"].values
+    tape_nodes = LM.tape_nodes(cfg, f.sizes["s_norm"])
+    held_checked = 0
+    worst = 0.0
+    for it in range(f.sizes["time"]):
+        Tl = law_tension(f, it)
+        e = el[it]
+        worst = max(worst, float(np.max(np.abs(Tl[e] - Tw[it, e]) / np.maximum(Tw[it, e], 1.0), initial=0.0)))
+        # a segment not elastic is stowed (0) or being drawn out (the pack friction, <= F)
+        assert np.all(Tw[it, ~e] <= cfg.pack.friction_N * (1 + 1e-12))
+        held_checked += sum(1 for j in tape_nodes if e[j] and Tw[it, j] > cfg.pack.friction_N)
+    assert worst < 1e-6
+    assert held_checked > 20, "tape segments under load must be among the checked ones"
+    assert el[-1, 0], "the payload segment is elastic after line stretch"
+    # node tension is the mean of its segments
+    T = f["tension_N"].values
+    assert np.allclose(T[:, 1:-1], 0.5 * (Tw[:, :-1] + Tw[:, 1:]), rtol=1e-12, atol=1e-9)
+
+
+def test_tape_break_peak_and_contact_without_rest_length_change():
+    """The tape records its load; the junction starts at the friction force (no step overshoot)."""
+    cfg = load_config("paper-tapes6", ["solver.t_end_s=0.2", "solver.output_dt_s=1e-5"])
+    res = simulate_lumped(cfg)
+    e = res.summary.tapes[0]
+    ts = res.timeseries
+    t = ts["time"].values
+    T = ts["tension_pack_mouth_N"].values
+    k = int(np.searchsorted(t, e.t_reach_s))
+    # at the reach the junction carries the pack friction plus its damper, not F + k v dt
+    assert T[k] < cfg.pack.friction_N + 0.2 * cfg.pack.friction_N
+    assert e.peak_tension_N >= cfg.tapes.break_strength_N[0]

@@ -168,7 +168,7 @@ def _tension(dx, dy, dvx, dvy, rest, ea, ba, inv_l0):
     """Tension-only spring-damper of one segment: (T, ux, uy, length, stretch), N and m.
 
     T = max(0, (EA (l - rest) + BA dl/dt) / l0) for l > rest, else 0 (MODEL.md section 2);
-    rest = l0 except a held junction's (l0 plus at most one step's overshoot).
+    rest is always the segment's rest length l0 (no rest length ever changes).
     """
     ln = math.sqrt(dx * dx + dy * dy)
     if ln > 0.0:
@@ -238,6 +238,8 @@ def integrate(
     f_vy,
     f_T,
     f_Tmean,
+    f_Tseg,
+    f_el,
     f_alpha,
     t_release,
     alpha_ramp_s,
@@ -269,7 +271,6 @@ def integrate(
     VYM = np.zeros(n)
     M = m_node.copy()  # current node masses (node mi carries the line it has drawn)
     IM = 1.0 / M
-    L0 = l0.copy()  # rest lengths in use (a held junction keeps its step overshoot, <= v dt)
     kk = p[P_EA] / l0
     inv_l0 = 1.0 / l0
     arc_above = np.zeros(n)  # rest length of line above node i
@@ -380,7 +381,16 @@ def integrate(
                         dyj = Y[mi] - by
                         c = math.sqrt(dxj * dxj + dyj * dyj)
                     else:
-                        L0[j] = c - fr / kk[j]
+                        # a tape holds node j, or j = 0 (line stretch): the junction turns
+                        # elastic at exactly c_hold. Node mi overshot it within the step by
+                        # c - c_hold <= v_rel dt; it is set back onto the junction at c_hold
+                        # (an arrival delayed by < dt, velocity kept), so the segment starts
+                        # at tension F with its true rest length l0
+                        q = c_hold / c
+                        X[mi] = bx + q * dxj
+                        Y[mi] = by + q * dyj
+                        dxj = X[mi] - bx
+                        dyj = Y[mi] - by
                     if j == 0:
                         stretched = True
                         held = True
@@ -397,7 +407,7 @@ def integrate(
                         held = True
                         tape_rec[tp, TP_REACH] = t
             elif tp >= 0:
-                tj, _, _, _, _ = _tension(dxj, dyj, VX[mi] - bvx, VY[mi] - bvy, L0[j], ea, ba, inv_l0[j])
+                tj, _, _, _, _ = _tension(dxj, dyj, VX[mi] - bvx, VY[mi] - bvy, l0[j], ea, ba, inv_l0[j])
                 if tj > tape_rec[tp, TP_PEAK]:
                     tape_rec[tp, TP_PEAK] = tj
                 if tj >= hold[j]:
@@ -426,7 +436,7 @@ def integrate(
         jstep = jlo
         for j in range(jlo, nseg):
             tj, ux, uy, ln, sj = _tension(
-                X[j + 1] - X[j], Y[j + 1] - Y[j], VX[j + 1] - VX[j], VY[j + 1] - VY[j], L0[j], ea, ba, inv_l0[j]
+                X[j + 1] - X[j], Y[j + 1] - Y[j], VX[j + 1] - VX[j], VY[j + 1] - VY[j], l0[j], ea, ba, inv_l0[j]
             )
             UX[j] = ux
             UY[j] = uy
@@ -555,7 +565,7 @@ def integrate(
                 break
         if k % fd_every == 0 and ifd < f_x.shape[0]:
             for i in range(n):
-                if i < mi:
+                if i < mi - 1:
                     f_x[ifd, i] = bx + offx[i]
                     f_y[ifd, i] = by + offy[i]
                     f_vx[ifd, i] = bvx
@@ -583,6 +593,8 @@ def integrate(
                     a = (t - tr) / alpha_ramp_s
                     f_alpha[ifd, i] = 1.0 if a > 1.0 else (0.0 if a < 0.0 else a)
             for j in range(nseg):
+                f_Tseg[ifd, j] = TS[j]
+                f_el[ifd, j] = 1.0 if (j >= jlo and EL[j]) else 0.0
                 SACC[j] = 0.0
             n_acc = 0
             ifd += 1

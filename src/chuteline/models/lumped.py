@@ -1,15 +1,18 @@
 """Lumped-mass line model: the tension field T(t, s) (MODEL.md section 5).
 
 The bundle (bundle totals, :mod:`chuteline.line_bundle`) is n nodes at normalised arc lengths
-s_i = i / (n - 1) joined by n - 1 tension-only spring-dampers, in 2-D (x along the ground
-track, y up). Equations, SI units:
+s_i joined by n - 1 tension-only spring-dampers, in 2-D (x along the ground track, y up). A
+node lies exactly at every tape; between tapes the segments are uniform, of rest length
+l0_j close to L / (n - 1) (:func:`node_grid`). Equations, SI units:
 
 Masses
-    interior node m_i = mu l0 (l0 = L / (n - 1)), end nodes mu l0 / 2; node n-1 carries the
+    m_i = mu (l0_{i-1} + l0_i) / 2 (one half-segment at the ends); node n-1 carries the
     pilot chute M_pc; node 0 is the payload attachment and belongs to the *body*: payload +
     pack + every node still stowed, one rigid translating body.
 Segment j (nodes j, j+1), length l, unit vector u from j to j+1 (MODEL.md section 2)
-    T_j = max(0, (EA / l0) (l - l0) + (BA / l0) dl/dt) for l > l0, else 0     [N]
+    T_j = max(0, (EA / l0_j) (l - l0_j) + (BA / l0_j) dl/dt) for l > l0_j, else 0     [N]
+    with BA the line's own damping (plus ``lumped.numerical_damping_ratio`` if set, default 0)
+    and l0_j fixed for the whole run (no rest length ever changes)
     node j gets +T_j u, node j+1 gets -T_j u (Newton's third law, the paper's eq. 1-2
     corrected: both terms carry k and c, and a line never pushes).
 Drag of a deployed segment (both ends out of the pack; MODEL.md section 2, erratum on eq. 4)
@@ -39,7 +42,10 @@ Release (the node at the mouth against its holding force)
     velocity (momentum, position and tension continuous, no impact), and the next segment is
     drawn. Where a tape holds node mi-1 the junction stays elastic instead, and the tape
     breaks when its tension reaches F_break (then the node is spawned at M). Node 0 never
-    leaves: its junction turning elastic is line stretch. No force is ever scaled without
+    leaves: its junction turning elastic is line stretch. When the junction turns elastic
+    (at a tape or at stretch) node mi has passed c_hold by at most v_rel dt within the step;
+    it is set back onto the junction at c_hold (its velocity kept: an arrival delayed by less
+    than one step), so the segment starts at exactly F with its rest length l0. No force is ever scaled without
     its reaction, so momentum is conserved to round-off.
 
 Integrator (:mod:`chuteline.models._lumped_kernel`): symplectic Euler (kick-drift, the
@@ -62,7 +68,7 @@ from dataclasses import dataclass
 import numpy as np
 import xarray as xr
 
-from chuteline.config import Config, Lumped
+from chuteline.config import Config
 from chuteline.errors import ConfigError, SimulationError
 from chuteline.line_bundle import (
     axial_stiffness_N,
@@ -142,8 +148,10 @@ def effective_damping_Ns(config: Config, l_seg_m: float) -> float:
 
     BA is the line's internal damping (:func:`chuteline.line_bundle.internal_damping_Ns`);
     zeta_num = ``lumped.numerical_damping_ratio`` adds that damping ratio to the chain's
-    highest mode (whose ratio from BA is BA / (l_seg sqrt(EA mu))). The addition vanishes as
-    l_seg -> 0, so the continuum limit is unchanged.
+    highest mode (whose ratio from BA is BA / (l_seg sqrt(EA mu))), l_seg the nominal segment
+    L / (n - 1). The addition vanishes as l_seg -> 0, so the continuum limit is unchanged. The
+    default zeta_num is 0: the line's own damping only; numerical damping is an explicit option
+    (docs/LUMPED_MODEL.md section 4 shows what it changes).
     """
     lines = config.lines
     z = math.sqrt(axial_stiffness_N(lines) * mass_per_length_kg_m(lines))
@@ -178,36 +186,62 @@ def segment_period_s(l_seg_m: float, EA_N: float, mu_kg_m: float) -> float:
     return math.pi * l_seg_m / math.sqrt(EA_N / mu_kg_m)
 
 
-def tape_nodes(config: Config, n: int) -> list[int]:
-    """Node index of each tape: round(s_tape (n - 1)), s_tape from :func:`chuteline.tapes.tape_s_norm`.
+def node_grid(config: Config, n: int) -> tuple[np.ndarray, list[int]]:
+    """Normalised arc lengths of the n nodes, with a node exactly at every tape; tape nodes.
 
-    Raises ConfigError (naming ``tapes.positions_m``) when a tape falls on the payload node,
-    on the pilot-chute node, or on the same node as another tape.
+    The tapes (s_tape from :func:`chuteline.tapes.tape_s_norm`) cut [0, 1] into intervals; the
+    n - 1 segments are shared among them in proportion to their lengths (largest remainder,
+    at least one each) and are uniform inside each interval. Every segment is therefore within
+    a factor (1 +- (tapes + 1) / (n - 1)) of the nominal L / (n - 1), and each tape lies on a
+    node at any n, so results change smoothly with n. Without tapes the grid is uniform.
+
+    Raises ConfigError (naming ``tapes.positions_m``) when a tape lies within half a nominal
+    segment of either end of the line or of another tape (raise ``lumped.n_nodes``).
     """
     L = config.lines.length_m
-    l0 = L / (n - 1)
-    out: list[int] = []
-    for i, pos in enumerate(config.tapes.positions_m):
-        j = int(round(float(tape_s_norm(pos, L)) * (n - 1)))
-        if j <= 0:
+    h = 1.0 / (n - 1)
+    pos = config.tapes.positions_m
+    st = [float(tape_s_norm(x, L)) for x in pos]
+    order = sorted(range(len(st)), key=lambda i: st[i])
+    for a, b in zip(order, order[1:], strict=False):
+        if st[b] - st[a] < 0.5 * h:
             raise ConfigError(
-                f"tapes.positions_m[{i}] = {pos} m falls on the payload node (node 0) of the "
-                f"lumped line (segment {l0:.3g} m): allowed position < {L - 0.5 * l0:.4g} m"
+                f"tapes.positions_m[{a}] = {pos[a]} m and tapes.positions_m[{b}] = {pos[b]} m "
+                f"lie within half a segment of each other on the lumped line (segment "
+                f"{L * h:.3g} m), the same node: move them more than {0.5 * L * h:.3g} m apart or "
+                "raise lumped.n_nodes"
             )
-        if j >= n - 1:
+    for i in order:
+        if st[i] < 0.5 * h:
             raise ConfigError(
-                f"tapes.positions_m[{i}] = {pos} m falls on the pilot-chute node of the lumped "
-                f"line (segment {l0:.3g} m): allowed position > {0.5 * l0:.4g} m"
+                f"tapes.positions_m[{i}] = {pos[i]} m falls on the payload node (node 0) of the "
+                f"lumped line (segment {L * h:.3g} m): allowed position < {L * (1 - 0.5 * h):.4g} m"
             )
-        if j in out:
-            k = out.index(j)
+        if st[i] > 1.0 - 0.5 * h:
             raise ConfigError(
-                f"tapes.positions_m[{k}] = {config.tapes.positions_m[k]} m and "
-                f"tapes.positions_m[{i}] = {pos} m fall on the same node ({j}) of the lumped line "
-                f"(segment {l0:.3g} m): move them more than one segment apart or raise lumped.n_nodes"
+                f"tapes.positions_m[{i}] = {pos[i]} m falls on the pilot-chute node of the lumped "
+                f"line (segment {L * h:.3g} m): allowed position > {0.5 * L * h:.4g} m"
             )
-        out.append(j)
-    return out
+    cuts = np.array([0.0] + [st[i] for i in order] + [1.0])
+    width = np.diff(cuts)
+    share = width * (n - 1)
+    k = np.maximum(1, np.floor(share).astype(int))
+    while k.sum() < n - 1:  # largest remainder first
+        k[int(np.argmax(share - k))] += 1
+    while k.sum() > n - 1:  # a short interval took its one segment: the longest gives one up
+        k[int(np.argmax(np.where(k > 1, k - share, -np.inf)))] -= 1
+    parts = [np.linspace(cuts[q], cuts[q + 1], k[q] + 1)[:-1] for q in range(len(k))]
+    s = np.concatenate([*parts, [1.0]])
+    nodes_sorted = np.cumsum(k)[:-1]
+    nodes = [0] * len(st)
+    for rank, i in enumerate(order):
+        nodes[i] = int(nodes_sorted[rank])
+    return s, nodes
+
+
+def tape_nodes(config: Config, n: int) -> list[int]:
+    """Node index of each tape on the grid of :func:`node_grid` (the tape lies exactly on it)."""
+    return node_grid(config, n)[1]
 
 
 def build_problem(config: Config) -> LumpedProblem:
@@ -219,9 +253,9 @@ def build_problem(config: Config) -> LumpedProblem:
     L = lines.length_m
     mu = mass_per_length_kg_m(lines)
     EA = axial_stiffness_N(lines)
-    s = np.linspace(0.0, 1.0, n)
-    l0 = np.full(n - 1, L / (n - 1))
-    BA = effective_damping_Ns(config, float(l0[0]))
+    s, tape_node = node_grid(config, n)
+    l0 = np.diff(s) * L
+    BA = effective_damping_Ns(config, L / (n - 1))
     m_node = np.zeros(n)
     m_node[:-1] += 0.5 * mu * l0
     m_node[1:] += 0.5 * mu * l0
@@ -238,7 +272,7 @@ def build_problem(config: Config) -> LumpedProblem:
     offy = a * ay + b * by
     # initially extracted line: straight behind the mouth (node 0's point)
     l_init = fl.initial_extracted_length_m
-    dist_pc = (n - 1 - np.arange(n)) * l0[0]
+    dist_pc = (1.0 - s) * L
     free0 = dist_pc < l_init - 1e-12
     free0[-1] = True
     free0[0] = False
@@ -253,7 +287,7 @@ def build_problem(config: Config) -> LumpedProblem:
 
     hold = np.zeros(n)
     tape_of_node = np.full(n, -1, dtype=np.int64)
-    for i, j in enumerate(tape_nodes(config, n)):
+    for i, j in enumerate(tape_node):
         if free0[j]:
             raise ConfigError(
                 f"tapes.positions_m[{i}] = {config.tapes.positions_m[i]} m lies on the line already "
@@ -271,8 +305,8 @@ def build_problem(config: Config) -> LumpedProblem:
         if config.lumped.dt_s > dt_lim:
             raise ConfigError(
                 f"lumped.dt_s = {config.lumped.dt_s:.4g} s is above the stability limit "
-                f"{dt_lim:.4g} s of the stiffest segment (l0 = {l0[0]:.4g} m, segment period "
-                f"pi l0 / sqrt(EA/mu) = {segment_period_s(l0[0], EA, mu):.4g} s): allowed <= "
+                f"{dt_lim:.4g} s of the stiffest segment (l0 = {l0.min():.4g} m, segment period "
+                f"pi l0 / sqrt(EA/mu) = {segment_period_s(float(l0.min()), EA, mu):.4g} s): allowed <= "
                 f"{dt_lim:.4g} s, or leave lumped.dt_s unset"
             )
         dt_req = config.lumped.dt_s
@@ -363,6 +397,8 @@ def run_problem(prob: LumpedProblem) -> LumpedRun:
     ts = np.full((n_ts, K.N_TS), np.nan)
     names = ("x", "y", "vx", "vy", "T", "Tmean", "alpha")
     fields = {k: np.full((n_fd, n), np.nan) for k in names}
+    fields["Tseg"] = np.full((n_fd, n - 1), np.nan)
+    fields["elastic"] = np.full((n_fd, n - 1), np.nan)
     tape_rec = np.full((max(1, int(prob.tape_of_node.max()) + 1), K.N_TP), np.nan)
     tape_rec[:, K.TP_PEAK] = 0.0
     res = np.zeros(K.N_RES)
@@ -374,7 +410,8 @@ def run_problem(prob: LumpedProblem) -> LumpedRun:
         prob.p, prob.m_node, prob.l0, prob.offx, prob.offy, prob.hold, prob.tape_of_node,
         X, Y, VX, VY, prob.mi0, float(prob.body_v0[0]), float(prob.body_v0[1]), dt, n_steps,
         ts_every, fd_every, ts, fields["x"], fields["y"], fields["vx"], fields["vy"], fields["T"],
-        fields["Tmean"], fields["alpha"], t_release, prob.alpha_ramp_s, tape_rec, res,
+        fields["Tmean"], fields["Tseg"], fields["elastic"], fields["alpha"], t_release, prob.alpha_ramp_s,
+        tape_rec, res,
     )  # fmt: skip
     wall = _time.perf_counter() - t0
     status = int(res[K.R_STATUS])
@@ -466,8 +503,15 @@ def timeseries_dataset(run: LumpedRun) -> xr.Dataset:
 
 
 def fields_dataset(run: LumpedRun) -> xr.Dataset:
-    """The field (dims time, s_norm): tension_N, alpha, v_x_m_s, v_y_m_s, x_m, y_m, dT_dt_N_per_s.
+    """The field (dims time, s_norm; and time, segment): node and segment variables.
 
+    Node variables: tension_N, alpha, v_x_m_s, v_y_m_s, x_m, y_m, dT_dt_N_per_s. Segment
+    variables: segment_tension_N and segment_elastic, with the coordinates segment_mid_s_norm
+    and rest_length_m; the attributes ``axial_stiffness_N`` (EA) and ``damping_BA_N_s`` (BA
+    used) give, with the written x_m, y_m, v_x_m_s, v_y_m_s, every elastic segment's tension
+    by the law of MODEL.md section 2,
+    T = max(0, (EA (l - l0) + BA dl/dt) / l0) for l > l0 (the velocities written are those
+    the step used, v at t - dt / 2).
     Node tension = mean of the two adjacent segments' tensions (the end segment's at the ends).
     dT_dt at t_k is (Tbar(t_k, t_k+1) - Tbar(t_k-1, t_k)) / dt_out, Tbar the mean of the node
     tension over the interval (every step): the rate smoothed by a triangle of half-width
@@ -496,11 +540,39 @@ def fields_dataset(run: LumpedRun) -> xr.Dataset:
         rate,
         {"units": "N/s", "long_name": f"tension rate, smoothed over {dtf * 1e3:.3g} ms (see docs/LUMPED_MODEL.md)"},
     )
+    dv["segment_tension_N"] = (
+        ("time", "segment"),
+        f["Tseg"][:nt],
+        {"units": "N", "long_name": "bundle tension of each segment (the pack friction on the one being drawn out)"},
+    )
+    dv["segment_elastic"] = (
+        ("time", "segment"),
+        f["elastic"][:nt].astype(np.int8),
+        {"units": "1", "long_name": "1 where the segment obeys the spring-damper law, 0 stowed or being drawn out"},
+    )
+    sg = run.problem.s
     coords = {
         "time": ("time", run.t_field, {"units": "s", "long_name": "time"}),
-        "s_norm": ("s_norm", run.problem.s, {"units": "1", "long_name": ARC_LONG_NAME}),
+        "s_norm": ("s_norm", sg, {"units": "1", "long_name": ARC_LONG_NAME}),
+        "segment_mid_s_norm": (
+            "segment",
+            0.5 * (sg[1:] + sg[:-1]),
+            {"units": "1", "long_name": "normalised arc length of the segment's middle"},
+        ),
+        "rest_length_m": ("segment", run.problem.l0, {"units": "m", "long_name": "rest length of the segment"}),
     }
-    return xr.Dataset(dv, coords=coords, attrs={"model": "lumped", "title": "chuteline lumped-mass line field"})
+    attrs = {
+        "model": "lumped",
+        "title": "chuteline lumped-mass line field",
+        "axial_stiffness_N": float(run.problem.p[K.P_EA]),
+        "damping_BA_N_s": float(run.problem.p[K.P_BA]),
+    }
+    return xr.Dataset(dv, coords=coords, attrs=attrs)
+
+
+def _segment_mid_s_norm(prob: LumpedProblem, j: int) -> float:
+    """Normalised arc length of the middle of segment j."""
+    return float(0.5 * (prob.s[j] + prob.s[j + 1]))
 
 
 def _summary(run: LumpedRun, fields: xr.Dataset) -> Summary:
@@ -547,7 +619,7 @@ def _summary(run: LumpedRun, fields: xr.Dataset) -> Summary:
         extra["first_snatch_peak_N"] = float(res[K.R_SNATCH1])
         extra["first_snatch_peak_time_s"] = float(res[K.R_SNATCH1_T])
         extra["snatch_over_closed_form"] = float(res[K.R_SNATCH1]) / closed if closed else None
-        extra["snatch_location_s_norm"] = float(prob.s[int(res[K.R_SNATCH_J])] + 0.5 * (prob.s[1] - prob.s[0]))
+        extra["snatch_location_s_norm"] = _segment_mid_s_norm(prob, int(res[K.R_SNATCH_J]))
     elif t_st is None and not stagnated:
         warns.append(
             f"the line did not stretch by solver.t_end_s = {cfg.solver.t_end_s} s and no tape holds "
@@ -570,7 +642,7 @@ def _summary(run: LumpedRun, fields: xr.Dataset) -> Summary:
             "dt_s": prob.dt_s,
             "dt_limit_s": prob.dt_limit_s,
             "max_tension_time_s": float(res[K.R_TMAX_T]),
-            "max_tension_s_norm": float(prob.s[int(res[K.R_TMAX_J])] + 0.5 * (prob.s[1] - prob.s[0])),
+            "max_tension_s_norm": _segment_mid_s_norm(prob, int(res[K.R_TMAX_J])),
         }
     )
     ts = run.ts[~np.isnan(run.ts[:, K.TS_T])]
@@ -646,85 +718,6 @@ def simulate_lumped(config: Config, *, record: bool = True) -> SimulationResult:
         The run went unstable (NaN or energy blow-up); nothing is returned.
     """
     return result_from_run(run_problem(build_problem(config)))
-
-
-def taut_line_problem(
-    *,
-    EA_N: float,
-    mu_kg_m: float,
-    length_m: float,
-    n: int,
-    m_end_kg: float,
-    m_body_kg: float | None,
-    dv_m_s: float,
-    t_end_s: float,
-    BA_Ns: float = 0.0,
-    onset_s: float = 0.0,
-    dt_safety: float = Lumped.model_fields["dt_safety"].default,
-    field_dt_s: float | None = None,
-) -> LumpedProblem:
-    """A straight, taut, unstressed line for the textbook checks (MODEL.md section 5).
-
-    The line lies along +y from node 0 (the body) to node n-1, all of it out of the pack and
-    elastic, at rest; node n-1 carries ``m_end_kg`` (plus half a segment). The body (node 0)
-    either is a free mass ``m_body_kg`` starting at -dv along the line (a sudden onset), or,
-    with ``m_body_kg=None``, is driven at -dv S(t / onset_s) (S the smoothstep; a step if
-    onset_s = 0). No gravity, no drag, no friction. The step is ``dt_safety`` times the
-    stability limit of :func:`stability_limit_s` for damping ``BA_Ns``.
-    """
-    cfg = Config()
-    s = np.linspace(0.0, 1.0, n)
-    l0 = np.full(n - 1, length_m / (n - 1))
-    m_node = np.zeros(n)
-    m_node[:-1] += 0.5 * mu_kg_m * l0
-    m_node[1:] += 0.5 * mu_kg_m * l0
-    m_node[-1] += m_end_kg
-    y = np.concatenate([[0.0], np.cumsum(l0)])
-    drive = m_body_kg is None
-    p = np.zeros(K.N_PAR)
-    p[K.P_EA] = EA_N
-    p[K.P_BA] = BA_Ns
-    p[K.P_MBODY] = 1.0 if drive else m_body_kg
-    p[K.P_RAMP] = 1.0
-    p[K.P_SIGMA] = 1.0
-    p[K.P_TF] = 1.0
-    p[K.P_L] = length_m
-    p[K.P_EX] = 0.0
-    p[K.P_EY] = -1.0
-    p[K.P_TWIN] = -1.0
-    p[K.P_BLOWUP] = BLOWUP_FACTOR
-    p[K.P_SNWIN] = t_end_s
-    p[K.P_TAUT0] = 1.0
-    if drive:
-        p[K.P_DRIVE] = 1.0
-        p[K.P_DRIVE_DVY] = -dv_m_s
-        p[K.P_DRIVE_T] = onset_s
-    lim = stability_limit_s(m_node, l0, EA_N, BA_Ns)
-    n_steps = max(1, math.ceil(t_end_s / (dt_safety * lim)))
-    dt = t_end_s / n_steps
-    vy0 = np.zeros(n)
-    return LumpedProblem(
-        config=cfg,
-        p=p,
-        s=s,
-        m_node=m_node,
-        l0=l0,
-        offx=np.zeros(n),
-        offy=np.zeros(n),
-        hold=np.zeros(n),
-        tape_of_node=np.full(n, -1, dtype=np.int64),
-        x0=np.zeros(n),
-        y0=y,
-        vx0=np.zeros(n),
-        vy0=vy0,
-        body_v0=(0.0, 0.0 if drive else -dv_m_s),
-        mi0=1,
-        dt_s=dt,
-        dt_limit_s=lim,
-        t_end_s=t_end_s,
-        ts_dt_s=dt,
-        field_dt_s=field_dt_s if field_dt_s is not None else dt,
-    )
 
 
 def with_changes(prob: LumpedProblem, **params: float) -> LumpedProblem:

@@ -558,15 +558,11 @@ def plot_trace_fit(result: CalibrationResult, path: Path) -> Path | None:
     """Measured vs initial and fitted model trace, and the residuals (PNG)."""
     if result.trace is None or result.fitted_trace_N is None:
         return None
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from chuteline.plots._figure import new_figure
 
     tr = result.trace
-    fig, (ax, axr) = plt.subplots(
-        2, 1, figsize=(7.5, 5.5), sharex=True, gridspec_kw={"height_ratios": [3, 1]}, constrained_layout=True
-    )
+    fig = new_figure(7.5, 5.5, dpi=120)
+    ax, axr = fig.subplots(2, 1, sharex=True, gridspec_kw={"height_ratios": [3, 1]})
     ax.plot(tr.t_s, tr.tension_N, ".", ms=2, color="0.5", label="measured")
     if result.initial_trace_N is not None:
         ax.plot(tr.t_s, result.initial_trace_N, "--", lw=0.8, color="#c44e52", label="initial")
@@ -577,8 +573,7 @@ def plot_trace_fit(result: CalibrationResult, path: Path) -> Path | None:
     axr.axhline(0, color="k", lw=0.5)
     axr.set_xlabel("time [s]")
     axr.set_ylabel("residual [N]")
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    fig.savefig(path)
     return path
 
 

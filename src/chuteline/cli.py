@@ -78,6 +78,26 @@ def simulate(
 
 
 @app.command()
+def compare(
+    runs: Annotated[list[Path], typer.Argument(help="two or more run folders (from 'chuteline simulate')")],
+    out: Annotated[Path, typer.Option("--out", help="output folder")],
+) -> None:
+    """Runs side by side (any models): compare.csv, compare.md and the tensions overlaid."""
+    from chuteline.compare import compare_runs, write_comparison
+    from chuteline.io import OutputDir
+    from chuteline.prints.compare import compare_table
+
+    try:
+        comp = compare_runs(runs)
+        with OutputDir(out) as tmp:
+            write_comparison(comp, tmp)
+    except ChutelineError as e:
+        _fail(str(e))
+    console.print(compare_table(comp))
+    console.print(f"wrote {out}/compare.csv, compare.md, compare_tension.png")
+
+
+@app.command()
 def demo(
     out: Annotated[Path, typer.Option("--out", help="output folder")] = Path("demo-out"),
 ) -> None:

@@ -10,14 +10,12 @@ from __future__ import annotations
 from pathlib import Path
 
 import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from chuteline.results import SimulationResult  # noqa: E402
-from chuteline.tapes import tape_s_norm  # noqa: E402
+from chuteline.plots._figure import new_figure, save
+from chuteline.plots.events import draw_events
+from chuteline.results import SimulationResult
+from chuteline.tapes import tape_s_norm
 
 
 def profile_times_s(result: SimulationResult, n: int = 6) -> list[float]:
@@ -57,26 +55,21 @@ def plot_particles(result: SimulationResult, path: Path, times_s: list[float] | 
     t = f["time"].values
     sn = f["s_norm"].values
     T = f["tension_N"].values
-    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(13, 4.8), dpi=110)
-    cmap = plt.get_cmap("viridis")
+    fig = new_figure(13, 4.8)
+    ax1, ax2 = fig.subplots(1, 2)
+    cmap = matplotlib.colormaps["viridis"]
     for k, s_target in enumerate(np.linspace(0.0, 1.0, 11)):
         i = int(np.argmin(np.abs(sn - s_target)))
         ax1.plot(t, T[:, i], lw=0.8, color=cmap(k / 10), label=f"s = {s_target:.1f}")
-    for e in s.tapes:
-        if e.t_reach_s is not None:
-            ax1.axvline(e.t_reach_s, color="tab:gray", ls="--", lw=0.6)
-        if e.t_break_s is not None:
-            ax1.axvline(e.t_break_s, color="tab:red", ls="-", lw=0.6, alpha=0.7)
-    if s.extraction_time_s is not None:
-        ax1.axvline(s.extraction_time_s, color="k", ls=":", lw=0.8)
+    draw_events(ax1, s, numbers=False)
     ax1.set_xlabel("time t [s]")
     ax1.set_ylabel("bundle tension T [N]")
-    ax1.set_title("(a) tension of the particles at s = 0.0 ... 1.0 (tapes: dashed reached, red broken)", fontsize=9)
+    ax1.set_title("(a) tension of the particles at s = 0.0 ... 1.0", fontsize=9)
     ax1.grid(alpha=0.3)
     ax1.legend(fontsize=7, ncol=2, loc="upper left")
 
     times = times_s if times_s is not None else profile_times_s(result)
-    cm2 = plt.get_cmap("plasma")
+    cm2 = matplotlib.colormaps["plasma"]
     for k, tq in enumerate(times):
         j = int(np.argmin(np.abs(t - tq)))
         ax2.plot(sn, T[j], lw=1.0, color=cm2(k / max(1, len(times) - 1) * 0.9), label=f"t = {t[j]:.3f} s")
@@ -89,7 +82,4 @@ def plot_particles(result: SimulationResult, path: Path, times_s: list[float] | 
     ax2.grid(alpha=0.3)
     ax2.legend(fontsize=7, loc="upper left")
     fig.suptitle(f"{cfg.name}: lumped-mass line, {len(sn)} nodes", fontsize=10)
-    fig.tight_layout()
-    fig.savefig(path)
-    plt.close(fig)
-    return Path(path)
+    return save(fig, path)

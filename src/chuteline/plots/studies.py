@@ -6,9 +6,10 @@ from collections.abc import Iterable
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-import matplotlib.pyplot as plt
 import numpy as np
 
+from chuteline.plots._figure import new_figure, save
+from chuteline.plots.tension import draw_tension
 from chuteline.results import SimulationResult
 
 if TYPE_CHECKING:
@@ -19,7 +20,7 @@ def tension_curves(ax, items: Iterable[tuple[str, SimulationResult]], title: str
     """Pilot-chute-end tension against time, one curve per (label, result)."""
     for label, r in items:
         ts = r.timeseries
-        ax.plot(ts.time, ts.tension_pilot_end_N, lw=0.8, label=label)
+        draw_tension(ax, ts["time"].values, ts["tension_pilot_end_N"].values, lw=0.8, label=label)
     ax.set_xlabel("time t [s]")
     ax.set_ylabel("tension at pilot-chute end [N]")
     ax.set_title(title)
@@ -27,16 +28,10 @@ def tension_curves(ax, items: Iterable[tuple[str, SimulationResult]], title: str
     ax.grid(alpha=0.3)
 
 
-def _save(fig, path: Path) -> Path:
-    fig.tight_layout()
-    fig.savefig(path)
-    plt.close(fig)
-    return path
-
-
 def tape_count_figure(res: StudyResult, folder: Path) -> Path:
     """Tension curves for 0, 2, 6, 10 tapes (cf. paper Fig. 6); dv and snatch against the count with fits."""
-    fig, axes = plt.subplots(1, 3, figsize=(15, 4.5), dpi=100)
+    fig = new_figure(15, 4.5, dpi=100)
+    axes = fig.subplots(1, 3)
     items = [(f"{n} tapes", r) for n, r in zip(res.table.n_tapes, res.results, strict=True) if n in (0, 2, 6, 10)]
     tension_curves(axes[0], items, "tension curves (cf. paper Fig. 6)")
     for ax, col, key, unit in (
@@ -58,12 +53,13 @@ def tape_count_figure(res: StudyResult, folder: Path) -> Path:
         ax.set_ylabel(("dv at line stretch" if col == "straightening_dv_m_s" else "snatch load") + f" [{unit}]")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
-    return _save(fig, folder / "tape_count.png")
+    return save(fig, folder / "tape_count.png")
 
 
 def tape_position_figure(res: StudyResult, folder: Path) -> Path:
     """Tension curves of G1-G5 (cf. paper Fig. 7) and the layouts with their snatch loads."""
-    fig, axes = plt.subplots(1, 2, figsize=(13, 4.5), dpi=100)
+    fig = new_figure(13, 4.5, dpi=100)
+    axes = fig.subplots(1, 2)
     items = [(c.case_id, r) for c, r in zip(res.cases, res.results, strict=True)]
     tension_curves(axes[0], items, "layouts G1-G5 (cf. paper Fig. 7)")
     ax = axes[1]
@@ -74,12 +70,13 @@ def tape_position_figure(res: StudyResult, folder: Path) -> Path:
     ax.set_xlabel("tape position from the pilot-chute end [m]")
     ax.set_title("tape layouts and snatch load")
     ax.grid(alpha=0.3)
-    return _save(fig, folder / "tape_position.png")
+    return save(fig, folder / "tape_position.png")
 
 
 def tape_strength_figure(res: StudyResult, folder: Path) -> Path:
     """Tension curves per break strength (cf. paper Table 6); dv against strength with F_crit and the design band."""
-    fig, axes = plt.subplots(1, 2, figsize=(13, 4.5), dpi=100)
+    fig = new_figure(13, 4.5, dpi=100)
+    axes = fig.subplots(1, 2)
     items = [
         (c.label + (" (stagnated)" if r.summary.stagnated else ""), r)
         for c, r in zip(res.cases, res.results, strict=True)
@@ -96,4 +93,4 @@ def tape_strength_figure(res: StudyResult, folder: Path) -> Path:
         ax.axvspan(0.5 * fc, 0.8 * fc, color="tab:green", alpha=0.15, label="design band 50-80 % F_crit")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
-    return _save(fig, folder / "tape_strength.png")
+    return save(fig, folder / "tape_strength.png")

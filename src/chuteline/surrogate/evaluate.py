@@ -238,10 +238,7 @@ def _aggregate(per: list[dict[str, Any]], key: str) -> dict[str, Any]:
 
 def tension_figure(sur: Any, rec: ds.ConfigRecord, path: Path) -> Path:
     """Surrogate (dashed; dotted: with the max() correction) vs solver (solid) tension at s = 0.1 ... 1.0."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from chuteline.plots._figure import new_figure
 
     keep = rec.t <= sur.t_max_s + 1e-12
     t = rec.t[keep]
@@ -250,7 +247,8 @@ def tension_figure(sur: Any, rec: ds.ConfigRecord, path: Path) -> Path:
     kw = {"events": rec.reduced, "allow_extrapolation": True}
     p = sur.predict_grid(rec.config, t, rec.s[cols], **kw)
     pc = sur.predict_grid(rec.config, t, rec.s[cols], correction=True, **kw) if rec.config.tapes.count else None
-    fig, axes = plt.subplots(5, 2, figsize=(11, 12), sharex=True)
+    fig = new_figure(11, 12, dpi=110, layout="tight")
+    axes = fig.subplots(5, 2, sharex=True)
     for ax, j, c in zip(axes.T.ravel(), range(10), cols, strict=True):
         ax.plot(t, rec.T[keep, c], "k-", lw=1.0, label="lumped solver")
         if pc is not None:
@@ -265,9 +263,7 @@ def tension_figure(sur: Any, rec: ds.ConfigRecord, path: Path) -> Path:
         f"bundle tension, held-out configuration {rec.config.name} ({rec.config.tapes.count} tapes)",
         fontsize=10,
     )
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    fig.savefig(path)
     return path
 
 

@@ -125,7 +125,7 @@ def sweep_cmd(
         err_console.print(f"[red]{escape(line)}[/red]", highlight=False)
     if len(o.errors) > 10:
         err_console.print(f"... and {len(o.errors) - 10} more (results.parquet, column error)")
-    console.print(f"wrote {out}/results.parquet, percentiles.csv, stats.json, hist_*.png")
+    console.print(f"wrote {out}/results.parquet, percentiles.csv, stats.json, response.csv, figures (*.png)")
     if not o.complete:
         err_console.print(f"{o.n_lost} cases lost with their workers: rerun the same command to run them")
         raise typer.Exit(1)

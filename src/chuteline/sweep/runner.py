@@ -7,7 +7,10 @@ Layout of a sweep folder (``--out DIR``)::
     DIR/results.parquet     one row per case: inputs, status, error, every summary scalar
     DIR/percentiles.csv     P1, P5, P50, P95, P99, mean, std of the key results (stats.py)
     DIR/stats.json          counts, stagnation probability (with a 95 % interval), percentiles
+    DIR/response.csv        P50 / P95 snatch load and P(stagnation) per value of each parameter
+    DIR/sensitivity.csv     rank correlation and swing of the snatch load per Monte Carlo input
     DIR/hist_*.png          histograms of snatch load and extraction time
+    DIR/response_*.png      the response to each parameter; tornado.png the sensitivity
     DIR/sweep.json          what ran: counts, workers, wall time, chuteline version
 
 A case's key hashes the base mapping, the model and its inputs, so a rerun of the same
@@ -335,6 +338,7 @@ def run_sweep(
                 cluster.close()
 
     frame = results_frame(cases, rows)
+    from chuteline.plots.sweep import plot_sweep
     from chuteline.sweep.stats import write_stats
 
     with OutputDir(out) as tmp:
@@ -342,7 +346,9 @@ def run_sweep(
         grid_cols = None
         if spec.mode == "grid" and spec.n_samples is not None:
             grid_cols = [k for k, v in spec.parameters.items() if isinstance(v, Values)]
-        stats = write_stats(frame, tmp, mode=spec.mode, grid_columns=grid_cols)
+        kinds = {k: "values" if isinstance(v, Values) else "distribution" for k, v in spec.parameters.items()}
+        stats = write_stats(frame, tmp, mode=spec.mode, grid_columns=grid_cols, parameters=kinds)
+        plot_sweep(frame, stats, tmp)
         counts = frame["status"].value_counts().to_dict()
         outcome = SweepOutcome(
             out=out,

@@ -1,0 +1,51 @@
+"""Figures without pyplot: a :class:`matplotlib.figure.Figure` on its own Agg canvas.
+
+No global state is touched: the figures are not registered with pyplot, and the backend the
+user chose (``matplotlib.use``, ``MPLBACKEND``, a notebook's inline backend) is left as it is.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+
+def new_figure(width_in: float, height_in: float, dpi: int = 110, **kwargs: Any) -> Figure:
+    """A figure of ``width_in`` x ``height_in`` inches with constrained layout and an Agg canvas."""
+    kwargs.setdefault("layout", "constrained")
+    fig = Figure(figsize=(width_in, height_in), dpi=dpi, **kwargs)
+    FigureCanvasAgg(fig)
+    return fig
+
+
+def save(fig: Figure, path: str | Path) -> Path:
+    """Write ``fig`` to ``path`` (the format from the suffix) and return the path."""
+    fig.savefig(path)
+    return Path(path)
+
+
+def nonnegative(tension_N: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """A tension trace as drawn: negative values (a slack line carries no load) set to 0.
+
+    Returns
+    -------
+    (drawn, slack)
+        ``drawn = max(T, 0)`` and the boolean mask where the computed ``T < 0``.
+    """
+    T = np.asarray(tension_N, dtype=float)
+    slack = T < 0.0
+    return np.where(slack, 0.0, T), slack
+
+
+def spans(mask: np.ndarray) -> list[tuple[int, int]]:
+    """Index ranges ``[i0, i1]`` (inclusive) of the runs of True in a boolean mask."""
+    m = np.asarray(mask, dtype=bool)
+    if not m.any():
+        return []
+    d = np.diff(np.concatenate(([0], m.view(np.int8), [0])))
+    starts, ends = np.flatnonzero(d == 1), np.flatnonzero(d == -1) - 1
+    return list(zip(starts.tolist(), ends.tolist(), strict=True))

@@ -84,13 +84,11 @@ def compare(
 ) -> None:
     """Runs side by side (any models): compare.csv, compare.md and the tensions overlaid."""
     from chuteline.compare import compare_runs, write_comparison
-    from chuteline.io import OutputDir
     from chuteline.prints.compare import compare_table
 
     try:
         comp = compare_runs(runs)
-        with OutputDir(out) as tmp:
-            write_comparison(comp, tmp)
+        write_comparison(comp, out)
     except ChutelineError as e:
         _fail(str(e))
     console.print(compare_table(comp))

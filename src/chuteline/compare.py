@@ -234,14 +234,17 @@ def compare_runs(folders: Sequence[str | Path], labels: Sequence[str] | None = N
     return compare(results, labels if labels is not None else [Path(f).resolve().name for f in folders])
 
 
-def write_comparison(comp: Comparison, folder: str | Path) -> list[Path]:
-    """Write compare.csv, compare.md and compare_tension.png into ``folder`` (an existing folder)."""
+def write_comparison(comp: Comparison, out_dir: str | Path) -> list[Path]:
+    """Write compare.csv, compare.md and compare_tension.png into ``out_dir``, atomically."""
+    from chuteline.io import OutputDir
     from chuteline.plots.compare import plot_compare_tension
 
-    folder = Path(folder)
-    comp.table.to_csv(folder / "compare.csv", index_label="key")
-    (folder / "compare.md").write_text(comp.to_markdown())
-    return [folder / "compare.csv", folder / "compare.md", plot_compare_tension(comp, folder / "compare_tension.png")]
+    names = ["compare.csv", "compare.md", "compare_tension.png"]
+    with OutputDir(out_dir) as tmp:
+        comp.table.to_csv(tmp / names[0], index_label="key")
+        (tmp / names[1]).write_text(comp.to_markdown())
+        plot_compare_tension(comp, tmp / names[2])
+    return [Path(out_dir) / n for n in names]
 
 
 __all__ = ["QUANTITIES", "Comparison", "compare", "compare_runs", "read_run", "write_comparison"]

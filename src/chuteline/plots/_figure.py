@@ -7,11 +7,14 @@ user chose (``matplotlib.use``, ``MPLBACKEND``, a notebook's inline backend) is 
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+
+if TYPE_CHECKING:
+    from chuteline.results import SimulationResult
 
 
 def new_figure(width_in: float, height_in: float, dpi: int = 110, **kwargs: Any) -> Figure:
@@ -49,3 +52,14 @@ def spans(mask: np.ndarray) -> list[tuple[int, int]]:
     d = np.diff(np.concatenate(([0], m.view(np.int8), [0])))
     starts, ends = np.flatnonzero(d == 1), np.flatnonzero(d == -1) - 1
     return list(zip(starts.tolist(), ends.tolist(), strict=True))
+
+
+def field_tension(result: SimulationResult, what: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(time [s], s [-], T(time, s) [N] drawn: negative values as 0) of a field result.
+
+    Raises ValueError naming ``what`` (the figure) for a result without fields (the reduced model).
+    """
+    if result.fields is None:
+        raise ValueError(f"{what} needs a field result (the lumped model); the reduced model has no T(t, s)")
+    f = result.fields
+    return f["time"].values, f["s"].values, nonnegative(f["tension_N"].values)[0]

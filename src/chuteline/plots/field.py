@@ -12,7 +12,7 @@ from typing import Any
 import matplotlib
 import numpy as np
 
-from chuteline.plots._figure import new_figure, nonnegative, save
+from chuteline.plots._figure import field_tension, new_figure, save
 from chuteline.plots.snatch import snatch_window_s
 from chuteline.results import SimulationResult
 from chuteline.tapes import tape_s
@@ -35,14 +35,9 @@ def plot_field(result: SimulationResult, path: Path) -> Path:
     Negative values (none in a lumped run, whose segments carry no compression) would be drawn
     as 0. The colour scale runs from 0 to the largest tension of the run.
     """
-    if result.fields is None:
-        raise ValueError("plot_field needs a field result (the lumped model); the reduced model has no T(t, s)")
-    f = result.fields
+    t, s, T = field_tension(result, "plot_field")
     summ = result.summary
     cfg = result.config
-    t = f["time"].values
-    s = f["s"].values
-    T, _ = nonnegative(f["tension_N"].values)
     vmax = float(T.max()) if T.size and T.max() > 0 else 1.0
     win = snatch_window_s(summ, float(t[-1]))
     peak = None

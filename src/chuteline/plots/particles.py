@@ -12,7 +12,7 @@ from pathlib import Path
 import matplotlib
 import numpy as np
 
-from chuteline.plots._figure import new_figure, save
+from chuteline.plots._figure import field_tension, new_figure, save
 from chuteline.plots.events import draw_events
 from chuteline.results import SimulationResult
 from chuteline.tapes import tape_s_norm
@@ -47,14 +47,9 @@ def plot_particles(result: SimulationResult, path: Path, times_s: list[float] | 
     times_s
         Times of the profiles in panel (b); default :func:`profile_times_s`.
     """
-    if result.fields is None:
-        raise ValueError("plot_particles needs a field result (the lumped model)")
-    f = result.fields
+    t, sn, T = field_tension(result, "plot_particles")
     s = result.summary
     cfg = result.config
-    t = f["time"].values
-    sn = f["s_norm"].values
-    T = f["tension_N"].values
     fig = new_figure(13, 4.8)
     ax1, ax2 = fig.subplots(1, 2)
     cmap = matplotlib.colormaps["viridis"]

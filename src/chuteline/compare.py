@@ -22,6 +22,7 @@ import xarray as xr
 
 from chuteline.config import config_from_dict
 from chuteline.errors import ChutelineError
+from chuteline.naming import upgrade_dataset, upgrade_summary
 from chuteline.results import SimulationResult, Summary, TapeEvent
 
 #: (summary attribute, label, unit) of the result rows, in table order
@@ -89,6 +90,7 @@ def read_run(folder: str | Path) -> SimulationResult:
         raise ChutelineError(f"run folder {p}: summary.json is not valid JSON ({type(err).__name__})") from None
     if not isinstance(d, dict) or not isinstance(d.get("config"), dict):
         raise ChutelineError(f"run folder {p}: summary.json has no 'config' mapping")
+    d = upgrade_summary(d)  # folders of older versions: today's names
     try:
         config = config_from_dict(d["config"])
         summary = _summary_from_dict(d)
@@ -97,8 +99,9 @@ def read_run(folder: str | Path) -> SimulationResult:
     except TypeError as err:
         raise ChutelineError(f"run folder {p}: summary.json: {err}") from None
     try:
-        ts = xr.load_dataset(tp, engine="h5netcdf")
-        fields = xr.load_dataset(p / "fields.nc", engine="h5netcdf") if (p / "fields.nc").is_file() else None
+        ts = upgrade_dataset(xr.load_dataset(tp, engine="h5netcdf"))
+        fp = p / "fields.nc"
+        fields = upgrade_dataset(xr.load_dataset(fp, engine="h5netcdf")) if fp.is_file() else None
     except (OSError, ValueError) as err:
         raise ChutelineError(f"run folder {p}: cannot read its netCDF files ({type(err).__name__})") from None
     return SimulationResult(config=config, summary=summary, timeseries=ts, fields=fields)

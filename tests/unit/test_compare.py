@@ -54,3 +54,19 @@ def test_read_run_gives_back_the_summary(pair, tmp_path):
     assert back.config == a.config
     assert back.fields is None
     assert float(back.timeseries["tension_pilot_end_N"].max()) == float(a.timeseries["tension_pilot_end_N"].max())
+
+
+def test_read_run_of_an_older_version_gets_todays_names(pair, tmp_path):
+    import xarray as xr
+
+    from chuteline.naming import TIMESERIES_RENAMES
+
+    a = pair[0]
+    write_result(a, tmp_path / "run", plots=False)
+    old = {new: old for old, new in TIMESERIES_RENAMES.items()}
+    ts = xr.load_dataset(tmp_path / "run" / "timeseries.nc", engine="h5netcdf")
+    ts = ts.rename({k: v for k, v in old.items() if k in ts})
+    ts.to_netcdf(tmp_path / "run" / "timeseries.nc", engine="h5netcdf")
+    back = read_run(tmp_path / "run")
+    assert set(TIMESERIES_RENAMES.values()) & set(a.timeseries.data_vars) <= set(back.timeseries.data_vars)
+    assert not set(TIMESERIES_RENAMES) & set(back.timeseries.data_vars)

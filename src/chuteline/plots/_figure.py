@@ -62,4 +62,4 @@ def field_tension(result: SimulationResult, what: str) -> tuple[np.ndarray, np.n
     if result.fields is None:
         raise ValueError(f"{what} needs a field result (the lumped model); the reduced model has no T(t, s)")
     f = result.fields
-    return f["time"].values, f["s"].values, nonnegative(f["tension_N"].values)[0]
+    return f["time"].values, f["s_norm"].values, nonnegative(f["tension_N"].values)[0]

@@ -15,7 +15,7 @@ import numpy as np
 from chuteline.plots._figure import field_tension, new_figure, save
 from chuteline.plots.snatch import snatch_window_s
 from chuteline.results import SimulationResult
-from chuteline.tapes import tape_s
+from chuteline.tapes import tape_s_norm
 
 #: at most this many time columns are drawn (evenly strided; the zoom uses its own stride)
 MAX_COLUMNS = 1200
@@ -54,7 +54,7 @@ def plot_field(result: SimulationResult, path: Path) -> Path:
         axes[1].set_title("(b) line stretch and snatch", fontsize=9)
     for ax in axes:
         for pos in cfg.tapes.positions_m:
-            ax.axhline(float(tape_s(pos, cfg.lines.length_m)), color="w", ls="--", lw=0.6, alpha=0.8)
+            ax.axhline(float(tape_s_norm(pos, cfg.lines.length_m)), color="w", ls="--", lw=0.6, alpha=0.8)
         if summ.extraction_time_s is not None:
             ax.axvline(summ.extraction_time_s, color="c", ls=":", lw=1.0)
         if peak is not None:

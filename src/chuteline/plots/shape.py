@@ -14,7 +14,7 @@ import numpy as np
 
 from chuteline.plots._figure import new_figure, save
 from chuteline.results import SimulationResult
-from chuteline.tapes import tape_s
+from chuteline.tapes import tape_s_norm
 
 
 def snapshot_times_s(result: SimulationResult, n: int = 8) -> list[float]:
@@ -30,18 +30,18 @@ def snapshot_times_s(result: SimulationResult, n: int = 8) -> list[float]:
 
 
 def plot_shape(result: SimulationResult, path: Path, times_s: list[float] | None = None) -> Path:
-    """Write the line-shape snapshots of a field result (variables ``x``, ``y`` over (time, s), m)."""
+    """Write the line-shape snapshots of a field result (variables ``x_m``, ``y_m`` over (time, s_norm))."""
     if result.fields is None:
         raise ValueError("plot_shape needs a field result (the lumped model); the reduced model has no line shape")
     f = result.fields
     cfg = result.config
     t = f["time"].values
-    sn = f["s"].values
-    X, Y = f["x"].values, f["y"].values
+    sn = f["s_norm"].values
+    X, Y = f["x_m"].values, f["y_m"].values
     times = times_s if times_s is not None else snapshot_times_s(result)
     width = float(np.nanmax(np.abs(X - X[:, :1]))) if X.size else 0.0
     step = max(1.0, 2.5 * width + 0.5)
-    tape_nodes = [int(np.argmin(np.abs(sn - tape_s(p, cfg.lines.length_m)))) for p in cfg.tapes.positions_m]
+    tape_nodes = [int(np.argmin(np.abs(sn - tape_s_norm(p, cfg.lines.length_m)))) for p in cfg.tapes.positions_m]
     cmap = matplotlib.colormaps["viridis"]
     fig = new_figure(7.0, 6.5)
     ax = fig.add_subplot()

@@ -60,6 +60,9 @@ class Summary:
     snatch_load_pilot_end_N: float | None
     snatch_closed_form_N: float | None
     snatch_paper_eq9_N: float | None
+    #: the pilot chute's own inflation peak: the largest bundle tension at the pilot-chute end in
+    #: the inflation window [0, t_f + 3 sigma] before the first tape is reached (after that the
+    #: tension there is the tape's load: each tape's peak is its TapeEvent.peak_tension_N)
     peak_inflation_tension_N: float
     peak_inflation_time_s: float
     stagnated: bool

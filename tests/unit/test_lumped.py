@@ -163,19 +163,33 @@ def test_sudden_onset_peak_converges_at_default_damping():
 # ---------------------------------------------------------------- convergence and stability
 
 
-def test_convergence_in_nodes_and_step():
-    out = {}
-    d = CFG.lumped.dt_safety  # the default step, and half of it
-    for n, safety in ((122, d), (244, d), (122, d / 2)):
-        s = simulate_lumped(
-            load_config("paper-tapes6", [f"lumped.n_nodes={n}", f"lumped.dt_safety={safety}", "solver.t_end_s=1.2"])
-        ).summary
-        out[(n, safety)] = (s.extraction_time_s, s.snatch_load_N)
-    (t1, f1), (t2, f2), (t3, f3) = out[(122, d)], out[(244, d)], out[(122, d / 2)]
-    assert abs(t2 / t1 - 1) < 0.01
-    assert abs(f2 / f1 - 1) < 0.03
-    assert abs(t3 / t1 - 1) < 0.005
-    assert abs(f3 / f1 - 1) < 0.005
+@pytest.mark.slow
+@pytest.mark.parametrize("preset", ["paper-tapes6", "paper-notape"])
+def test_presets_converged_at_their_node_count(preset):
+    """Halving the step and doubling the node count move t_extract, dv and snatch by < 0.2 %."""
+    n = LM.default_n_nodes(load_config(preset))
+    d = CFG.lumped.dt_safety
+
+    def key(*over):
+        s = simulate_lumped(load_config(preset, ["solver.t_end_s=1.2", *over])).summary
+        return np.array([s.extraction_time_s, s.straightening_dv_m_s, s.snatch_load_N])
+
+    base = key()
+    half_step = key(f"lumped.dt_safety={d / 2}")
+    twice_n = key(f"lumped.n_nodes={2 * n}")
+    assert np.all(np.abs(half_step / base - 1) < 0.002), half_step / base - 1
+    assert np.all(np.abs(twice_n / base - 1) < 0.002), twice_n / base - 1
+
+
+def test_convergence_in_nodes_is_monotone_with_tapes():
+    """paper-tapes6 at 122, 244, 488 nodes: t_extract, dv, snatch move one way, by less each time."""
+    rows = []
+    for n in (122, 244, 488):
+        s = simulate_lumped(load_config("paper-tapes6", [f"lumped.n_nodes={n}", "solver.t_end_s=1.2"])).summary
+        rows.append([s.extraction_time_s, s.straightening_dv_m_s, s.snatch_load_N])
+    d = np.diff(np.array(rows), axis=0)
+    assert np.all(d[0] * d[1] > 0), d  # same sign: monotone
+    assert np.all(np.abs(d[1]) < np.abs(d[0])), d  # converging
 
 
 def _chain_energy(x, v, m, k):
@@ -423,4 +437,29 @@ def test_tape_break_peak_and_contact_without_rest_length_change():
     k = int(np.searchsorted(t, e.t_reach_s))
     # at the reach the junction carries the pack friction plus its damper, not F + k v dt
     assert T[k] < cfg.pack.friction_N + 0.2 * cfg.pack.friction_N
-    assert e.peak_tension_N >= cfg.tapes.break_strength_N[0]
+    # the tape's load rises to its strength and no further: there it breaks
+    assert e.peak_tension_N == cfg.tapes.break_strength_N[0]
+
+
+OTHER_SYSTEM = [
+    "lines.length_m=9", "lines.n_lines=12", "tapes.positions_m=[1.8, 3.6, 5.4, 7.2]",
+    "tapes.break_strength_N=400", "payload.mass_kg=90", "flight.v0_m_s=60",
+    "flight.flight_path_angle_deg=45", "solver.t_end_s=0.6",
+]  # fmt: skip
+
+
+def test_peak_inflation_is_the_pilot_chutes_own_and_converges():
+    """A 9 m bundle with four 400 N tapes in the inflation window: the peak inflation tension is
+    the pilot chute's own (before the first tape is reached), converged in n, and the reduced
+    model reports the same quantity; tape loads stay in the tape events, at most F_break."""
+    peaks = []
+    for n in (61, 122, 244):
+        s = simulate_lumped(load_config("paper-tapes6", [*OTHER_SYSTEM, f"lumped.n_nodes={n}"])).summary
+        first_reach = min(e.t_reach_s for e in s.tapes if e.t_reach_s is not None)
+        assert s.peak_inflation_time_s <= first_reach
+        assert all(e.peak_tension_N <= e.break_strength_N for e in s.tapes if e.t_break_s is not None)
+        peaks.append(s.peak_inflation_tension_N)
+    assert max(peaks) / min(peaks) - 1 < 0.02, peaks
+    red = simulate_reduced(load_config("paper-tapes6", OTHER_SYSTEM)).summary
+    assert red.peak_inflation_time_s <= min(e.t_reach_s for e in red.tapes if e.t_reach_s is not None)
+    assert red.peak_inflation_tension_N == pytest.approx(peaks[-1], rel=0.03)

@@ -123,7 +123,7 @@ R_SNATCH_TOP = 8  # largest tension of segment n-2 after stretch
 R_TMAX = 9  # largest tension anywhere, any time
 R_TMAX_T = 10
 R_TMAX_J = 11
-R_PINF = 12  # largest pilot-end tension in the inflation window
+R_PINF = 12  # largest pilot-end tension in the inflation window before the first tape is reached
 R_PINF_T = 13
 R_NSTEPS = 14
 R_MI_END = 15
@@ -134,7 +134,7 @@ N_RES = 18
 # per-tape records
 TP_REACH = 0
 TP_BREAK = 1
-TP_PEAK = 2
+TP_PEAK = 2  # the tape's largest load, N (at most its F_break)
 TP_STOP = 3  # first time after reach that v_rel <= 0 while held
 N_TP = 4
 
@@ -333,6 +333,7 @@ def integrate(
     tmax_j = 0.0
     pinf = 0.0
     pinf_t = 0.0
+    reached_any = False  # a tape has been reached (the inflation peak is sought before that)
     wg = 0.0
     ddamp = 0.0
     ddrag = 0.0
@@ -405,11 +406,17 @@ def integrate(
                         t_release[0] = t_stretch
                     elif tp >= 0:
                         held = True
+                        reached_any = True
                         tape_rec[tp, TP_REACH] = t
-            elif tp >= 0:
+            if held and tp >= 0:
+                # the held junction (from the step of contact on: a tape weaker than the
+                # contact load breaks on contact)
                 tj, _, _, _, _ = _tension(dxj, dyj, VX[mi] - bvx, VY[mi] - bvy, l0[j], ea, ba, inv_l0[j])
-                if tj > tape_rec[tp, TP_PEAK]:
-                    tape_rec[tp, TP_PEAK] = tj
+                # the tape's load: the junction's tension, up to F_break (there it breaks; the
+                # step-level excess belongs to the line, which the tape no longer holds)
+                tl = tj if tj < hold[j] else hold[j]
+                if tl > tape_rec[tp, TP_PEAK]:
+                    tape_rec[tp, TP_PEAK] = tl
                 if tj >= hold[j]:
                     tape_rec[tp, TP_BREAK] = t
                     mi = _spawn(j, bx, by, t, bx, by, bvx, bvy, X, Y, VX, VY, M, IM, m_node, t_release)
@@ -494,7 +501,7 @@ def integrate(
             tmax = tstep
             tmax_t = t
             tmax_j = jstep
-        if t <= twin and TS[nseg - 1] > pinf:
+        if t <= twin and not reached_any and TS[nseg - 1] > pinf:
             pinf = TS[nseg - 1]
             pinf_t = t
         if stretched:

@@ -524,14 +524,17 @@ def _timeseries(run: Run) -> xr.Dataset:
 
 
 def _peak_inflation(run: Run) -> tuple[float, float]:
-    """Largest pilot-chute-end tension in the inflation window [0, t_f + 3 sigma], N, and its time.
+    """The pilot chute's own inflation peak: the largest pilot-chute-end tension, N, and its time.
 
-    Sought on a 0.2 ms grid plus the left limit of every stage switch in the window (the tension
-    can peak at a tape break), then refined on a grid 100 times finer around the best point.
+    Sought in the inflation window [0, t_f + 3 sigma] up to the first tape's reach: from then on
+    the tension at the pilot-chute end is the tape's load (its peak is in its TapeEvent), as in
+    the lumped model. On a 0.2 ms grid plus the left limit of every stage switch in the window,
+    then refined on a grid 100 times finer around the best point.
     """
     cfg = run.config
     _, w1 = inflation_window_s(cfg.pilot_chute, run.p[K.P_TF])
-    w1 = min(w1, run.t_final)
+    reach = [d["t_reach"] for d in run.tapes if d["t_reach"] is not None]
+    w1 = min([w1, run.t_final, *reach])
     grid = np.linspace(0.0, w1, max(int(w1 / 2e-4), 2) + 1)
     switches = np.array([sg.t1 - 1e-12 for sg in run.segments if 0.0 < sg.t1 <= w1])
     cand = np.unique(np.concatenate([grid, switches]))

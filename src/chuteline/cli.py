@@ -44,12 +44,57 @@ def presets() -> None:
 
 
 @app.command()
-def show(preset: Annotated[str, typer.Argument(help="preset name")]) -> None:
-    """Print a preset's YAML, with the source of each default."""
+def show(
+    source: Annotated[str, typer.Argument(help="preset name, YAML file, or a run's summary.json")],
+    set_: SetOpt = None,
+    sources: Annotated[
+        bool,
+        typer.Option("--sources", help="say beside each value where it came from: preset, file, --set, built-in"),
+    ] = False,
+) -> None:
+    """Print a configuration as YAML with every key, and the note written beside each value."""
+    from chuteline.config import load_config_sources
+    from chuteline.reference import config_yaml, value_notes
+
     try:
-        print(preset_text(preset), end="")
+        cfg, origins = load_config_sources(source, set_ or [])
     except ChutelineError as e:
         _fail(str(e))
+    header = f"{source}, resolved: every parameter (chuteline params {source} describes each one)"
+    if sources:
+        header += "\nbeside each value: where it came from, and the note written there"
+    print(config_yaml(cfg, origins if sources else None, value_notes(origins), header=header), end="")
+
+
+@app.command()
+def params(
+    source: Annotated[
+        str | None, typer.Argument(help="preset name, YAML file or summary.json whose values to show")
+    ] = None,
+    set_: SetOpt = None,
+    markdown: Annotated[
+        bool, typer.Option("--markdown", help="print Markdown (without SOURCE: docs/PARAMETERS.md)")
+    ] = False,
+) -> None:
+    """The parameter reference: every key, unit, allowed range, default and its source."""
+    from chuteline.config import load_config_sources
+    from chuteline.prints.params import params_table
+    from chuteline.reference import flat_values, parameters_markdown
+
+    values = origins = None
+    if source is not None:
+        try:
+            cfg, origins = load_config_sources(source, set_ or [])
+        except ChutelineError as e:
+            _fail(str(e))
+        values = flat_values(cfg)
+    elif set_:
+        _fail("--set: name the preset or file to apply it to (chuteline params PRESET_OR_FILE --set ...)")
+    title = f"Parameters of {source}" if source else "Parameters"
+    if markdown:
+        print(parameters_markdown(values, origins, title=title), end="")
+    else:
+        console.print(params_table(values, origins, title=title))
 
 
 @app.command()

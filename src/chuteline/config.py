@@ -5,6 +5,14 @@ or a ``summary.json`` written by an earlier run (its ``config`` key), then modif
 ``--set dotted.path=value`` overrides (values parsed as YAML). Unknown keys, wrong types and
 out-of-range values raise :class:`~chuteline.errors.ConfigError` with one line naming the
 field and the allowed range.
+
+The base of a YAML file is explicit. ``base: NAME`` (a preset, or another file, relative to
+the file naming it) starts the file from that configuration and the file's keys override it;
+``base: defaults`` starts it from the built-in defaults (``chuteline params``). A file with no
+``base`` must give every physical parameter itself (sections payload, pilot_chute, lines, pack,
+tapes, flight; only the keys in :data:`GENERIC_KEYS` may be left out), so that no value of
+another parachute is inherited silently. Numerical settings (solver, reduced, lumped) always
+fall back to the built-in defaults. :func:`load_config_sources` says where each value came from.
 """
 
 from __future__ import annotations
@@ -211,7 +219,12 @@ def _parse_yaml(text: str, where: str) -> Any:
 
 
 def load_raw(source: str | Path) -> dict[str, Any]:
-    """The raw mapping of a preset name, a YAML file, or a run's summary.json."""
+    """The raw mapping of a preset name, a YAML file, or a run's summary.json, its base applied."""
+    return resolve_raw(source)[0]
+
+
+def _read_raw(source: str | Path) -> dict[str, Any]:
+    """The raw mapping of one preset name, YAML file, or a run's summary.json (no base applied)."""
     s = str(source)
     path = Path(s)
     if path.suffix == ".json" or path.name == "summary.json":
@@ -272,3 +285,129 @@ def apply_overrides(data: dict[str, Any], overrides: list[str] | tuple[str, ...]
 def load_config(source: str | Path, overrides: list[str] | tuple[str, ...] = ()) -> Config:
     """Load a preset name, YAML file or summary.json, apply overrides, and validate."""
     return config_from_dict(apply_overrides(load_raw(source), overrides))
+
+
+# ---------------------------------------------------------------- bases and the source of each value
+
+#: the value of ``base`` that starts a file from the built-in defaults
+DEFAULTS_BASE = "defaults"
+#: where a value came from when neither the preset, the file nor ``--set`` gave it
+BUILT_IN = "built-in default"
+#: sections that describe the physical system: a file without ``base`` must give their keys
+PHYSICAL_SECTIONS = ("payload", "pilot_chute", "lines", "pack", "tapes", "flight")
+#: physical keys a file without ``base`` may leave out: constants of nature, neutral zeros and
+#: "no tapes"
+GENERIC_KEYS = frozenset(
+    {
+        "flight.g_m_s2",
+        "flight.initial_extracted_length_m",
+        "payload.cds_m2",
+        "pack.mass_kg",
+        "pack.friction_law",
+        "tapes.positions_m",
+        "tapes.break_strength_N",
+    }
+)
+
+
+def leaf_keys(data: dict[str, Any], prefix: str = "") -> list[str]:
+    """Dotted keys of the values (not sections) of a nested mapping, in order."""
+    out: list[str] = []
+    for k, v in data.items():
+        key = f"{prefix}{k}"
+        out += leaf_keys(v, key + ".") if isinstance(v, dict) else [key]
+    return out
+
+
+def required_without_base() -> list[str]:
+    """The physical keys a file without ``base`` must give (dotted, in schema order)."""
+    full = Config().to_dict()
+    return [k for k in leaf_keys({s: full[s] for s in PHYSICAL_SECTIONS}) if k not in GENERIC_KEYS]
+
+
+def _deep_merge(base: dict[str, Any], top: dict[str, Any]) -> dict[str, Any]:
+    out = copy.deepcopy(base)
+    for k, v in top.items():
+        if isinstance(v, dict) and isinstance(out.get(k), dict):
+            out[k] = _deep_merge(out[k], v)
+        else:
+            out[k] = copy.deepcopy(v)
+    return out
+
+
+def _kind(source: str | Path) -> str:
+    path = Path(str(source))
+    if path.suffix == ".json" or path.name == "summary.json":
+        return "summary"
+    if path.suffix in (".yaml", ".yml") or path.exists():
+        return "file"
+    return "preset"
+
+
+def _base_ref(base: Any, naming: str | Path, kind: str) -> str:
+    """Where ``base`` points: a preset name, or a path made relative to the file naming it."""
+    if not isinstance(base, str) or not base.strip():
+        raise ConfigError(f"{naming}: base: expected a preset name or a file path (got {base!r})")
+    base = base.strip()
+    looks_like_path = "/" in base or Path(base).suffix in (".yaml", ".yml", ".json")
+    if kind == "file" and looks_like_path and not Path(base).is_absolute():
+        return str(Path(str(naming)).parent / base)
+    return base
+
+
+def resolve_raw(
+    source: str | Path, _chain: tuple[str, ...] = ()
+) -> tuple[dict[str, Any], dict[str, str]]:
+    """The raw mapping of ``source`` with its base applied, and where each given value came from.
+
+    Returns ``(data, origins)``: ``origins`` maps the dotted key of every value in ``data`` to
+    ``"preset NAME"``, ``"file PATH"`` or ``"summary PATH"``. Raises :class:`ConfigError` for a
+    base that does not exist, a circular chain of bases, or a file without ``base`` that leaves
+    out a physical parameter.
+    """
+    kind = _kind(source)
+    label = f"{kind} {source}"
+    ident = str(Path(str(source)).resolve()) if kind != "preset" else f"preset:{source}"
+    if ident in _chain:
+        raise ConfigError(f"{source}: base: circular chain of bases")
+    data = _read_raw(source)
+    base = data.pop("base", None) if kind != "summary" else None
+    if base is None:
+        if kind == "file":
+            given = set(leaf_keys(data))
+            missing = [k for k in required_without_base() if k not in given]
+            if missing:
+                more = f" (and {len(missing) - 1} more)" if len(missing) > 1 else ""
+                raise ConfigError(
+                    f"{source}: no base named and {missing[0]} not given{more}: add 'base: PRESET' "
+                    f"(e.g. base: paper-tapes6) or 'base: FILE' to start from another configuration, "
+                    f"'base: {DEFAULTS_BASE}' for the built-in defaults, or give every physical parameter"
+                )
+        merged: dict[str, Any] = {}
+        origins: dict[str, str] = {}
+    elif base == DEFAULTS_BASE:
+        merged, origins = {}, {}
+    else:
+        merged, origins = resolve_raw(_base_ref(base, source, kind), (*_chain, ident))
+    merged = _deep_merge(merged, data)
+    origins.update(dict.fromkeys(leaf_keys(data), label))
+    return merged, origins
+
+
+def load_config_sources(
+    source: str | Path, overrides: list[str] | tuple[str, ...] = ()
+) -> tuple[Config, dict[str, str]]:
+    """Like :func:`load_config`, and where every value came from.
+
+    The second item maps every dotted key of the resolved config (in schema order) to
+    ``"preset NAME"``, ``"file PATH"``, ``"summary PATH"``, ``"--set"`` or :data:`BUILT_IN`.
+    """
+    raw, origins = resolve_raw(source)
+    data = apply_overrides(raw, overrides)
+    for item in overrides:
+        key = item.partition("=")[0].strip().strip(".")
+        for leaf in leaf_keys(data):
+            if leaf == key or leaf.startswith(key + "."):
+                origins[leaf] = "--set"
+    cfg = config_from_dict(data)
+    return cfg, {k: origins.get(k, BUILT_IN) for k in leaf_keys(cfg.to_dict())}

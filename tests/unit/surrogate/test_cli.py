@@ -32,7 +32,7 @@ def _synthetic_reduced(monkeypatch):
 
 def test_query_prints_json(tiny_model, tmp_path):
     cfg = tmp_path / "c.yaml"
-    cfg.write_text("tapes:\n  positions_m: [5.0]\n  break_strength_N: 1500\n")
+    cfg.write_text("base: defaults\ntapes:\n  positions_m: [5.0]\n  break_strength_N: 1500\n")
     r = CliRunner().invoke(app, ["query", str(tiny_model.dir), "--config", str(cfg), "--t", "0.5", "--s", "0.3"])
     assert r.exit_code == 0, r.output
     out = json.loads(r.stdout.strip().splitlines()[-1])
@@ -42,7 +42,7 @@ def test_query_prints_json(tiny_model, tmp_path):
 
 def test_query_out_of_range_exits_2(tiny_model, tmp_path):
     cfg = tmp_path / "c.yaml"
-    cfg.write_text("tapes:\n  positions_m: [5.0]\n  break_strength_N: 1500\n")
+    cfg.write_text("base: defaults\ntapes:\n  positions_m: [5.0]\n  break_strength_N: 1500\n")
     r = CliRunner().invoke(app, ["query", str(tiny_model.dir), "--config", str(cfg), "--t", "9", "--s", "0.3"])
     assert r.exit_code == 2
     assert "outside the trained range" in r.output
@@ -73,7 +73,7 @@ def test_field_writes_netcdf_that_matches_query(tiny_model, tmp_path):
     import xarray as xr
 
     cfg = tmp_path / "c.yaml"
-    cfg.write_text("tapes:\n  positions_m: [5.0]\n  break_strength_N: 1500\n")
+    cfg.write_text("base: defaults\ntapes:\n  positions_m: [5.0]\n  break_strength_N: 1500\n")
     out = tmp_path / "sub" / "field.nc"
     args = ["field", str(tiny_model.dir), "--config", str(cfg), "--out", str(out), "--dt-ms", "10", "--n-s", "11"]
     r = CliRunner().invoke(app, args)
@@ -99,7 +99,7 @@ def test_field_writes_netcdf_that_matches_query(tiny_model, tmp_path):
 )
 def test_field_bad_input_one_line_and_nothing_written(tiny_model, tmp_path, extra, match):
     cfg = tmp_path / "c.yaml"
-    cfg.write_text("tapes:\n  positions_m: [5.0]\n  break_strength_N: 1500\n")
+    cfg.write_text("base: defaults\ntapes:\n  positions_m: [5.0]\n  break_strength_N: 1500\n")
     out = tmp_path / "field.nc"
     r = CliRunner().invoke(app, ["field", str(tiny_model.dir), "--config", str(cfg), "--out", str(out), *extra])
     assert r.exit_code == 2

@@ -324,6 +324,7 @@ class _Objective:
         self.n, self.lo, self.hi, self.d = geo
         self.vary, self.s_fixed = strength
         self.records: list[tuple[float, list[float], float]] = []
+        self.history: list[list[float | None]] = []  # per search call (generation): objectives, None infeasible
         self.n_eval = self.n_infeasible = self.n_outside_time = 0
 
     def decode(self, x: np.ndarray) -> tuple[list[float], float]:
@@ -377,9 +378,10 @@ class _Objective:
 
     def __call__(self, X: np.ndarray) -> np.ndarray:
         X = np.asarray(X)
-        if X.ndim == 1:
-            return self.evaluate([self.decode(X)])[0]
-        return self.evaluate([self.decode(X[:, j]) for j in range(X.shape[1])])
+        designs = [self.decode(X)] if X.ndim == 1 else [self.decode(X[:, j]) for j in range(X.shape[1])]
+        f = self.evaluate(designs)
+        self.history.append([float(v) if v < _PENALTY_N else None for v in f])
+        return f[0] if X.ndim == 1 else f
 
     def top(self, k: int, min_distance_m: float = 0.0) -> list[tuple[float, list[float], float]]:
         """The k best distinct feasible candidates, greedily in objective order.
@@ -620,6 +622,7 @@ def optimize(spec: OptimizeSpec, console: Any = None) -> dict[str, Any]:
                 "generations": int(res.nit),
                 "best_objective_N": cands[0][0],
                 "evenly_spaced_objective_N": g1_search,
+                "history_objective_N": obj.history,
             },
             "F_crit_N": f_crit,
             "F_crit_model": "reduced" if f_crit is not None else None,
@@ -718,7 +721,8 @@ def _atomic_write(path: Path, text: str) -> None:
 
 
 def write_optimize(result: dict[str, Any], folder: Path) -> None:
-    """optimize.json, table.md and best.yaml (a config `chuteline simulate` accepts) into ``folder``.
+    """optimize.json, table.md, best.yaml (a config `chuteline simulate` accepts) and the figures
+    search_history.png and layout.png (:mod:`chuteline.plots.optimize`) into ``folder``.
 
     Each file is written to a temporary name and moved into place; the CLI writes into an
     :class:`chuteline.io.OutputDir` so the whole output lands at once.
@@ -727,3 +731,8 @@ def write_optimize(result: dict[str, Any], folder: Path) -> None:
     _atomic_write(folder / "optimize.json", json.dumps(result, indent=2, allow_nan=False) + "\n")
     _atomic_write(folder / "table.md", markdown_table(result))
     _atomic_write(folder / "best.yaml", yaml.safe_dump(result["best_config"], sort_keys=False))
+    from chuteline.plots.optimize import layout_figure, search_history_figure
+
+    for name, figure in (("search_history.png", search_history_figure), ("layout.png", layout_figure)):
+        with atomic_path(folder / name) as tmp:
+            figure(result).savefig(tmp, format="png")

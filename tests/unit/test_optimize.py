@@ -213,10 +213,27 @@ def test_cli_writes_the_table(tmp_path):
     r = CliRunner().invoke(app, ["optimize", str(p), "--out", str(out)])
     assert r.exit_code == 0, r.output
     assert "G1" in r.stdout and "improvement over G1" in r.stdout
-    assert {f.name for f in out.iterdir()} == {"optimize.json", "table.md", "best.yaml"}
+    assert {f.name for f in out.iterdir()} == {
+        "optimize.json",
+        "table.md",
+        "best.yaml",
+        "search_history.png",
+        "layout.png",
+    }
+    for f in ("search_history.png", "layout.png"):
+        assert (out / f).stat().st_size > 10_000
     res = json.loads((out / "optimize.json").read_text())
     assert "| G1 (evenly spaced) |" in (out / "table.md").read_text()
     assert res["best"]["monte_carlo"]["n"] == 10
+    # the history: the initial population and one entry per generation, popsize x variables each
+    hist = res["search"]["history_objective_N"]
+    lo, hi = res["search"]["strength_range_N"]
+    n_vars = 2 + (hi > lo)  # two positions, and the strength when it may vary
+    assert len(hist) == res["search"]["generations"] + 1 and all(len(g) == 4 * n_vars for g in hist)
+    assert sum(len(g) for g in hist) == res["search"]["evaluations"]
+    assert sum(v is None for g in hist for v in g) == res["search"]["infeasible"]
+    best = min(v for g in hist for v in g if v is not None)
+    assert best == pytest.approx(res["search"]["best_objective_N"])
 
 
 def test_verified_candidates_are_spread_out():

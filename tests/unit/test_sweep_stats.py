@@ -162,3 +162,15 @@ def test_write_stats_writes_response_and_sensitivity(tmp_path):
     assert set(pd.read_csv(tmp_path / "sensitivity.csv")["input"]) == {"pack.friction_N"}  # the grid is not an MC input
     assert st["sensitivity"]["relative_to_grid_point_median"] is True
     assert len(st["response"]["rows"]) == len(resp)
+
+
+def test_degenerate_sweeps_still_give_tables():
+    const = pd.DataFrame({"status": "ok", "stagnated": False, "a": 450.0, "snatch_load_N": np.linspace(1, 2, 50)})
+    t = response_table(const, "a", discrete=False)
+    assert len(t) == 1 and t["n"].iloc[0] == 50 and t["x"].iloc[0] == 450.0
+    s = sensitivity_table(const, ["a"])
+    assert math.isnan(s["rho"].iloc[0]) and s["swing"].iloc[0] == 0.0
+    stagnated = const.assign(stagnated=True, snatch_load_N=np.nan)
+    assert sensitivity_table(stagnated, ["a"]).empty  # no extracted case: no sensitivity
+    t = response_table(stagnated, "a", discrete=False)
+    assert t["p_stagnation"].iloc[0] == 1.0 and math.isnan(t["snatch_load_N_P50"].iloc[0])

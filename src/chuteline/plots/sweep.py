@@ -135,7 +135,8 @@ def plot_tornado(sens: pd.DataFrame, path: Path, relative: bool = False, tail: f
     ax.set_xlabel(f"{what} [N] (extracted cases)")
     ax.set_title(f"sensitivity of the snatch load (n = {int(rows['n'].max()) if len(rows) else 0})", fontsize=10)
     ax.grid(alpha=0.3, axis="x")
-    ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.25), ncol=2)
+    if labelled:
+        ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.25), ncol=2)
     return save(fig, path)
 
 

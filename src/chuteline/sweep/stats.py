@@ -233,7 +233,12 @@ def response_table(
         x = pd.to_numeric(work[parameter], errors="coerce").to_numpy(dtype=float)
         n_ok = int((work["status"] == "ok").sum())
         nb = n_bins or int(np.clip(n_ok // 40, 3, 10))
-        edges = np.unique(np.quantile(x[np.isfinite(x)], np.linspace(0.0, 1.0, nb + 1)))
+        finite = x[np.isfinite(x)]
+        if finite.size == 0:
+            return pd.DataFrame()
+        edges = np.unique(np.quantile(finite, np.linspace(0.0, 1.0, nb + 1)))
+        if edges.size == 1:  # the parameter did not vary: one bin
+            edges = np.repeat(edges, 2)
         idx = np.clip(np.searchsorted(edges, x, side="right") - 1, 0, max(0, len(edges) - 2))
         bin_of = pd.Series([str(i) for i in idx])
         order = [str(i) for i in range(max(1, len(edges) - 1))]
@@ -281,7 +286,7 @@ def sensitivity_table(
 ) -> pd.DataFrame:
     """Sensitivity of ``output`` to each Monte Carlo input, over the extracted cases.
 
-    For each numeric input: Spearman's rank correlation rho with its 95 % interval
+    For each numeric input with at least 3 extracted cases: Spearman's rank correlation rho with its 95 % interval
     (:func:`fisher_interval`), and the one-input swing: the median of ``output`` over the cases
     whose input lies in its lowest ``tail`` fraction (``P50_low``) and in its highest
     (``P50_high``), beside the median over all (``P50_all``). With ``strata`` (the grid columns
@@ -313,17 +318,15 @@ def sensitivity_table(
         keep = np.isfinite(x) & np.isfinite(y)
         xs, ys = x[keep], y[keep]
         n = int(keep.sum())
+        if n < 3:
+            continue
         rho = float(sps.spearmanr(xs, ys).statistic) if n > 2 and np.ptp(xs) > 0 and np.ptp(ys) > 0 else math.nan
         lo_c, hi_c = fisher_interval(rho, n)
-        p50_lo = p50_hi = math.nan
-        if n:
-            q_lo, q_hi = np.quantile(xs, [tail, 1.0 - tail])
-            low, high = ys[xs <= q_lo], ys[xs >= q_hi]
-            p50_lo = float(np.median(low)) if low.size else math.nan
-            p50_hi = float(np.median(high)) if high.size else math.nan
+        q_lo, q_hi = np.quantile(xs, [tail, 1.0 - tail])
+        p50_lo, p50_hi = float(np.median(ys[xs <= q_lo])), float(np.median(ys[xs >= q_hi]))
         rows.append({
             "input": name, "n": n, "rho": rho, "rho_ci95_low": lo_c, "rho_ci95_high": hi_c,
-            "P50_low": p50_lo, "P50_high": p50_hi, "P50_all": float(np.median(ys)) if n else math.nan,
+            "P50_low": p50_lo, "P50_high": p50_hi, "P50_all": float(np.median(ys)),
             "swing": p50_hi - p50_lo,
         })  # fmt: skip
     out = pd.DataFrame(rows)
@@ -380,7 +383,8 @@ def write_stats(
                 continue
             by = response_curves_by(frame, p, parameters, mode)
             r = response_table(frame, p, discrete=kind == "values", by=by)
-            responses.append(r.assign(parameter=p, by=", ".join(by)))
+            if not r.empty:
+                responses.append(r.assign(parameter=p, by=", ".join(by)))
         if responses:
             resp = pd.concat(responses, ignore_index=True)
             resp.to_csv(folder / "response.csv", index=False)

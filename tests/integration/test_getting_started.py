@@ -1,0 +1,32 @@
+"""The worked example of docs/GETTING_STARTED.md: its file loads without a base and runs."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from chuteline.config import BUILT_IN, load_config_sources
+from chuteline.models import simulate
+
+ROOT = Path(__file__).resolve().parents[2]
+EXAMPLE = ROOT / "examples" / "my_system.yaml"
+
+
+def test_example_loads_from_the_file_alone():
+    cfg, origins = load_config_sources(EXAMPLE)
+    assert (cfg.lines.length_m, cfg.lines.n_lines, cfg.tapes.count) == (9.0, 12, 4)
+    assert cfg.tapes.break_strength_N == (400.0,) * 4
+    assert (cfg.payload.mass_kg, cfg.flight.v0_m_s, cfg.flight.flight_path_angle_deg) == (90.0, 60.0, 45.0)
+    # nothing is inherited from a preset: each value is the file's or a built-in numerical default
+    assert {o for o in origins.values()} == {f"file {EXAMPLE}", BUILT_IN}
+    physical = ("payload", "pilot_chute", "lines", "pack", "tapes")
+    assert all(origins[k] == f"file {EXAMPLE}" for k in origins if k.split(".")[0] in physical)
+
+
+def test_example_runs_on_the_reduced_model():
+    cfg, _ = load_config_sources(EXAMPLE)
+    s = simulate(cfg, "reduced", record=False).summary
+    assert s.tapes_total == 4 and not s.stagnated
+    assert s.extraction_time_s is not None and 0 < s.extraction_time_s < cfg.solver.t_end_s
+    assert s.straightening_dv_m_s is not None and 0 < s.straightening_dv_m_s < cfg.flight.v0_m_s
+    assert s.snatch_load_N > 0
+    assert all(t.t_reach_s is not None for t in s.tapes)

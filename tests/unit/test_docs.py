@@ -71,11 +71,7 @@ def test_citations_are_found() -> None:
 
 
 def test_every_section_citation_resolves() -> None:
-    missing = [
-        f"{where}: {page} section {num}"
-        for where, page, num in _citations()
-        if num not in _headings(page)
-    ]
+    missing = [f"{where}: {page} section {num}" for where, page, num in _citations() if num not in _headings(page)]
     assert not missing, "citations of a section that docs/ does not hold:\n" + "\n".join(sorted(set(missing)))
 
 
@@ -104,3 +100,42 @@ def test_nothing_points_outside_the_repository() -> None:
         if p.is_file() and any(n in p.read_text(errors="replace") for n in needles)
     ]
     assert not hits, f"files that refer outside the repository: {hits}"
+
+
+# ---------------------------------------------------------------- installation
+
+#: the optional extra each command needs beyond the default install (pyproject.toml)
+EXTRA_OF_COMMAND = {
+    "train": "surrogate",
+    "query": "surrogate",
+    "field": "surrogate",
+    "evaluate": "surrogate",
+    "sweep": "sweep",
+}
+
+
+def _bash_blocks(text: str) -> list[str]:
+    return re.findall(r"```bash\n(.*?)```", text, re.S)
+
+
+def test_readme_first_command_installs_what_the_tour_uses() -> None:
+    blocks = _bash_blocks((ROOT / "README.md").read_text())
+    install = blocks[0]
+    m = re.search(r"pip install -e (?:\"|')?\.(?:\[([a-z,]+)\])?", install)
+    assert m, f"the README's first command installs no chuteline: {install!r}"
+    extras = set((m[1] or "").split(","))
+    if "all" in extras or "dev" in extras:
+        return
+    used = {
+        EXTRA_OF_COMMAND[c]
+        for b in blocks[2:]
+        for c in re.findall(r"^chuteline (\w+)", b, re.M)
+        if c in EXTRA_OF_COMMAND
+    }
+    assert used, "the tour uses no command that needs an extra: this test lost its purpose"
+    assert used <= extras, f"the README's tour needs the extras {sorted(used - extras)} its first command omits"
+
+
+def test_ci_runs_the_readme_test_command_verbatim() -> None:
+    second = _bash_blocks((ROOT / "README.md").read_text())[1].strip()
+    assert second in (ROOT / ".ci" / "run").read_text()

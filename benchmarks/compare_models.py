@@ -1,4 +1,4 @@
-"""Consistency of the lumped-mass line model with the reduced model (issue 3).
+"""Consistency of the lumped-mass line model with the reduced model.
 
 Usage: ``python benchmarks/compare_models.py [--nodes N]``
 

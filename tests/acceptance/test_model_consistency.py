@@ -1,4 +1,4 @@
-"""Acceptance (issue 3): the lumped-mass line model agrees with the reduced model.
+"""Acceptance: the lumped-mass line model agrees with the reduced model.
 
 Both presets and paper-tapes6 at the Table 6 strengths: extraction time within 2 %, dv at
 stretch within 5 %, the same tapes broken, the same stagnation verdict; and both critical

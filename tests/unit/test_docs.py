@@ -93,7 +93,7 @@ def test_relative_links_resolve(path: Path) -> None:
 
 
 def test_nothing_points_outside_the_repository() -> None:
-    needles = ["../" + "shared", "shared/" + "MODEL", "shared/" + "seed"]
+    needles = ["../" + "shared", "shared/" + "MODEL", "shared/" + "seed", "seed/" + "000_"]
     hits = [
         str(p.relative_to(ROOT))
         for p in [*_citing_files(), *sorted((ROOT / ".ci").glob("*"))]

@@ -1,4 +1,4 @@
-"""Verification of the lumped-mass line model (issue 3, MODEL.md section 5)."""
+"""Verification of the lumped-mass line model (MODEL.md section 5)."""
 
 from __future__ import annotations
 

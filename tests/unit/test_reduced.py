@@ -160,7 +160,7 @@ def test_energy_budget_closes(preset):
     b0, b = energy_budget(run, 0.0), energy_budget(run, run.t_final)
     lhs = b["kinetic_J"] + b["elastic_J"] + b["friction_J"] + b["pickup_J"] + b["damping_J"] + b["release_J"]
     rhs = b0["kinetic_J"] + b["work_gravity_J"] + b["work_drag_J"]
-    assert lhs == pytest.approx(rhs, rel=1e-6)  # the issue asks 0.1 %; the budget closes far tighter
+    assert lhs == pytest.approx(rhs, rel=1e-6)  # 0.1 % would do; the budget closes far tighter
     for k in ("friction_J", "pickup_J", "damping_J", "release_J"):
         assert b[k] >= -1e-9
     # the dissipations are not negligible: the check has teeth

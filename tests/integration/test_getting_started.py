@@ -30,3 +30,13 @@ def test_example_runs_on_the_reduced_model():
     assert s.straightening_dv_m_s is not None and 0 < s.straightening_dv_m_s < cfg.flight.v0_m_s
     assert s.snatch_load_N > 0
     assert all(t.t_reach_s is not None for t in s.tapes)
+
+
+def test_example_sweep_starts_from_the_example_file():
+    from chuteline.sweep.spec import base_mapping, load_spec
+
+    path = ROOT / "examples" / "sweep_my_system.yaml"
+    spec = load_spec(path)
+    _, cfg = base_mapping(spec.base, path.parent, spec.overrides)
+    assert cfg == load_config_sources(EXAMPLE)[0]
+    assert set(spec.parameters) == {"pilot_chute.mass_kg", "pack.friction_N", "tapes.break_strength_N", "flight.v0_m_s"}

@@ -78,7 +78,7 @@ def params(
 ) -> None:
     """The parameter reference: every key, unit, allowed range, default and its source."""
     from chuteline.config import load_config_sources
-    from chuteline.prints.params import params_table
+    from chuteline.prints.params import params_table, params_text
     from chuteline.reference import flat_values, parameters_markdown
 
     values = origins = None
@@ -93,8 +93,10 @@ def params(
     title = f"Parameters of {source}" if source else "Parameters"
     if markdown:
         print(parameters_markdown(values, origins, title=title), end="")
-    else:
+    elif console.is_terminal and console.width >= 120:
         console.print(params_table(values, origins, title=title))
+    else:  # piped, or too narrow for the table
+        print(params_text(values, origins), end="")
 
 
 @app.command()

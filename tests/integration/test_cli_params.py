@@ -63,10 +63,24 @@ def test_params_of_a_preset_shows_values_and_origins():
     assert "`24.0`" in row and "preset paper-tapes6" in row
 
 
-def test_params_table_in_the_terminal():
-    r = run("params")
+def test_params_as_plain_text_when_piped():
+    r = run("params", "paper-notape")
     assert r.exit_code == 0, r.output
-    assert "lines.elastic_modulus_Pa" in r.stdout and "Pa" in r.stdout
+    lines = r.stdout.splitlines()
+    i = lines.index(next(line for line in lines if line.startswith("lines.elastic_modulus_Pa ")))
+    assert "[Pa]" in lines[i] and "default: 4.0e+9" in lines[i] and "(preset paper-notape)" in lines[i]
+    assert lines[i + 1].startswith("    Young's modulus")
+
+
+def test_params_table_fits_a_wide_terminal():
+    from rich.console import Console
+
+    from chuteline.prints.params import params_table
+
+    console = Console(width=200, record=True)
+    console.print(params_table())
+    text = console.export_text()
+    assert "lines.elastic_modulus_Pa" in text and max(len(line) for line in text.splitlines()) <= 200
 
 
 def test_params_errors():

@@ -31,3 +31,14 @@ def params_table(
         cells.append(r.description)
         t.add_row(*(escape(c) for c in cells))
     return t
+
+
+def params_text(values: dict[str, Any] | None = None, origins: dict[str, str] | None = None) -> str:
+    """The same rows as plain text, one key per block (for pipes and narrow terminals)."""
+    out = []
+    for r in parameter_table():
+        head = f"{r.key} [{r.unit}]  allowed: {r.allowed}  default: {format_value(r.default)}"
+        if values is not None:
+            head += f"  value: {format_value(values.get(r.key))} ({(origins or {}).get(r.key, BUILT_IN)})"
+        out += [head, f"    {r.description}"]
+    return "\n".join(out) + "\n"

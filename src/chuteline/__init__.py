@@ -1,15 +1,55 @@
-"""chuteline: parachute suspension-line deployment with binding tapes."""
+"""chuteline: parachute suspension-line deployment with binding tapes.
+
+>>> import chuteline
+>>> result = chuteline.simulate(chuteline.load_config("paper-tapes6"), "lumped")  # doctest: +SKIP
+>>> result.save("run")                                                             # doctest: +SKIP
+>>> again = chuteline.load_result("run")                                           # doctest: +SKIP
+
+``simulate`` and ``load_result`` are imported when first used, so ``import chuteline`` stays
+light (and never touches matplotlib).
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
 
 from chuteline._version import __version__
 from chuteline.config import Config, load_config, preset_names
 from chuteline.errors import ChutelineError, ConfigError, SimulationError
 
+if TYPE_CHECKING:
+    from chuteline.io import load_result
+    from chuteline.models import simulate
+    from chuteline.results import NoFieldError, SimulationResult, Summary
+
+_LAZY = {
+    "simulate": "chuteline.models",
+    "load_result": "chuteline.io",
+    "SimulationResult": "chuteline.results",
+    "Summary": "chuteline.results",
+    "NoFieldError": "chuteline.results",
+}
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        import importlib
+
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    raise AttributeError(f"module 'chuteline' has no attribute {name!r}")
+
+
 __all__ = [
-    "Config",
     "ChutelineError",
+    "Config",
     "ConfigError",
+    "NoFieldError",
     "SimulationError",
+    "SimulationResult",
+    "Summary",
     "__version__",
     "load_config",
+    "load_result",
     "preset_names",
+    "simulate",
 ]

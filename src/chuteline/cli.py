@@ -103,16 +103,27 @@ def params(
 def simulate(
     source: Annotated[str, typer.Argument(help="preset name, YAML file, or a run's summary.json")],
     out: Annotated[Path, typer.Option("--out", help="output folder")],
-    model: Annotated[str, typer.Option("--model", help="reduced or lumped")] = "reduced",
+    model: Annotated[
+        str | None,
+        typer.Option(
+            "--model",
+            help="reduced or lumped (default: the model a summary.json or cases/<id>.json names, else reduced)",
+        ),
+    ] = None,
     set_: SetOpt = None,
     plots: Annotated[bool, typer.Option(help="write figures")] = True,
 ) -> None:
-    """Simulate one configuration; write summary.json, timeseries.nc (fields.nc) and figures."""
-    from chuteline.io import write_result
+    """Simulate one configuration; write summary.json, timeseries.nc (fields.nc) and figures.
+
+    A run's summary.json (or a study's cases/<id>.json) replays that run: same configuration,
+    same model, unless --model or --set say otherwise.
+    """
+    from chuteline.io import recorded_model, write_result
     from chuteline.models import simulate as run_model
     from chuteline.prints import summary_table
     from chuteline.results import warn
 
+    model = model or recorded_model(source) or "reduced"
     try:
         cfg = load_config(source, set_ or [])
         result = run_model(cfg, model)

@@ -9,7 +9,6 @@ and :mod:`chuteline.plots.compare`; this module only gathers numbers.
 
 from __future__ import annotations
 
-import dataclasses
 import json
 import math
 from collections.abc import Sequence
@@ -18,12 +17,10 @@ from pathlib import Path
 from typing import Any
 
 import pandas as pd
-import xarray as xr
 
-from chuteline.config import config_from_dict
 from chuteline.errors import ChutelineError
-from chuteline.naming import upgrade_dataset, upgrade_summary
-from chuteline.results import SimulationResult, Summary, TapeEvent
+from chuteline.io import load_result
+from chuteline.results import SimulationResult
 
 #: (summary attribute, label, unit) of the result rows, in table order
 QUANTITIES: tuple[tuple[str, str, str], ...] = (
@@ -52,59 +49,9 @@ QUANTITIES: tuple[tuple[str, str, str], ...] = (
 # The one place that reads a run folder; it gives the same SimulationResult as a simulation.
 
 
-def _summary_from_dict(d: dict[str, Any]) -> Summary:
-    names = {f.name for f in dataclasses.fields(Summary)}
-    kw: dict[str, Any] = {}
-    for k, v in d.items():
-        if k in names and k not in ("tapes", "extra", "warnings"):
-            kw[k] = v
-    tape_fields = {f.name for f in dataclasses.fields(TapeEvent)}
-    kw["tapes"] = tuple(TapeEvent(**{k: v for k, v in t.items() if k in tape_fields}) for t in d.get("tapes", []))
-    kw["warnings"] = tuple(d.get("warnings") or ())
-    kw["extra"] = {k: v for k, v in d.items() if k not in names and k != "config"}
-    missing = names - set(kw) - {"extra"}
-    if missing:
-        raise ChutelineError(f"summary.json: missing key {sorted(missing)[0]!r}")
-    return Summary(**kw)
-
-
 def read_run(folder: str | Path) -> SimulationResult:
-    """Read a run folder (summary.json, timeseries.nc and, for field models, fields.nc).
-
-    Raises
-    ------
-    ChutelineError
-        One line naming the folder when it is not a readable run folder.
-    """
-    p = Path(folder)
-    if not p.is_dir():
-        raise ChutelineError(f"run folder {p}: no such folder")
-    sp, tp = p / "summary.json", p / "timeseries.nc"
-    if not sp.is_file():
-        raise ChutelineError(f"run folder {p}: no summary.json (not a run folder)")
-    if not tp.is_file():
-        raise ChutelineError(f"run folder {p}: no timeseries.nc (a run written by 'chuteline simulate' has one)")
-    try:
-        d = json.loads(sp.read_text())
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as err:
-        raise ChutelineError(f"run folder {p}: summary.json is not valid JSON ({type(err).__name__})") from None
-    if not isinstance(d, dict) or not isinstance(d.get("config"), dict):
-        raise ChutelineError(f"run folder {p}: summary.json has no 'config' mapping")
-    d = upgrade_summary(d)  # folders of older versions: today's names
-    try:
-        config = config_from_dict(d["config"])
-        summary = _summary_from_dict(d)
-    except ChutelineError as err:
-        raise ChutelineError(f"run folder {p}: {err}") from None
-    except TypeError as err:
-        raise ChutelineError(f"run folder {p}: summary.json: {err}") from None
-    try:
-        ts = upgrade_dataset(xr.load_dataset(tp, engine="h5netcdf"))
-        fp = p / "fields.nc"
-        fields = upgrade_dataset(xr.load_dataset(fp, engine="h5netcdf")) if fp.is_file() else None
-    except (OSError, ValueError) as err:
-        raise ChutelineError(f"run folder {p}: cannot read its netCDF files ({type(err).__name__})") from None
-    return SimulationResult(config=config, summary=summary, timeseries=ts, fields=fields)
+    """Read a run folder: :func:`chuteline.io.load_result` (old names mapped, one-line errors)."""
+    return load_result(folder)
 
 
 # ------------------------------------------------------------------ the comparison

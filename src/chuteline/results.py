@@ -10,13 +10,22 @@ import dataclasses
 import json
 import math
 import sys
-from dataclasses import dataclass, field
+from dataclasses import InitVar, dataclass, field
+from pathlib import Path
 from typing import Any
 
 import xarray as xr
 
 from chuteline._version import __version__
 from chuteline.config import Config
+from chuteline.errors import ChutelineError
+
+
+class NoFieldError(ChutelineError, AttributeError):
+    """A result without a field (time, s_norm) was asked for one: the reduced model has none.
+
+    An :class:`AttributeError` too, so ``getattr(result, "fields", None)`` gives None.
+    """
 
 
 @dataclass(frozen=True)
@@ -35,6 +44,11 @@ class TapeEvent:
         if self.t_reach_s is None or self.t_break_s is None:
             return None
         return 1e3 * (self.t_break_s - self.t_reach_s)
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> TapeEvent:
+        """The event of one entry of summary.json's ``tapes`` (``substage_b_ms`` is derived)."""
+        return cls(**{f.name: d.get(f.name) for f in dataclasses.fields(cls)})
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -91,6 +105,57 @@ class Summary:
         out["config"] = config.to_dict()
         return finite_json(out)
 
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> Summary:
+        """The summary of a summary.json mapping (written by :meth:`to_dict`, names of today).
+
+        Keys that are not fields go to ``extra``, except the run's ``config``, ``provenance``
+        and ``chuteline_version``. Old names are mapped first by :func:`chuteline.naming.upgrade_summary`.
+        """
+        from chuteline.naming import upgrade_summary
+
+        d = upgrade_summary(data)
+        kwargs: dict[str, Any] = {}
+        names = set()
+        for f in dataclasses.fields(cls):
+            names.add(f.name)
+            if f.name == "extra":
+                continue
+            if f.name == "tapes":
+                kwargs["tapes"] = tuple(TapeEvent.from_dict(e) for e in d.get("tapes", []))
+            elif f.name in d:
+                v = d[f.name]
+                kwargs[f.name] = tuple(v) if isinstance(v, list) else v
+            elif f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING:
+                kwargs[f.name] = None
+        skip = names | {"config", "provenance", "chuteline_version"}
+        kwargs["extra"] = {k: v for k, v in d.items() if k not in skip}
+        return cls(**kwargs)
+
+    def __repr__(self) -> str:
+        return f"Summary({self.model} model: {self.headline()})"
+
+    def headline(self) -> str:
+        """One line: line stretch, dv, snatch, tapes broken, stagnation."""
+        parts = []
+        if self.extraction_time_s is not None:
+            parts.append(f"line stretch {self.extraction_time_s:.4f} s")
+        if self.straightening_dv_m_s is not None:
+            parts.append(f"dv {self.straightening_dv_m_s:.2f} m/s")
+        if self.snatch_load_N is not None:
+            at = f" at {self.snatch_time_s:.4f} s" if self.snatch_time_s is not None else ""
+            parts.append(f"snatch {self.snatch_load_N:.0f} N{at}")
+        parts.append(f"{self.tapes_broken}/{self.tapes_total} tapes broken")
+        if self.stagnated:
+            st = f" at {self.stagnation_time_s:.4f} s" if self.stagnation_time_s is not None else ""
+            parts.append(f"stagnated{st}")
+        return ", ".join(parts)
+
+    def _repr_html_(self) -> str:
+        from chuteline.prints.summary import html_table, summary_rows
+
+        return html_table(summary_rows(self), caption=f"{self.model} model")
+
 
 def finite_json(obj: Any) -> Any:
     """Replace non-finite floats by None (recursively through dicts and lists) so the JSON is strict."""
@@ -133,15 +198,89 @@ def warn(messages: tuple[str, ...] | list[str]) -> None:
 
 @dataclass(frozen=True)
 class SimulationResult:
-    """One run: its summary, its time series (dim time) and, for field models, fields (time, s)."""
+    """One run: its summary, its time series (dim time) and, for field models, fields (time, s_norm).
+
+    ``fields`` is given to the constructor as ``fields=`` and read as ``result.fields``; a
+    result without one (the reduced model) raises :class:`NoFieldError` there, naming the
+    model to use (``has_fields`` says which). ``provenance`` is what produced the result, as
+    read back from a run folder (None for a result made in this process: it is recorded when
+    the result is written). Build changed copies with :meth:`replace`.
+    """
 
     config: Config
     summary: Summary
     timeseries: xr.Dataset
-    fields: xr.Dataset | None = None
+    fields: InitVar[xr.Dataset | None] = None
+    provenance: dict[str, Any] | None = None
+    _fields: xr.Dataset | None = field(default=None, init=False, repr=False, compare=False)
+
+    def __post_init__(self, fields: xr.Dataset | None) -> None:
+        object.__setattr__(self, "_fields", fields)
+
+    @property
+    def has_fields(self) -> bool:
+        """Whether the result has a field (time, s_norm): the lumped model's results do."""
+        return self._fields is not None
+
+    def replace(self, **changes: Any) -> SimulationResult:
+        """A copy with some attributes changed (``fields=`` included); ``dataclasses.replace`` for results."""
+        kwargs: dict[str, Any] = {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.init}
+        kwargs["fields"] = self._fields
+        kwargs.update(changes)
+        return SimulationResult(**kwargs)
 
     def summary_dict(self) -> dict[str, Any]:
         return self.summary.to_dict(self.config)
 
-    def summary_json(self) -> str:
-        return json.dumps(self.summary_dict(), indent=2, allow_nan=False)
+    def summary_json(self, provenance: dict[str, Any] | None = None) -> str:
+        """summary.json's text; with ``provenance`` (:func:`chuteline.provenance.provenance`) under that key."""
+        d = self.summary_dict()
+        if provenance is not None:
+            d["provenance"] = finite_json(provenance)
+        return json.dumps(d, indent=2, allow_nan=False)
+
+    def save(self, out_dir: str | Path, plots: bool = True) -> Path:
+        """Write the run folder (summary.json, timeseries.nc, fields.nc, figures), as ``chuteline simulate`` does."""
+        from chuteline.io import write_result
+
+        return write_result(self, out_dir, plots=plots)
+
+    def plot(self, kind: str = "tension"):
+        """A matplotlib Figure of the result (nothing written; pyplot and the backend untouched).
+
+        ``kind``: ``tension`` (default, both ends against time), ``snatch`` (the zoom on line
+        stretch; None if the line never stretched), and for field models ``field_tension``
+        (T(t, s) heat map), ``line_shape`` and ``particles``.
+        """
+        from chuteline.plots import result_figure
+
+        return result_figure(self, kind)
+
+    def __repr__(self) -> str:
+        ts = self.timeseries
+        parts = [f"{ts.sizes.get('time', 0)} times x {len(ts.data_vars)} series"]
+        if self._fields is not None:
+            f = self._fields
+            parts.append(f"field {f.sizes.get('time', 0)} x {f.sizes.get('s_norm', 0)} (time, s_norm)")
+        head = f"{self.config.name}, {self.summary.model} model: {self.summary.headline()}"
+        return f"SimulationResult({head}; {', '.join(parts)})"
+
+    def _repr_html_(self) -> str:
+        from chuteline.prints.summary import html_table, summary_rows
+
+        caption = f"{self.config.name} ({self.summary.model} model)"
+        return html_table(summary_rows(self.summary), caption=caption)
+
+
+def _fields_of(self: SimulationResult) -> xr.Dataset:
+    """The field (time, s_norm) of a field model's run: tension_N, alpha, v_x_m_s, v_y_m_s, x_m, y_m, dT_dt_N_per_s."""
+    if self._fields is None:
+        raise NoFieldError(
+            f"this {self.summary.model} model result has no field (time, s_norm): only the lumped model "
+            "resolves the line; rerun with --model lumped (simulate(config, 'lumped'))"
+        )
+    return self._fields
+
+
+# ``fields`` is an init-only argument of the dataclass and a read-only property of its instances
+SimulationResult.fields = property(_fields_of, doc=_fields_of.__doc__)  # type: ignore[assignment,method-assign]

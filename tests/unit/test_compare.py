@@ -52,7 +52,7 @@ def test_read_run_gives_back_the_summary(pair, tmp_path):
     for f in ("snatch_load_N", "extraction_time_s", "stagnated", "tapes_broken", "tapes", "model"):
         assert getattr(back.summary, f) == getattr(a.summary, f)
     assert back.config == a.config
-    assert back.fields is None
+    assert not back.has_fields
     assert float(back.timeseries["tension_pilot_end_N"].max()) == float(a.timeseries["tension_pilot_end_N"].max())
 
 

@@ -51,13 +51,13 @@ def reduced_run():
 @pytest.mark.parametrize("which", ["reduced", "lumped"])
 def test_every_netcdf_variable_has_the_unit_its_name_says(which, lumped_short, reduced_run):
     res = lumped_short if which == "lumped" else reduced_run
-    datasets = [res.timeseries] + ([res.fields] if res.fields is not None else [])
+    datasets = [res.timeseries] + ([res.fields] if res.has_fields else [])
     for ds in datasets:
         for name in ds.data_vars:
             expected = "1" if name in ("stage", "mouth_node", "alpha") else _unit_of(name)
             assert ds[name].attrs["units"] == expected, name
             assert ds[name].attrs.get("long_name"), name
-    if res.fields is not None:
+    if res.has_fields:
         assert res.fields["tension_N"].dims == ("time", "s_norm")
         assert res.fields["s_norm"].attrs["units"] == "1"
 

@@ -11,6 +11,7 @@ stretch), ``field`` (the heat map T(t, s)), ``shape`` (line-shape snapshots), ``
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 from chuteline.plots.snatch import plot_snatch
 from chuteline.plots.tension import plot_tension
@@ -33,7 +34,7 @@ def plot_result(result: SimulationResult, out_dir: Path) -> list[Path]:
     snatch = plot_snatch(result, out_dir / "snatch.png")
     if snatch is not None:
         paths.append(snatch)
-    if result.fields is not None:
+    if result.has_fields:
         from chuteline.plots.field import plot_field
         from chuteline.plots.particles import plot_particles
         from chuteline.plots.shape import plot_shape
@@ -44,4 +45,26 @@ def plot_result(result: SimulationResult, out_dir: Path) -> list[Path]:
     return paths
 
 
-__all__ = ["RUN_FIGURES", "plot_result", "plot_snatch", "plot_tension"]
+def result_figure(result: SimulationResult, kind: str = "tension") -> Any:
+    """One figure of a result as a matplotlib Figure, by name: the stem of a :data:`RUN_FIGURES` file.
+
+    ``snatch`` gives None when the line never stretched; the field figures raise ValueError
+    for a result without a field.
+    """
+    from chuteline.plots.field import plot_field
+    from chuteline.plots.particles import plot_particles
+    from chuteline.plots.shape import plot_shape
+
+    draw = {
+        "tension": plot_tension,
+        "snatch": plot_snatch,
+        "field_tension": plot_field,
+        "line_shape": plot_shape,
+        "particles": plot_particles,
+    }
+    if kind not in draw:
+        raise ValueError(f"plot: unknown figure {kind!r}; choose one of {', '.join(draw)}")
+    return draw[kind](result, None)
+
+
+__all__ = ["RUN_FIGURES", "plot_result", "plot_snatch", "plot_tension", "result_figure"]

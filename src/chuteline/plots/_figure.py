@@ -25,8 +25,14 @@ def new_figure(width_in: float, height_in: float, dpi: int = 110, **kwargs: Any)
     return fig
 
 
-def save(fig: Figure, path: str | Path) -> Path:
-    """Write ``fig`` to ``path`` (the format from the suffix) and return the path."""
+def save(fig: Figure, path: str | Path | None) -> Any:
+    """Write ``fig`` to ``path`` (the format from the suffix) and return the path.
+
+    With ``path=None`` nothing is written and the figure itself is returned: every
+    ``plot_*(result, None)`` gives its Figure (what :meth:`SimulationResult.plot` shows).
+    """
+    if path is None:
+        return fig
     fig.savefig(path)
     return Path(path)
 
@@ -59,7 +65,7 @@ def field_tension(result: SimulationResult, what: str) -> tuple[np.ndarray, np.n
 
     Raises ValueError naming ``what`` (the figure) for a result without fields (the reduced model).
     """
-    if result.fields is None:
+    if not result.has_fields:
         raise ValueError(f"{what} needs a field result (the lumped model); the reduced model has no T(t, s)")
     f = result.fields
     return f["time"].values, f["s_norm"].values, nonnegative(f["tension_N"].values)[0]

@@ -25,7 +25,7 @@ def profile_times_s(result: SimulationResult, n: int = 6) -> list[float]:
     stretched), then the snatch peak's time (or t_end).
     """
     s = result.summary
-    if result.fields is None:
+    if not result.has_fields:
         raise ValueError("profile_times_s needs a field result (the lumped model)")
     t = result.fields["time"].values
     t_ext = s.extraction_time_s or float(t[-1])

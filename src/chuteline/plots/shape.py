@@ -19,7 +19,7 @@ from chuteline.tapes import tape_s_norm
 
 def snapshot_times_s(result: SimulationResult, n: int = 8) -> list[float]:
     """n times, s: t = 0, then evenly over the extraction, the snatch peak last (or t_end)."""
-    if result.fields is None:
+    if not result.has_fields:
         raise ValueError("snapshot_times_s needs a field result (the lumped model)")
     t = result.fields["time"].values
     s = result.summary
@@ -31,7 +31,7 @@ def snapshot_times_s(result: SimulationResult, n: int = 8) -> list[float]:
 
 def plot_shape(result: SimulationResult, path: Path, times_s: list[float] | None = None) -> Path:
     """Write the line-shape snapshots of a field result (variables ``x_m``, ``y_m`` over (time, s_norm))."""
-    if result.fields is None:
+    if not result.has_fields:
         raise ValueError("plot_shape needs a field result (the lumped model); the reduced model has no line shape")
     f = result.fields
     cfg = result.config

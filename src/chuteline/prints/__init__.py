@@ -1,5 +1,5 @@
 """Terminal output (presentation only): rich tables of results."""
 
-from chuteline.prints.summary import summary_table
+from chuteline.prints.summary import html_table, summary_rows, summary_table
 
-__all__ = ["summary_table"]
+__all__ = ["html_table", "summary_rows", "summary_table"]

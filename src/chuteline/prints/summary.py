@@ -1,6 +1,8 @@
-"""A rich table of a run's summary."""
+"""A run's summary as rows of text: a rich table for the terminal, an HTML table for notebooks."""
 
 from __future__ import annotations
+
+import html
 
 from rich.table import Table
 
@@ -11,12 +13,9 @@ def _fmt(v: float | None, unit: str, digits: int = 3) -> str:
     return "-" if v is None else f"{v:.{digits}f} {unit}".strip()
 
 
-def summary_table(s: Summary, title: str = "") -> Table:
-    """Key numbers of a run: events, snatch, strength checks."""
-    t = Table(title=title or f"{s.model} model", show_header=True, header_style="bold")
-    t.add_column("quantity")
-    t.add_column("value", justify="right")
-    rows = [
+def summary_rows(s: Summary) -> list[tuple[str, str]]:
+    """Key numbers of a run as (quantity, value with unit): events, snatch, strength checks."""
+    return [
         ("extraction (line-stretch) time", _fmt(s.extraction_time_s, "s", 4)),
         ("dv at line stretch", _fmt(s.straightening_dv_m_s, "m/s", 2)),
         ("snatch load (bundle)", _fmt(s.snatch_load_N, "N", 0)),
@@ -27,8 +26,25 @@ def summary_table(s: Summary, title: str = "") -> Table:
         ("stagnated", "yes" if s.stagnated else "no"),
         ("stagnation time", _fmt(s.stagnation_time_s, "s", 4)),
         ("largest line strain", f"{100 * s.max_line_strain:.2f} %"),
-        ("line strength margin", f"{s.line_strength_margin:+.2f}"),
+        ("line strength margin", f"{s.line_strength_margin:+.2f}" if s.line_strength_margin is not None else "-"),
     ]
-    for r in rows:
+
+
+def summary_table(s: Summary, title: str = "") -> Table:
+    """The rows of :func:`summary_rows` as a rich table."""
+    t = Table(title=title or f"{s.model} model", show_header=True, header_style="bold")
+    t.add_column("quantity")
+    t.add_column("value", justify="right")
+    for r in summary_rows(s):
         t.add_row(*r)
     return t
+
+
+def html_table(rows: list[tuple[str, str]], caption: str = "") -> str:
+    """(quantity, value) rows as an HTML table (escaped), for notebooks' ``_repr_html_``."""
+    cap = f"<caption>{html.escape(caption)}</caption>" if caption else ""
+    cell = "<td style='text-align:{}'>{}</td>"
+    body = "".join(
+        f"<tr>{cell.format('left', html.escape(q.strip()))}{cell.format('right', html.escape(v))}</tr>" for q, v in rows
+    )
+    return f"<table>{cap}<thead><tr><th>quantity</th><th>value</th></tr></thead><tbody>{body}</tbody></table>"

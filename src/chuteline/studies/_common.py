@@ -98,6 +98,7 @@ def write_study(res: StudyResult, folder: Path) -> None:
     cases = folder / "cases"
     cases.mkdir(exist_ok=True)
     for c in res.cases:
-        (cases / f"{c.case_id}.json").write_text(json.dumps({"config": c.config.to_dict()}, indent=1))
+        case = {"model": res.model, "config": c.config.to_dict()}
+        (cases / f"{c.case_id}.json").write_text(json.dumps(case, indent=1))
     for fig in res.figures:
         fig(folder)

@@ -39,7 +39,7 @@ def fold_bend_s_norm(config: Config) -> np.ndarray:
 
 
 def _fields(r: SimulationResult) -> xr.Dataset:
-    if r.fields is None:
+    if not r.has_fields:
         raise ConfigError("study particles needs a field result (--model lumped)")
     return r.fields
 
@@ -132,7 +132,7 @@ def run(
     if cases[1].config.tapes.count == 0:
         cases = cases[:1]
     results = run_cases(cases, model, console, title=f"particles ({model})")
-    if any(r.fields is None for r in results):
+    if not all(r.has_fields for r in results):
         raise ConfigError(f"study particles: --model {model} gives no field; use --model lumped")
     rows = [row for c, r in zip(cases, results, strict=True) for row in node_rows(c, r)]
     findings = {c.case_id: loading_findings(r) for c, r in zip(cases, results, strict=True)}

@@ -1,28 +1,88 @@
 """Command-line interface: a thin layer over the Python API.
 
 Every user error prints one line on stderr and exits with code 2; nothing is written.
+``chuteline --version``; every command takes ``-q/--quiet`` (no tables, no progress: only
+warnings, errors and a command's data) and ``-v/--verbose`` (log messages; ``-vv`` debug),
+before or after the command's name (:mod:`chuteline.prints.console`).
 """
 
 from __future__ import annotations
 
+import copy
+import logging
 import sys
+import time
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
-from rich.console import Console
+from typer.core import TyperGroup
 
+from chuteline._version import __version__
 from chuteline.config import load_config, preset_names, preset_text
 from chuteline.errors import ChutelineError
+from chuteline.prints import console as out_
+from chuteline.prints.console import print_table
+
+log = logging.getLogger("chuteline.cli")
+
+QUIET_HELP = "print only warnings, errors and the command's data (no tables, no progress)"
+VERBOSE_HELP = "log what runs, with timings (-vv: debug)"
+
+
+def _set_quiet(ctx: Any, param: Any, value: bool) -> None:
+    if value:
+        out_.set_verbosity(-1)
+
+
+def _set_verbose(ctx: Any, param: Any, value: int) -> None:
+    if value and not out_.quiet():
+        out_.set_verbosity(value)
+
+
+class _Commands(TyperGroup):
+    """The command group: gives every command (also those added later) -q/--quiet and -v/--verbose."""
+
+    def get_command(self, ctx: Any, cmd_name: str) -> Any:
+        cmd = super().get_command(ctx, cmd_name)
+        if cmd is not None and not any(p.name == "quiet" for p in cmd.params):
+            setters = {"quiet": _set_quiet, "verbose": _set_verbose}
+            for p in self.params:  # the group's own options, as typer built them
+                if p.name in setters:
+                    mine = copy.copy(p)
+                    mine.callback, mine.expose_value = setters[p.name], False
+                    cmd.params.append(mine)
+        return cmd
+
 
 app = typer.Typer(
+    cls=_Commands,
     add_completion=False,
     pretty_exceptions_enable=False,
     no_args_is_help=True,
     help="chuteline: parachute suspension-line deployment with binding tapes.",
 )
-console = Console()
-err_console = Console(stderr=True)
+console = out_.out  # tables and "wrote ..." lines (stdout; silent with -q)
+err_console = out_.progress_console  # progress bars and status lines (stderr; silent with -q)
+
+
+def _show_version(value: bool) -> None:
+    if value:
+        print(f"chuteline {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _options(
+    version: Annotated[
+        bool, typer.Option("--version", callback=_show_version, is_eager=True, help="print the version and exit")
+    ] = False,
+    quiet: Annotated[bool, typer.Option("-q", "--quiet", help=QUIET_HELP)] = False,
+    verbose: Annotated[int, typer.Option("-v", "--verbose", count=True, help=VERBOSE_HELP)] = 0,
+) -> None:
+    """chuteline: parachute suspension-line deployment with binding tapes."""
+    out_.set_verbosity(-1 if quiet else verbose)
+
 
 SetOpt = Annotated[
     list[str] | None,
@@ -126,12 +186,16 @@ def simulate(
     model = model or recorded_model(source) or "reduced"
     try:
         cfg = load_config(source, set_ or [])
-        result = run_model(cfg, model)
-        write_result(result, out, plots=plots)
+        with err_console.status(f"{cfg.name}: {model} model"):
+            t0 = time.perf_counter()
+            result = run_model(cfg, model)
+            log.info("%s model: %.2f s", model, time.perf_counter() - t0)
+        with err_console.status(f"writing {out}/"):
+            write_result(result, out, plots=plots)
     except ChutelineError as e:
         _fail(str(e))
     warn(result.summary.warnings)
-    console.print(summary_table(result.summary, title=f"{cfg.name} ({model} model)"))
+    print_table(summary_table(result.summary, title=f"{cfg.name} ({model} model)"))
     console.print(f"wrote {out}/")
 
 
@@ -149,7 +213,7 @@ def compare(
         write_comparison(comp, out)
     except ChutelineError as e:
         _fail(str(e))
-    console.print(compare_table(comp))
+    print_table(compare_table(comp))
     console.print(f"wrote {out}/compare.csv, compare.md, compare_tension.png")
 
 
@@ -190,7 +254,7 @@ def study(
             write_study(res, tmp)
     except ChutelineError as e:
         _fail(str(e))
-    console.print(study_table(res))
+    print_table(study_table(res))
     console.print(f"wrote {out}/")
 
 
@@ -255,7 +319,7 @@ def optimize(
         table.add_column(r[0])
     for i, h in enumerate(head[1:], start=1):
         table.add_row(h, *(r[i] for r in rows))
-    console.print(table)
+    print_table(table)
     console.print(
         f"search: {s['evaluations']} evaluations ({s['infeasible']} not fully extracting on the reduced model), "
         f"{len(res['candidates'])} verified; improvement over G1: snatch "
@@ -266,6 +330,23 @@ def optimize(
     for w in res["warnings"]:
         print(f"warning: {w}", file=sys.stderr)
     console.print(f"wrote {out}/")
+
+
+@app.command()
+def export(
+    run_dir: Annotated[Path, typer.Argument(help="a run folder (from 'chuteline simulate')")],
+    fmt: Annotated[str, typer.Option("--format", help="csv or parquet")] = "csv",
+    out: Annotated[Path | None, typer.Option("--out", help="output folder (default: the run folder)")] = None,
+) -> None:
+    """Time series and field as CSV or Parquet tables (units in the names and in units.json)."""
+    from chuteline.export import export_run
+
+    try:
+        with err_console.status(f"exporting {run_dir} as {fmt}"):
+            files = export_run(run_dir, fmt, out)
+    except ChutelineError as e:
+        _fail(str(e))
+    console.print(f"wrote {', '.join(str(f) for f in files)}", markup=False, highlight=False)
 
 
 def main() -> None:

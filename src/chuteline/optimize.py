@@ -523,18 +523,35 @@ def optimize(spec: OptimizeSpec, console: Any = None) -> dict[str, Any]:
     x0 = np.array(g1_x + ([min(s_hi, max(s_lo, f_base))] if vary else []))
     bounds = [(0.0, 1.0)] * n + ([(s_lo, s_hi)] if vary else [])
     _say(console, f"searching ({spec.search_model} model): {len(bounds)} variables, {spec.maxiter} generations")
-    res = differential_evolution(
-        obj,
-        bounds,
-        maxiter=spec.maxiter,
-        popsize=spec.popsize,
-        seed=spec.seed,
-        x0=x0,
-        polish=False,
-        tol=1e-6,
-        updating="deferred",
-        vectorized=True,
-    )
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    with Progress(
+        TextColumn("[bold]search"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TextColumn("generations, {task.fields[evals]} evaluations"),
+        TimeElapsedColumn(),
+        console=console,
+        disable=console is None,
+    ) as bar:
+        task = bar.add_task("search", total=spec.maxiter, evals=0)
+
+        def generation_done(*_args: Any, **_kw: Any) -> None:
+            bar.update(task, advance=1, evals=obj.n_eval)
+
+        res = differential_evolution(
+            obj,
+            bounds,
+            maxiter=spec.maxiter,
+            popsize=spec.popsize,
+            seed=spec.seed,
+            x0=x0,
+            polish=False,
+            tol=1e-6,
+            updating="deferred",
+            vectorized=True,
+            callback=generation_done,
+        )
     t_search = time.perf_counter()
     g1_search = float(obj.evaluate([(g1, f_base)])[0])
     obj.n_eval -= 1  # the reference is not part of the search

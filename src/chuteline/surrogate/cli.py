@@ -21,6 +21,7 @@ from typing import Annotated, Any
 import typer
 
 from chuteline.errors import ChutelineError
+from chuteline.prints.console import say
 
 
 def _fail(msg: str) -> None:
@@ -99,12 +100,12 @@ def train_cmd(
     except ChutelineError as e:
         _fail(str(e))
     v = res["val"]
-    print(
+    say(
         f"trained {arch} ({res['params']:,} parameters, {res['steps']} steps, "
         f"{res['seconds']:.0f} s in this run): validation RMS T {v['val_rms_T_N']:.1f} N, "
         f"alpha {v['val_rms_alpha']:.4f}, v_y {v['val_rms_v_m_s']:.3f} m/s"
     )
-    print(f"wrote {out}/")
+    say(f"wrote {out}/")
 
 
 def query_cmd(
@@ -188,7 +189,7 @@ def field_cmd(
         _fail(str(e))
     T = ds["tension_N"].values
     it, js = np.unravel_index(int(np.argmax(T)), T.shape)
-    print(
+    say(
         f"wrote {out}: {T.shape[0]} times x {T.shape[1]} points; largest tension {T[it, js]:.0f} N "
         f"at t = {float(ds['time'][it]):.3f} s, s = {float(ds['s_norm'][js]):.3f}"
     )
@@ -224,21 +225,21 @@ def evaluate_cmd(
         res = evaluate(d, out, figure=figure, max_configs=max_configs)
     except ChutelineError as e:
         _fail(str(e))
-    print(f"held-out configurations evaluated: {res['n_held_out_evaluated']} of {res['n_held_out']}")
+    say(f"held-out configurations evaluated: {res['n_held_out_evaluated']} of {res['n_held_out']}")
     for key in ("uncorrected", "corrected"):
         agg = res[key]
-        print(
+        say(
             f"{key}: RMS T {agg['rms_T_N_pooled']:.1f} N "
             f"({agg['rms_T_pct_of_snatch']['mean']:.2f} % of snatch), "
             f"alpha {agg['rms_alpha']['mean']:.4f}, v_y {agg['rms_v_y_m_s']['mean']:.3f} m/s"
         )
         for m in METRICS:
             rel = agg["relative_error_pct"][m]
-            print(
+            say(
                 f"  {m:34s} "
                 + ("n/a" if rel is None else f"mean {rel['mean']:.2f} %  max {rel['max']:.2f} %  (n={rel['n']})")
             )
-    print(f"wrote {(out or d) / 'evaluation.json'}")
+    say(f"wrote {(out or d) / 'evaluation.json'}")
 
 
 def _writable(p: Path) -> bool:

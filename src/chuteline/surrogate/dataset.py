@@ -368,10 +368,10 @@ def generate(
         else:
             todo.append((i, path))
     if todo:
-        from rich.progress import Progress
+        from chuteline.prints.console import progress_bar
 
-        with Progress(disable=not progress, transient=True) as bar:
-            task = bar.add_task("solving configurations", total=len(todo))
+        with progress_bar(enabled=progress) as bar:
+            task = bar.add_task("solving configurations (training data)", total=len(todo))
             for i, path in todo:
                 rec = run_config(i, configs[i], spec.t_max_s, simulate, simulate_reduced)
                 save_record(path, rec)

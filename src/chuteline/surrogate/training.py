@@ -283,6 +283,8 @@ def train(
 
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
+    from chuteline.prints.console import progress_console
+
     if step == 0 and not history:  # the untrained network: the start of the learning curve
         net.eval()
         history.append({"step": 0, **_val_metrics(net, val_pts, spec, loss)})
@@ -296,6 +298,7 @@ def train(
         MofNCompleteColumn(),
         TextColumn("loss {task.fields[loss]:.3e}"),
         TimeRemainingColumn(),
+        console=progress_console,
         disable=not progress,
         transient=False,
     ) as bar:

@@ -61,8 +61,11 @@ def plot_histograms(frame: pd.DataFrame, folder: Path) -> list[Path]:
     return paths
 
 
-def plot_response(rows: pd.DataFrame, parameter: str, path: Path) -> Path:
-    """One response figure from the rows of :func:`chuteline.sweep.stats.response_table`."""
+def plot_response(rows: pd.DataFrame, parameter: str, path: Path, others: list[str] | None = None) -> Path:
+    """One response figure from the rows of :func:`chuteline.sweep.stats.response_table`.
+
+    ``others``: the other swept parameters, named in the title as pooled (or as the curves).
+    """
     fig = new_figure(7.5, 6.5, dpi=110)
     ax1, ax2 = fig.subplots(2, 1, sharex=True)
     numeric = bool(np.isfinite(rows["x"]).all())
@@ -103,14 +106,17 @@ def plot_response(rows: pd.DataFrame, parameter: str, path: Path) -> Path:
     note = "median of each bin of equal count" if binned else "each value"
     ax2.set_xlabel(f"{parameter} ({note})")
     n = int(rows["n"].sum())
-    ax1.set_title(f"response to {parameter}: {n} cases", fontsize=10)
+    by = [b for b in str(rows["by"].iloc[0] if "by" in rows else "").split(", ") if b]
+    pooled = [p for p in (others or []) if p not in by]
+    how = (f"; one curve per {', '.join(by)}" if by else "") + (f"; pooled over {', '.join(pooled)}" if pooled else "")
+    ax1.set_title(f"response to {parameter}: {n} cases{how}", fontsize=9)
     return save(fig, path)
 
 
 def plot_tornado(sens: pd.DataFrame, path: Path, relative: bool = False, tail: float = 0.2) -> Path:
     """The tornado chart from the rows of :func:`chuteline.sweep.stats.sensitivity_table`."""
     rows = sens.iloc[::-1].reset_index(drop=True)  # largest swing on top
-    fig = new_figure(8.0, 1.6 + 0.55 * len(rows), dpi=110)
+    fig = new_figure(8.0, 2.2 + 0.55 * len(rows), dpi=110)
     ax = fig.add_subplot()
     mid = float(np.nanmedian(rows["P50_all"])) if len(rows) else 0.0
     labelled: set[str] = set()
@@ -136,7 +142,7 @@ def plot_tornado(sens: pd.DataFrame, path: Path, relative: bool = False, tail: f
     ax.set_title(f"sensitivity of the snatch load (n = {int(rows['n'].max()) if len(rows) else 0})", fontsize=10)
     ax.grid(alpha=0.3, axis="x")
     if labelled:
-        ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.25), ncol=2)
+        fig.legend(fontsize=7, loc="outside lower center", ncol=2)
     return save(fig, path)
 
 
@@ -147,9 +153,11 @@ def plot_sweep(frame: pd.DataFrame, stats: dict[str, Any], folder: Path) -> list
     resp = stats.get("response")
     if resp and resp["rows"]:
         table = pd.DataFrame(resp["rows"])
+        swept = list(dict.fromkeys(table["parameter"]))
         for p, rows in table.groupby("parameter", sort=False):
-            rows = _floats(rows, keep=("curve", "x_label", "parameter", "by"))
-            paths.append(plot_response(rows, str(p), folder / f"response_{_file_part(str(p))}.png"))
+            rows = _floats(rows, keep=("curve", "x_label", "parameter", "by")).fillna({"by": ""})
+            others = [q for q in swept if q != p]
+            paths.append(plot_response(rows, str(p), folder / f"response_{_file_part(str(p))}.png", others))
     sens = stats.get("sensitivity")
     if sens and sens["rows"]:
         paths.append(

@@ -121,6 +121,11 @@ def sweep_cmd(
         console.print(_percentile_table(o.stats))
     if o.stats.get("by_grid_point"):
         console.print(_grid_table(o.stats["by_grid_point"]))
+    from chuteline.prints.sweep import sensitivity_table
+
+    sens = sensitivity_table(o.stats)
+    if sens is not None:
+        console.print(sens)
     for line in o.errors[:10]:
         err_console.print(f"[red]{escape(line)}[/red]", highlight=False)
     if len(o.errors) > 10:

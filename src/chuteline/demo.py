@@ -10,6 +10,7 @@ from rich.table import Table
 from chuteline.config import load_config
 from chuteline.io import OutputDir, write_result_files
 from chuteline.models import MODELS
+from chuteline.prints.console import print_table
 from chuteline.results import SimulationResult
 
 DEMO_PRESETS = ("paper-notape", "paper-tapes6")
@@ -62,6 +63,6 @@ def run_demo(out: str | Path, console: Console | None = None) -> list[Simulation
                 results.append(r)
         lines += ["", "Each folder holds summary.json, timeseries.nc (fields.nc) and figures (PNG)."]
         (tmp / "summary.md").write_text("\n".join(lines) + "\n")
-    console.print(table)
+    print_table(table, console)
     console.print(f"wrote {out}/")
     return results

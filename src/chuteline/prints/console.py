@@ -83,14 +83,15 @@ def plain_table(table: Table) -> str:
     return "\n".join(lines)
 
 
-def print_table(table: Table) -> None:
-    """Print a table on :data:`out`: rich, fitted to the terminal, or plain text when piped."""
-    if out.quiet:
+def print_table(table: Table, console: Console | None = None) -> None:
+    """Print a table on ``console`` (default :data:`out`): rich, fitted to the terminal, or plain text when piped."""
+    c = out if console is None else console
+    if c.quiet:
         return
-    if out.is_terminal:
-        out.print(table)
+    if c.is_terminal:
+        c.print(table)
     else:
-        print(plain_table(table), file=out.file, flush=True)
+        print(plain_table(table), file=c.file, flush=True)
 
 
 def say(message: str) -> None:

@@ -12,15 +12,13 @@ from pathlib import Path
 from typing import Annotated
 
 import typer
-from rich.console import Console
 from rich.markup import escape
 from rich.table import Table
 
 from chuteline.errors import ChutelineError
-
-# Not a terminal (a log, a pipe): wide enough for the tables instead of rich's 80 columns.
-console = Console(width=None if sys.stdout.isatty() else 130)
-err_console = Console(stderr=True, width=None if sys.stderr.isatty() else 130)
+from chuteline.prints.console import err as err_console
+from chuteline.prints.console import out as console
+from chuteline.prints.console import print_table, progress_console
 
 
 def _fail(msg: str) -> None:
@@ -100,7 +98,7 @@ def sweep_cmd(
             batch_size=batch_size,
             retry_failed=retry_failed,
             sets=set_ or [],
-            console=err_console,
+            console=progress_console,
         )
     except ChutelineError as e:
         _fail(str(e))
@@ -118,14 +116,14 @@ def sweep_cmd(
             f"(95 % interval {100 * lo:.2f} to {100 * hi:.2f} %)"
         )
     if o.stats.get("percentiles"):
-        console.print(_percentile_table(o.stats))
+        print_table(_percentile_table(o.stats))
     if o.stats.get("by_grid_point"):
-        console.print(_grid_table(o.stats["by_grid_point"]))
+        print_table(_grid_table(o.stats["by_grid_point"]))
     from chuteline.prints.sweep import sensitivity_table
 
     sens = sensitivity_table(o.stats)
     if sens is not None:
-        console.print(sens)
+        print_table(sens)
     for line in o.errors[:10]:
         err_console.print(f"[red]{escape(line)}[/red]", highlight=False)
     if len(o.errors) > 10:
@@ -146,7 +144,7 @@ def calibrate_cmd(
 
     try:
         s = load_calibration_spec(spec)
-        r = calibrate(s, spec.resolve().parent, log=lambda m: err_console.print(escape(m), highlight=False))
+        r = calibrate(s, spec.resolve().parent, log=lambda m: progress_console.print(escape(m), highlight=False))
         import json
 
         with OutputDir(out) as tmp:
@@ -165,7 +163,7 @@ def calibrate_cmd(
         if not r.identified[i]:
             note.append("not identified by the targets")
         t.add_row(escape(n), f"{r.initial[i]:.6g}", f"{r.values[i]:.6g}", f"{r.sigmas[i]:.2g}", "; ".join(note))
-    console.print(t)
+    print_table(t)
     if r.residual_variance is None:
         console.print("uncertainties from the targets' sigmas only (as many residuals as parameters)")
     else:
@@ -186,7 +184,7 @@ def calibrate_cmd(
             d = "-" if row["residual"] is None else f"{row['residual']:+.4g}"
             z = "-" if row["normalised"] is None else f"{row['normalised']:+.2f}"
             rt.add_row(escape(row["target"]), f"{row['value']:.5g}", f"{row['sigma']:.3g}", m, d, z)
-        console.print(rt)
+        print_table(rt)
     if r.trace_stats:
         ts = r.trace_stats
         console.print(

@@ -1,8 +1,9 @@
 """The numbers of docs/GETTING_STARTED.md's worked example, regenerated.
 
 Runs examples/my_system.yaml on the reduced and the lumped model, and the reduced model over
-a few tie strengths, and prints every number the page quotes (Markdown tables). Rerun it, and
-update the page, whenever the models or the example change:
+a few tie strengths and with one design parameter changed at a time, and prints every number
+the page quotes (Markdown tables). Rerun it, and update the page, whenever the models or the
+example change:
 
     python docs/scripts/getting_started_example.py
 """
@@ -115,12 +116,41 @@ def tie_strengths(path: Path) -> None:
     print()
 
 
+LEVERS = (
+    ("as designed", []),
+    ("smaller pilot chute (CdS 0.4 / 0.7 m^2)", ["pilot_chute.cds_steady_m2=0.4", "pilot_chute.cds_peak_m2=0.7"]),
+    ("larger pilot chute (CdS 0.9 / 1.5 m^2)", ["pilot_chute.cds_steady_m2=0.9", "pilot_chute.cds_peak_m2=1.5"]),
+    ("lighter drogue side (2.5 kg)", ["pilot_chute.mass_kg=2.5"]),
+    ("heavier drogue side (5.0 kg)", ["pilot_chute.mass_kg=5.0"]),
+    ("more store drag (CdS 0.6 m^2)", ["payload.cds_m2=0.6"]),
+    ("16 lines", ["lines.n_lines=16"]),
+    ("container friction 300 N", ["pack.friction_N=300"]),
+)
+
+
+def levers(path: Path) -> None:
+    """The reduced model with one design parameter changed at a time."""
+    print("## Design levers (reduced model)\n")
+    print(
+        "| change | extraction time [s] | dv [m/s] | snatch [N] | per line [N] | strain [%] |\n"
+        "|---|---|---|---|---|---|"
+    )
+    for label, sets in LEVERS:
+        s = simulate(load_config(path, sets), "reduced", record=False).summary
+        print(
+            f"| {label} | {_f(s.extraction_time_s, '.3f')} | {_f(s.straightening_dv_m_s, '.1f')} | "
+            f"{s.snatch_load_N:.0f} | {s.max_line_tension_N:.0f} | {100 * s.max_line_strain:.2f} |"
+        )
+    print()
+
+
 def main() -> None:
     cfg = load_config(EXAMPLE)
     print(f"# {EXAMPLE.relative_to(ROOT)}, chuteline {__version__}\n")
     derived(cfg)
     both_models(cfg)
     tie_strengths(EXAMPLE)
+    levers(EXAMPLE)
 
 
 if __name__ == "__main__":

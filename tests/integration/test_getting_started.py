@@ -40,3 +40,21 @@ def test_example_sweep_starts_from_the_example_file():
     _, cfg = base_mapping(spec.base, path.parent, spec.overrides)
     assert cfg == load_config_sources(EXAMPLE)[0]
     assert set(spec.parameters) == {"pilot_chute.mass_kg", "pack.friction_N", "tapes.break_strength_N", "flight.v0_m_s"}
+
+
+def test_the_page_marks_every_table_its_script_writes(tmp_path):
+    import importlib.util
+
+    script = ROOT / "docs" / "scripts" / "getting_started_example.py"
+    spec = importlib.util.spec_from_file_location("gs_example", script)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    page = (ROOT / "docs" / "GETTING_STARTED.md").read_text()
+    for name in mod.BLOCK_NAMES:
+        assert mod.marker(name).search(page), f"docs/GETTING_STARTED.md has no table marked {name!r}"
+    copy = tmp_path / "page.md"
+    copy.write_text(page)
+    mod.write_page({name: [f"| {name} |"] for name in mod.BLOCK_NAMES}, copy)
+    written = copy.read_text()
+    for name in mod.BLOCK_NAMES:
+        assert f"<!-- example: {name} -->\n| {name} |\n<!-- /example -->" in written

@@ -139,3 +139,26 @@ def test_readme_first_command_installs_what_the_tour_uses() -> None:
 def test_ci_runs_the_readme_test_command_verbatim() -> None:
     second = _bash_blocks((ROOT / "README.md").read_text())[1].strip()
     assert second in (ROOT / ".ci" / "run").read_text()
+
+
+# ---------------------------------------------------------------- the product speaks of itself
+
+#: words about how the project was made, not about the software
+HISTORY_WORDS = re.compile(r"\bsessions?\b|\bissues?\s+#?\d+|previous calibration|for the record", re.I)
+#: pages whose wording is reviewed on their own
+WORDING_REVIEWED_SEPARATELY = {"docs/CALIBRATION.md", "docs/SURROGATE.md"}
+
+
+def test_no_project_history_in_the_product() -> None:
+    files = [ROOT / "README.md"]
+    for d in ("src", "docs", "examples", "benchmarks"):
+        files += [p for p in sorted((ROOT / d).rglob("*")) if p.is_file() and p.suffix in CITING_SUFFIXES]
+    hits = []
+    for p in files:
+        rel = str(p.relative_to(ROOT))
+        if rel in WORDING_REVIEWED_SEPARATELY or "__pycache__" in p.parts or ".egg-info" in rel:
+            continue
+        for n, line in enumerate(p.read_text(errors="replace").splitlines(), start=1):
+            if HISTORY_WORDS.search(line):
+                hits.append(f"{rel}:{n}: {line.strip()[:100]}")
+    assert not hits, "wording about how the project was made:\n" + "\n".join(hits)

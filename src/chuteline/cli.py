@@ -203,13 +203,17 @@ def simulate(
 def compare(
     runs: Annotated[list[Path], typer.Argument(help="two or more run folders (from 'chuteline simulate')")],
     out: Annotated[Path, typer.Option("--out", help="output folder")],
+    label: Annotated[
+        list[str] | None,
+        typer.Option("--label", help="a run's name in the table, once per run in order (default: the folder names)"),
+    ] = None,
 ) -> None:
     """Runs side by side (any models): compare.csv, compare.md and the tensions overlaid."""
     from chuteline.compare import compare_runs, write_comparison
     from chuteline.prints.compare import compare_table
 
     try:
-        comp = compare_runs(runs)
+        comp = compare_runs(runs, labels=label)
         write_comparison(comp, out)
     except ChutelineError as e:
         _fail(str(e))

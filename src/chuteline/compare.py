@@ -156,9 +156,9 @@ def compare(results: Sequence[SimulationResult], labels: Sequence[str] | None = 
     results = tuple(results)
     if len(results) < 2:
         raise ChutelineError(f"compare: give at least two runs (got {len(results)})")
+    if labels is not None and len(labels) != len(results):
+        raise ChutelineError(f"--label: {len(labels)} given for {len(results)} runs (give one per run, or none)")
     labs = unique_labels(list(labels) if labels is not None else [r.config.name for r in results])
-    if len(labs) != len(results):
-        raise ChutelineError(f"compare: {len(labs)} labels for {len(results)} runs")
     rows: dict[str, dict[str, Any]] = {}
     for key, label, unit in QUANTITIES:
         rows[key] = {"group": "result", "quantity": label, "unit": unit}

@@ -97,3 +97,14 @@ def test_broken_summary_is_one_line(runs, tmp_path):
     (bad / "timeseries.nc").write_bytes((runs / "base" / "timeseries.nc").read_bytes())
     r = invoke("compare", str(runs / "base"), str(bad), "--out", str(tmp_path / "cmp"))
     assert r.exit_code == 2 and "not valid JSON" in r.output
+
+
+def test_labels_name_the_columns(runs, tmp_path):
+    out = tmp_path / "cmp"
+    args = ["compare", str(runs / "base"), str(runs / "weak"), "--out", str(out)]
+    r = invoke(*args, "--label", "G1 1500 N", "--label", "G1 1000 N")
+    assert r.exit_code == 0, r.output
+    assert list(pd.read_csv(out / "compare.csv", index_col="key").columns[-2:]) == ["G1 1500 N", "G1 1000 N"]
+    r = invoke(*args[:-1], str(tmp_path / "other"), "--label", "only one")
+    assert r.exit_code == 2 and "--label: 1 given for 2 runs" in r.output
+    assert not (tmp_path / "other").exists()

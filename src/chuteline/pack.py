@@ -1,4 +1,4 @@
-"""The deployment pack: its friction on the line paying out, and the stowage geometry.
+"""The deployment pack: its friction on the line paying out.
 
 Pack friction resists extraction (MODEL.md section 2, erratum on eq. 12): it acts on the line
 leaving the pack, toward the pack, only while line pays out (v_rel > 0); the pack (payload
@@ -15,38 +15,9 @@ from __future__ import annotations
 from typing import Literal
 
 from numba import njit
-from pydantic import Field, model_validator
+from pydantic import Field
 
 from chuteline._base import Params
-
-
-class Stowage(Params):
-    """Stowage geometry of the line in the pack (used by the lumped-mass model)."""
-
-    folded_s_start: float = Field(
-        0.20, ge=0, le=1, description="lower end of the Z-folded part, normalised s (paper Table 2)"
-    )
-    folded_s_end: float = Field(
-        0.81, ge=0, le=1, description="upper end of the Z-folded part, normalised s (paper Table 2)"
-    )
-    fold_height_m: float = Field(
-        0.2, gt=0, le=5, description="height of one Z-fold bight, m (paper Table 2 'folded height')"
-    )
-    fold_spacing_m: float = Field(
-        0.01,
-        gt=0,
-        le=1,
-        description="spacing between neighbouring fold layers, m (assumed: ~ a few line diameters of a 10-line bundle)",
-    )
-
-    @model_validator(mode="after")
-    def _ordered(self) -> Stowage:
-        if not self.folded_s_start < self.folded_s_end:
-            raise ValueError(
-                "pack.stowage.folded_s_start must be < folded_s_end (both in [0, 1]); got "
-                f"{self.folded_s_start} and {self.folded_s_end}"
-            )
-        return self
 
 
 class Pack(Params):
@@ -65,7 +36,6 @@ class Pack(Params):
         "the paper omits it; its ~900-1000 N mean extraction tension (Sect. 3.2) implies several "
         "hundred N.",
     )
-    stowage: Stowage = Field(default_factory=Stowage)
 
 
 #: ``friction_law`` as the number the compiled kernels take.

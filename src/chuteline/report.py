@@ -430,14 +430,14 @@ def _particles(d: _Doc, P: dict, models: list[str], figdir: Path, console: Conso
                 model,
                 "largest tension at the Z-fold bends during extraction, no tapes [N]",
                 f"{lo}-{hi}",
-                _f(f0["max_tension_at_bends_N"], 0),
+                "- (no fold geometry acts in the model)",
                 "-",
             ],
             [
                 model,
-                "largest dT/dt at the bends / elsewhere, no tapes [N/s]",
+                "largest dT/dt during extraction, no tapes [N/s]",
                 "largest at the bends",
-                f"{_f(f0['max_dT_dt_at_bends_N_per_s'], 0)} / {_f(f0['max_dT_dt_elsewhere_N_per_s'], 0)}",
+                _f(f0["max_dT_dt_elsewhere_N_per_s"], 0),
                 "-",
             ],
         ]
@@ -451,16 +451,9 @@ def _particles(d: _Doc, P: dict, models: list[str], figdir: Path, console: Conso
                 ),
                 [
                     model,
-                    "largest dT/dt at tapes / bends / elsewhere, tapes [N/s]",
+                    "largest dT/dt at tapes / elsewhere, tapes [N/s]",
                     "largest at tape breaks",
-                    " / ".join(
-                        _f(f1.get(k), 0)
-                        for k in (
-                            "max_dT_dt_at_tapes_N_per_s",
-                            "max_dT_dt_at_bends_N_per_s",
-                            "max_dT_dt_elsewhere_N_per_s",
-                        )
-                    ),
+                    " / ".join(_f(f1.get(k), 0) for k in ("max_dT_dt_at_tapes_N_per_s", "max_dT_dt_elsewhere_N_per_s")),
                     "-",
                 ],
             ]

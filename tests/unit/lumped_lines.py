@@ -76,8 +76,6 @@ def taut_line_problem(
         s=s,
         m_node=m_node,
         l0=l0,
-        offx=np.zeros(n),
-        offy=np.zeros(n),
         hold=np.zeros(n),
         tape_of_node=np.full(n, -1, dtype=np.int64),
         x0=np.zeros(n),

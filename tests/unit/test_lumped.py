@@ -463,3 +463,17 @@ def test_peak_inflation_is_the_pilot_chutes_own_and_converges():
     red = simulate_reduced(load_config("paper-tapes6", OTHER_SYSTEM)).summary
     assert red.peak_inflation_time_s <= min(e.t_reach_s for e in red.tapes if e.t_reach_s is not None)
     assert red.peak_inflation_tension_N == pytest.approx(peaks[-1], rel=0.03)
+
+
+def test_stowage_geometry_is_not_a_parameter():
+    """No fold geometry acts in either model, so none is offered: the keys are refused."""
+    for key in ("pack.stowage.fold_height_m=0.3", "pack.stowage.folded_s_start=0.1"):
+        with pytest.raises(ConfigError, match="pack.stowage"):
+            load_config("paper-tapes6", [key])
+    # the stowed line is written where it acts: at the pack mouth, with the payload
+    res = simulate_lumped(load_config("paper-tapes6", ["solver.t_end_s=0.05"]))
+    f = res.fields
+    stowed = f["alpha"].values[-1] == 0.0
+    assert stowed.sum() > 10
+    assert np.allclose(f["x_m"].values[-1, stowed], f["x_m"].values[-1, 0])
+    assert np.allclose(f["y_m"].values[-1, stowed], f["y_m"].values[-1, 0])

@@ -46,7 +46,7 @@ def test_units_from_suffixes() -> None:
     assert unit_of("lines.density_kg_m3") == "kg/m^3"
     assert unit_of("lines.damping_BA_Ns") == "N s"
     assert unit_of("pilot_chute.sigma_s") == "s"
-    assert unit_of("pack.stowage.folded_s_start") == "-"  # an arc length, normalised
+    assert unit_of("lumped.numerical_damping_ratio") == "-"  # a ratio
     assert unit_of("lines.n_lines") == "-"
 
 

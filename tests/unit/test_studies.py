@@ -91,18 +91,6 @@ def test_tape_strength_study_reduced():
     assert stag.extraction_time_s.isna().all() and stag.stagnation_time_s.notna().all()
 
 
-def test_fold_bends_lie_in_the_folded_part(tapes6):
-    from chuteline.stowage import fold_layout
-    from chuteline.studies.particles import fold_bend_s_norm
-
-    st = tapes6.pack.stowage
-    b = fold_bend_s_norm(tapes6)
-    lay = fold_layout(tapes6.lines.length_m, st.folded_s_start, st.folded_s_end, st.fold_height_m, st.fold_spacing_m)
-    assert len(b) == lay.n_bights
-    assert np.all((b > st.folded_s_start) & (b < st.folded_s_end))
-    assert np.all(np.diff(b) > 0)
-
-
 def test_particles_needs_a_field_model():
     from chuteline.errors import ConfigError
     from chuteline.studies import particles

@@ -8,7 +8,7 @@ from a :class:`~chuteline.config.Config` and documents the physics. Notation (SI
 - the *body*: payload + pack + the line still in the pack, one rigid translating body (mass
   ``m_body``; its reference point is node 0, which is also the pack mouth M);
 - ``mi``: the lowest free node, the node *in the mouth*. Nodes 0..mi-1 are stowed; for the
-  forces they sit at the mouth M (their place in the fold is output only).
+  forces and in the output they sit at the mouth M.
 
 The *junction* is segment mi-1 (from M to node mi): the line being drawn through the mouth.
 While its chord c is below l0 + F / k it is not elastic; the pack friction F acts along it on
@@ -216,8 +216,6 @@ def integrate(
     p,
     m_node,
     l0,
-    offx,
-    offy,
     hold,
     tape_of_node,
     X,
@@ -249,9 +247,9 @@ def integrate(
     """Run the lumped model for ``n_steps`` steps of ``dt``; write the outputs in place.
 
     ``m_node``: node masses, kg (node 0's and the stowed ones belong to the body until drawn
-    out); ``offx, offy``: where each stowed node lies relative to node 0 (output only);
-    ``hold``: > 0 where a tape holds the node (its F_break, N); X, Y, VX, VY: initial states of
-    the free nodes (overwritten with the final ones). ``t_release`` gets each node's spawn time
+    out; they are written at the mouth, where they act); ``hold``: > 0 where a tape holds the
+    node (its F_break, N); X, Y, VX, VY: initial states of the free nodes (overwritten with
+    the final ones). ``t_release`` gets each node's spawn time
     (nan while stowed, -1 if free at t = 0; node 0: line stretch). ``res[R_STATUS]`` is 0 on
     success, 1 on NaN, 2 on energy blow-up.
     """
@@ -573,8 +571,8 @@ def integrate(
         if k % fd_every == 0 and ifd < f_x.shape[0]:
             for i in range(n):
                 if i < mi - 1:
-                    f_x[ifd, i] = bx + offx[i]
-                    f_y[ifd, i] = by + offy[i]
+                    f_x[ifd, i] = bx
+                    f_y[ifd, i] = by
                     f_vx[ifd, i] = bvx
                     f_vy[ifd, i] = bvy
                 else:
@@ -749,7 +747,7 @@ def integrate(
     res[R_SNATCH1] = snatch1 if stretched else math.nan
     res[R_SNATCH1_T] = snatch1_t
     for i in range(mi):
-        X[i] = bx + offx[i]
-        Y[i] = by + offy[i]
+        X[i] = bx
+        Y[i] = by
         VX[i] = bvx
         VY[i] = bvy

@@ -24,10 +24,9 @@ Pilot chute (MODEL.md section 3, paper eq. 5-6)
 Gravity
     m g on every node and on the body (g along -y).
 Pack: the line still stowed, and the mouth (MODEL.md section 5; docs/LUMPED_MODEL.md)
-    Stowed nodes ride with the body. Where each lies in the pack (the Z-fold and the two
-    straight runs, :mod:`chuteline.stowage`) is output; for the forces the stowed line sits at
-    the mouth M (node 0's point), as the reduced model's pack does. The lowest free node mi
-    is *in the mouth*; the segment from M to it, the *junction*, is the line being drawn out:
+    Stowed nodes ride with the body and sit at the mouth M (node 0's point), as the reduced
+    model's pack does; no stowage geometry acts (docs/LUMPED_MODEL.md section 2). The lowest
+    free node mi is *in the mouth*; the segment from M to it, the *junction*, is the line being drawn out:
     while its chord c is shorter than l0 + F / k it is not elastic, and
     - the pack friction F (``pack.friction_N``, ``pack.friction_law``) acts on node mi along
       the junction, against the pay-out, reaction on the body: Coulomb, so it holds the line
@@ -83,7 +82,6 @@ from chuteline.pack import FRICTION_LAW_CODE
 from chuteline.pilot_chute import inflation_time_s, inflation_window_s
 from chuteline.results import SimulationResult, Summary, TapeEvent, strength_checks
 from chuteline.snatch import damping_ratio, paper_eq9_snatch_N, peak_total_force_N, reduced_mass_kg
-from chuteline.stowage import stowed_positions
 from chuteline.tapes import tape_s_norm
 
 #: Ramp of the deployment factor alpha after a node's release, s (output only; no force
@@ -110,8 +108,6 @@ class LumpedProblem:
     s: np.ndarray  # normalised arc length of the nodes
     m_node: np.ndarray  # node masses, kg (node 0's is part of the body)
     l0: np.ndarray  # segment rest lengths, m
-    offx: np.ndarray  # where each stowed node lies, from node 0, world frame, m (output)
-    offy: np.ndarray
     hold: np.ndarray  # F_break of a tape at the node, N (0: plain line, held by the friction)
     tape_of_node: np.ndarray  # tape index at each node, -1 if none
     x0: np.ndarray  # initial node states, m and m/s
@@ -261,15 +257,10 @@ def build_problem(config: Config) -> LumpedProblem:
     m_node[1:] += 0.5 * mu * l0
     m_node[-1] += pc.mass_kg
 
-    # directions: e along the initial flight path, a out of the mouth (= -e), b across
+    # directions: e along the initial flight path, a out of the mouth (= -e)
     gam = math.radians(fl.flight_path_angle_deg)
     ex, ey = math.cos(gam), -math.sin(gam)
     ax, ay = -ex, -ey
-    bx, by = -ey, ex
-    st = pack.stowage
-    a, b = stowed_positions(s, L, st.folded_s_start, st.folded_s_end, st.fold_height_m, st.fold_spacing_m)
-    offx = a * ax + b * bx  # where each stowed node lies (output), from node 0
-    offy = a * ay + b * by
     # initially extracted line: straight behind the mouth (node 0's point)
     l_init = fl.initial_extracted_length_m
     dist_pc = (1.0 - s) * L
@@ -349,8 +340,6 @@ def build_problem(config: Config) -> LumpedProblem:
         s=s,
         m_node=m_node,
         l0=l0,
-        offx=offx,
-        offy=offy,
         hold=hold,
         tape_of_node=tape_of_node,
         x0=x0,
@@ -407,7 +396,7 @@ def run_problem(prob: LumpedProblem) -> LumpedRun:
     VX, VY = prob.vx0.astype(float).copy(), prob.vy0.astype(float).copy()
     t0 = _time.perf_counter()
     K.integrate(
-        prob.p, prob.m_node, prob.l0, prob.offx, prob.offy, prob.hold, prob.tape_of_node,
+        prob.p, prob.m_node, prob.l0, prob.hold, prob.tape_of_node,
         X, Y, VX, VY, prob.mi0, float(prob.body_v0[0]), float(prob.body_v0[1]), dt, n_steps,
         ts_every, fd_every, ts, fields["x"], fields["y"], fields["vx"], fields["vy"], fields["T"],
         fields["Tmean"], fields["Tseg"], fields["elastic"], fields["alpha"], t_release, prob.alpha_ramp_s,

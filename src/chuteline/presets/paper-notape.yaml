@@ -29,11 +29,6 @@ pack:
   mass_kg: 0.0           # assumed: counted in payload.mass_kg
   friction_law: constant # assumed
   friction_N: 480.0      # calibrated (docs/CALIBRATION.md); the paper omits it; Sect. 3.2 implies several hundred N
-  stowage:
-    folded_s_start: 0.20 # paper Table 2
-    folded_s_end: 0.81   # paper Table 2
-    fold_height_m: 0.2   # paper Table 2
-    fold_spacing_m: 0.01 # assumed
 tapes:
   positions_m: []         # no tapes
   break_strength_N: []

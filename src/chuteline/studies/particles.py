@@ -3,9 +3,9 @@
 Needs a field model (``--model lumped``). For paper-notape and paper-tapes6 (or ``--base`` with
 and without its tapes) it tabulates, for the nodes nearest s = 0.0, 0.1, ..., 1.0, the peak
 tension during extraction and after line stretch with their times; and the loading at the
-Z-fold bends and at the tapes: the largest tension and the largest dT/dt during extraction
-at the nodes nearest each bend (the turns of the fold, :func:`fold_bend_s_norm`) and each tape,
-against the largest dT/dt at the other nodes (paper conclusion 3).
+tapes: the largest dT/dt during extraction at the nodes nearest each tape, against the largest
+dT/dt at the other nodes (paper conclusion 3; the paper's fold bends have no counterpart: no
+stowage geometry acts in the lumped model, docs/LUMPED_MODEL.md section 2).
 """
 
 from __future__ import annotations
@@ -19,23 +19,13 @@ import xarray as xr
 from numpy.typing import ArrayLike
 from rich.console import Console
 
-from chuteline.config import Config
 from chuteline.errors import ConfigError
 from chuteline.results import SimulationResult
-from chuteline.stowage import fold_layout
 from chuteline.studies._common import Case, StudyResult, make_cases, run_cases
 from chuteline.studies.metrics import extraction_window_end_s
 from chuteline.tapes import tape_s_norm
 
 S_TARGETS = tuple(round(0.1 * k, 1) for k in range(11))
-
-
-def fold_bend_s_norm(config: Config) -> np.ndarray:
-    """Normalised arc length of each turn of the Z-fold (bight ends), s = s_f0 + k (H + w) / L."""
-    st, L = config.pack.stowage, config.lines.length_m
-    lay = fold_layout(L, st.folded_s_start, st.folded_s_end, st.fold_height_m, st.fold_spacing_m)
-    k = np.arange(1, lay.n_bights + 1)
-    return st.folded_s_start + k * (lay.bight_height_m + lay.spacing_m) / L
 
 
 def _fields(r: SimulationResult) -> xr.Dataset:
@@ -70,18 +60,17 @@ def node_rows(case: Case, r: SimulationResult) -> list[dict]:
 
 
 def loading_findings(r: SimulationResult) -> dict:
-    """Largest tension and dT/dt during extraction at fold bends, at tapes, and elsewhere."""
+    """Largest dT/dt during extraction at the tapes and elsewhere; the nearest tape's peak."""
     f, cfg = _fields(r), r.config
     t, s = f["time"].values, f["s_norm"].values
     T, dT = f["tension_N"].values, f["dT_dt_N_per_s"].values
     w = t <= extraction_window_end_s(r)
-    bends = _nearest(s, fold_bend_s_norm(cfg))
     tapes = (
         _nearest(s, tape_s_norm(np.array(cfg.tapes.positions_m), cfg.lines.length_m))
         if cfg.tapes.count
         else np.array([], dtype=int)
     )
-    other = np.setdiff1d(np.arange(len(s)), np.union1d(bends, tapes))
+    other = np.setdiff1d(np.arange(len(s)), tapes)
 
     def peak(nodes, arr):
         if len(nodes) == 0:
@@ -91,10 +80,6 @@ def loading_findings(r: SimulationResult) -> dict:
         return None if v is None else float(v)
 
     out = {
-        "n_fold_bends": len(fold_bend_s_norm(cfg)),
-        "fold_bends_s_norm_range": [float(fold_bend_s_norm(cfg)[0]), float(fold_bend_s_norm(cfg)[-1])],
-        "max_tension_at_bends_N": peak(bends, T),
-        "max_dT_dt_at_bends_N_per_s": peak(bends, dT),
         "max_dT_dt_elsewhere_N_per_s": peak(other, dT),
     }
     if cfg.tapes.count:

@@ -43,7 +43,7 @@ def parse_path(text: str, where: str = "parameter") -> ParamPath:
     Parameters
     ----------
     text
-        ``section.field`` or ``section.field[i]`` (any depth: ``pack.stowage.fold_height_m``).
+        ``section.field`` or ``section.field[i]`` (any depth: ``pilot_chute.cds_peak_m2``).
     where
         Prefix of the error message (the spec field that holds the path).
 

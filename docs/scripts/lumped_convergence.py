@@ -30,11 +30,11 @@ from pathlib import Path
 import numpy as np
 
 from chuteline.config import Config, load_config
-from chuteline.line_bundle import axial_stiffness_N, internal_damping_Ns, mass_per_length_kg_m
+from chuteline.line_bundle import internal_damping_Ns
 from chuteline.models import lumped as LM
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "tests" / "unit"))
-from lumped_lines import taut_line_problem  # noqa: E402  (the tests' taut-line helper)
+from lumped_lines import line_constants, pulled_line_field  # noqa: E402  (the tests' helpers)
 
 D = Config().lumped.dt_safety
 KEYS = ("extraction_time_s", "straightening_dv_m_s", "snatch_load_N", "peak_inflation_tension_N")
@@ -86,15 +86,11 @@ def wave_traces(zeta_num: float, n: int = 41, v: float = 5.0):
     """Segment tensions / (v Z) at s = 0.25, 0.5, 0.75 of a taut line, far end held, near end
     pulled suddenly at v; with the exact wave (a step front at s L / c) and the times."""
     cfg = load_config("paper-tapes6")
-    EA, mu, L = axial_stiffness_N(cfg.lines), mass_per_length_kg_m(cfg.lines), cfg.lines.length_m
-    c, Z = math.sqrt(EA / mu), math.sqrt(EA * mu)
+    EA, mu, L, _, Z, tau = line_constants(cfg.lines)
     ba = internal_damping_Ns(cfg.lines) + zeta_num * (L / (n - 1)) * Z
-    tau = L / c
-    prob = taut_line_problem(
-        EA_N=EA, mu_kg_m=mu, length_m=L, n=n, m_end_kg=1e9, m_body_kg=None, dv_m_s=v,
-        t_end_s=1.9 * tau, BA_Ns=ba, onset_s=0.0, field_dt_s=tau / 400,
-    )  # fmt: skip
-    f = LM.fields_dataset(LM.run_problem(prob))
+    f = pulled_line_field(
+        EA_N=EA, mu_kg_m=mu, length_m=L, n=n, v_m_s=v, BA_Ns=ba, t_end_s=1.9 * tau, field_dt_s=tau / 400
+    )
     t = f["time"].values
     mid = f["segment_mid_s_norm"].values
     js = [int(np.argmin(np.abs(mid - s))) for s in (0.25, 0.5, 0.75)]

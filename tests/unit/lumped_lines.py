@@ -90,3 +90,31 @@ def taut_line_problem(
         ts_dt_s=dt,
         field_dt_s=field_dt_s if field_dt_s is not None else dt,
     )
+
+
+def line_constants(lines) -> tuple[float, float, float, float, float, float]:
+    """EA [N], mu [kg/m], L [m], c = sqrt(EA / mu) [m/s], Z = sqrt(EA mu) [N s/m], L / c [s]."""
+    from chuteline.line_bundle import axial_stiffness_N, mass_per_length_kg_m
+
+    EA, mu, L = axial_stiffness_N(lines), mass_per_length_kg_m(lines), lines.length_m
+    return EA, mu, L, math.sqrt(EA / mu), math.sqrt(EA * mu), L / math.sqrt(EA / mu)
+
+
+def pulled_line_field(
+    *,
+    EA_N: float,
+    mu_kg_m: float,
+    length_m: float,
+    n: int,
+    v_m_s: float,
+    BA_Ns: float,
+    t_end_s: float,
+    field_dt_s: float,
+):
+    """The field of a taut line whose far end is held (1e9 kg) and whose near end is pulled
+    suddenly at v: the classic wave problem (plateau v sqrt(EA mu) behind a front at c)."""
+    prob = taut_line_problem(
+        EA_N=EA_N, mu_kg_m=mu_kg_m, length_m=length_m, n=n, m_end_kg=1e9, m_body_kg=None, dv_m_s=v_m_s,
+        t_end_s=t_end_s, BA_Ns=BA_Ns, onset_s=0.0, field_dt_s=field_dt_s,
+    )  # fmt: skip
+    return LM.fields_dataset(LM.run_problem(prob))

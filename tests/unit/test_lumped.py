@@ -9,7 +9,7 @@ import sys
 
 import numpy as np
 import pytest
-from lumped_lines import taut_line_problem
+from lumped_lines import line_constants, taut_line_problem
 
 from chuteline.config import Config, load_config
 from chuteline.continuous_line import snatch_characteristics
@@ -29,12 +29,7 @@ from chuteline.models.reduced import simulate_reduced
 
 # the default line bundle (EA, mu from chuteline.line_bundle's defaults)
 CFG = Config()
-EA = axial_stiffness_N(CFG.lines)
-MU = mass_per_length_kg_m(CFG.lines)
-L = CFG.lines.length_m
-C_WAVE = math.sqrt(EA / MU)
-Z = math.sqrt(EA * MU)
-TAU = L / C_WAVE
+EA, MU, L, C_WAVE, Z, TAU = line_constants(CFG.lines)
 
 
 def default_ba(n: int) -> float:

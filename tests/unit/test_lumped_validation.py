@@ -15,25 +15,19 @@ import math
 
 import numpy as np
 import pytest
-from lumped_lines import taut_line_problem
+from lumped_lines import line_constants, pulled_line_field, taut_line_problem
 from moordyn_reference import LineCase, run_moordyn
 
 from chuteline.config import load_config
 from chuteline.line_bundle import (
-    axial_stiffness_N,
     internal_damping_Ns,
     mass_per_length_kg_m,
 )
 from chuteline.models import lumped as LM
 
 PRESET = load_config("paper-tapes6")
-EA = axial_stiffness_N(PRESET.lines)
-MU = mass_per_length_kg_m(PRESET.lines)
+EA, MU, L, C, Z, TAU = line_constants(PRESET.lines)
 BA = internal_damping_Ns(PRESET.lines)
-L = PRESET.lines.length_m
-C = math.sqrt(EA / MU)
-Z = math.sqrt(EA * MU)
-TAU = L / C
 RHO = PRESET.flight.air_density_kg_m3
 G = PRESET.flight.g_m_s2
 N_LINES, D_LINE = PRESET.lines.n_lines, PRESET.lines.diameter_m
@@ -170,11 +164,9 @@ def impact_errors(v: float = 5.0, n: int = 241) -> dict[str, float]:
     far end, in units of L / c; plateau behind the front and the doubled tension at the far
     end, relative.
     """
-    prob = taut_line_problem(
-        EA_N=EA, mu_kg_m=MU, length_m=L, n=n, m_end_kg=1e9, m_body_kg=None, dv_m_s=v,
-        t_end_s=1.5 * TAU, BA_Ns=BA, onset_s=0.0, field_dt_s=TAU / 1000,
-    )  # fmt: skip
-    f = LM.fields_dataset(LM.run_problem(prob))
+    f = pulled_line_field(
+        EA_N=EA, mu_kg_m=MU, length_m=L, n=n, v_m_s=v, BA_Ns=BA, t_end_s=1.5 * TAU, field_dt_s=TAU / 1000
+    )
     t = f["time"].values
     T = f["segment_tension_N"].values
     mid = f["segment_mid_s_norm"].values

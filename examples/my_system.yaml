@@ -39,11 +39,6 @@ pack:
   mass_kg: 0.0             # counted in payload.mass_kg
   friction_law: constant
   friction_N: 80.0         # pull needed to draw the bundle out of the container, measured on the bench
-  stowage:                 # the lumped model's stowage geometry
-    folded_s_start: 0.10   # the Z-folded part of the stowed line, as normalised arc length from the store
-    folded_s_end: 0.90
-    fold_height_m: 0.25    # height of one fold bight (the container's depth)
-    fold_spacing_m: 0.01
 tapes:
   positions_m: [1.8, 3.6, 5.4, 7.2]   # from the pilot-chute (canopy) end: evenly spaced, k L / 5
   break_strength_N: 400.0             # each tie, as a whole-bundle force

@@ -124,3 +124,16 @@ def test_grid_of_values_only_draws_single_runs(tmp_path):
     stats = write_stats(frame, tmp_path, mode="grid", parameters={"tapes.positions_m": "values"})
     names = {p.name for p in plot_sweep(frame, stats, tmp_path)}
     assert "response_tapes.positions_m.png" in names and "tornado.png" not in names  # no Monte Carlo inputs
+
+
+def test_heat_map_bins_keep_short_pulses():
+    from chuteline.plots.field import MAX_COLUMNS, _binned_max
+
+    t = np.linspace(0.0, 1.0, 5 * MAX_COLUMNS + 3)
+    T = np.zeros((t.size, 4))
+    T[1234, 2] = 9.0  # a one-sample pulse
+    T[-1, 0] = 5.0  # in the last, shorter bin
+    tb, Tb = _binned_max(t, T)
+    assert len(tb) <= MAX_COLUMNS + 1 and Tb.shape == (len(tb), 4)
+    assert Tb[:, 2].max() == 9.0 and Tb[-1, 0] == 5.0
+    assert np.all(np.diff(tb) > 0) and tb[0] >= t[0] and tb[-1] <= t[-1]

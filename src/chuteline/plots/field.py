@@ -17,16 +17,30 @@ from chuteline.plots.snatch import snatch_window_s
 from chuteline.results import SimulationResult
 from chuteline.tapes import tape_s_norm
 
-#: at most this many time columns are drawn (evenly strided; the zoom uses its own stride)
+#: at most this many time columns are drawn; longer runs are binned, each column the largest
+#: tension of its bin (a short pulse is never dropped)
 MAX_COLUMNS = 1200
 
 
+def _binned_max(t: np.ndarray, T: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    step = max(1, -(-len(t) // MAX_COLUMNS))
+    n = len(t) // step * step
+    if step == 1 or n == 0:
+        return t, T
+    tb = t[:n].reshape(-1, step).mean(axis=1)
+    Tb = T[:n].reshape(-1, step, T.shape[1]).max(axis=1)
+    if n < len(t):
+        tb, Tb = np.append(tb, t[n:].mean()), np.vstack([Tb, T[n:].max(axis=0)])
+    return tb, Tb
+
+
 def _heat(ax: Any, t: np.ndarray, s: np.ndarray, T: np.ndarray, vmax: float) -> Any:
-    step = max(1, len(t) // MAX_COLUMNS)
-    return ax.pcolormesh(
-        t[::step], s, T[::step].T, shading="nearest", cmap=matplotlib.colormaps["inferno"], vmin=0.0, vmax=vmax,
-        rasterized=True,
-    )  # fmt: skip
+    t, T = _binned_max(t, T)
+    mesh = ax.pcolormesh(
+        t, s, T.T, shading="nearest", cmap=matplotlib.colormaps["inferno"], vmin=0.0, vmax=vmax, rasterized=True
+    )
+    mesh.set_in_layout(False)  # inside the axes anyway; measuring its extent for the layout is slow
+    return mesh
 
 
 def plot_field(result: SimulationResult, path: Path) -> Path:
@@ -60,10 +74,10 @@ def plot_field(result: SimulationResult, path: Path) -> Path:
         if peak is not None:
             ax.plot(*peak, "o", mfc="none", mec="c", ms=8)
         ax.set_xlabel("time t [s]")
-        ax.set_ylabel("s [-] (0 payload, 1 pilot chute)")
+        ax.set_ylabel("s_norm [-] (0 payload, 1 pilot chute)")
         ax.set_ylim(0.0, 1.0)
     fig.colorbar(mesh, ax=list(axes), label="bundle tension T [N]", shrink=0.9)
     fig.suptitle(
-        f"{cfg.name}: {summ.model} model, T(t, s); tapes dashed, line stretch dotted, snatch circled", fontsize=10
+        f"{cfg.name}: {summ.model} model, T(t, s_norm); tapes dashed, line stretch dotted, snatch circled", fontsize=10
     )
     return save(fig, path)

@@ -94,7 +94,8 @@ class Comparison:
         One row per quantity (index: the summary key, or ``input:<dotted.path>`` for an input),
         columns ``group`` ("result" or "input"), ``quantity``, ``unit`` and one column per run.
         Result rows are every quantity of :data:`QUANTITIES`; input rows are the configuration
-        values that are not the same in every run (all inputs equal: no input rows).
+        values that are not the same in every run (all inputs equal: no input rows), their
+        ``quantity`` reading ``input: <dotted.path>``.
     """
 
     labels: tuple[str, ...]
@@ -170,7 +171,7 @@ def compare(results: Sequence[SimulationResult], labels: Sequence[str] | None = 
         if len(set(vals)) > 1:
             rows[f"input:{path}"] = {
                 "group": "input",
-                "quantity": path,
+                "quantity": f"input: {path}",
                 "unit": "",
                 **dict(zip(labs, vals, strict=True)),
             }

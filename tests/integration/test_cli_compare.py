@@ -46,7 +46,7 @@ def test_two_reduced_runs(runs, tmp_path):
         assert float(table.at["extraction_time_s", name]) == pytest.approx(s.extraction_time_s, rel=1e-12)
     # the one input that differs, and only that one
     inputs = table[table.group == "input"]
-    assert list(inputs.quantity) == ["tapes.break_strength_N"]
+    assert list(inputs.quantity) == ["input: tapes.break_strength_N"]
     assert "1000.0" in inputs.at["input:tapes.break_strength_N", "weak"]
     md = (out / "compare.md").read_text()
     assert md.startswith("| quantity | unit | base | weak |")

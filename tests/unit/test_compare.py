@@ -32,7 +32,7 @@ def test_table_values_and_relative_differences(pair):
     assert rel.at["snatch_load_N", "less friction"] == pytest.approx(expected)
     assert math.isnan(rel.at["tapes_broken", "less friction"])  # counts get no percentage
     inputs = t[t.group == "input"]
-    assert list(inputs.quantity) == ["pack.friction_N"]
+    assert list(inputs.quantity) == ["input: pack.friction_N"]
     assert c.to_markdown().count("\n") == len(t) + 2
 
 

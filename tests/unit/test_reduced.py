@@ -9,7 +9,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from chuteline.config import load_config
+from chuteline.config import load_config, preset_names
 from chuteline.line_bundle import axial_stiffness_N
 from chuteline.models.reduced import energy_budget, integrate, result_from_run, simulate_reduced
 from chuteline.snatch import peak_total_force_N, reduced_mass_kg
@@ -20,6 +20,17 @@ MASSLESS = "lines.density_kg_m3=1e-9"
 
 def _cfg(*ov, base="paper-notape"):
     return load_config(base, list(ov))
+
+
+def _assert_tension_only(r, tol_N: float = 1e-6) -> None:
+    """No compressive line force anywhere in a run's time series or summary (tol_N: the event
+    location's residual)."""
+    ts, s = r.timeseries, r.summary
+    assert float(ts.tension_pilot_end_N.min()) >= -tol_N
+    assert float(ts.tension_pack_mouth_N.min()) >= -tol_N
+    for v in (s.peak_inflation_tension_N, s.snatch_load_N, s.snatch_load_pilot_end_N, s.max_tension_N):
+        assert v is None or v >= 0.0
+    assert all(e.peak_tension_N is None or e.peak_tension_N >= 0.0 for e in s.tapes)
 
 
 def test_free_fall_without_drag_friction_or_tapes():
@@ -218,38 +229,57 @@ def test_peak_inflation_tension_is_the_window_maximum(notape):
 def test_tension_never_negative_and_stages(tapes6):
     r = simulate_reduced(tapes6)
     ts = r.timeseries
-    assert np.all(ts.tension_pilot_end_N.values > -1e-6) or r.config.pilot_chute.mass_kg > 0
+    assert np.all(ts.tension_pilot_end_N.values >= -1e-6)
     assert np.all(ts.tension_pack_mouth_N.values >= 0)
     assert ts.tension_pack_mouth_N.attrs["units"] == "N"
     # the extracted length never decreases
     assert np.all(np.diff(ts.extracted_length_m.values) >= -1e-9)
 
 
-@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(
-    m_pc=st.floats(0.2, 6.0),
-    fric=st.floats(0.0, 800.0),
+    length=st.floats(5.0, 30.0),
+    n_lines=st.integers(2, 20),
     d=st.floats(0.0008, 0.003),
+    cd_t=st.floats(0.005, 0.5),
+    m_pc=st.floats(0.2, 6.0),
+    cds=st.floats(0.1, 2.0),
+    fric=st.floats(0.0, 800.0),
     n_tapes=st.integers(0, 6),
     fb=st.floats(100.0, 5000.0),
     payload=st.floats(20.0, 300.0),
+    v0=st.floats(20.0, 80.0),
+    angle=st.floats(10.0, 90.0),
 )
-def test_random_valid_parameters(m_pc, fric, d, n_tapes, fb, payload):
-    pos = [round(24.0 * k / (n_tapes + 1), 6) for k in range(1, n_tapes + 1)]
+def test_random_valid_parameters(length, n_lines, d, cd_t, m_pc, cds, fric, n_tapes, fb, payload, v0, angle):
+    pos = [round(length * k / (n_tapes + 1), 6) for k in range(1, n_tapes + 1)]
     c = _cfg(
-        f"pilot_chute.mass_kg={m_pc}",
-        f"pack.friction_N={fric}",
+        f"lines.length_m={length}",
+        f"lines.n_lines={n_lines}",
         f"lines.diameter_m={d}",
+        f"lines.cd_tangential={cd_t}",
+        f"pilot_chute.mass_kg={m_pc}",
+        f"pilot_chute.cds_steady_m2={cds}",
+        f"pilot_chute.cds_peak_m2={4 * cds}",
+        f"pack.friction_N={fric}",
         f"tapes.positions_m={pos}",
         f"tapes.break_strength_N={fb}",
         f"payload.mass_kg={payload}",
-        base="paper-tapes6",
+        f"flight.v0_m_s={v0}",
+        f"flight.flight_path_angle_deg={angle}",
+        "solver.t_end_s=2.0",
     )
     run = integrate(c)
     r = result_from_run(run, record=True)
     s = r.summary
     assert run.t_final == pytest.approx(c.solver.t_end_s)
-    assert np.all(r.timeseries.tension_pack_mouth_N.values >= 0)
+    # tension-only; with (almost) no pack friction the first 1e-6 M_pc / mu of line may read T_top
+    # a few 0.01 N below zero (MIN_FREE_LINE_MASS_FRACTION)
+    _assert_tension_only(r, tol_N=1e-6 if fric >= 1.0 else 0.1)
+    b0, b = energy_budget(run, 0.0), energy_budget(run, run.t_final)
+    lhs = b["kinetic_J"] + b["elastic_J"] + b["friction_J"] + b["pickup_J"] + b["damping_J"] + b["release_J"]
+    assert lhs == pytest.approx(b0["kinetic_J"] + b["work_gravity_J"] + b["work_drag_J"], rel=1e-6)
+    assert b["momentum_kg_m_s"] == pytest.approx(b0["momentum_kg_m_s"] + b["external_impulse_N_s"], rel=1e-8)
     breaks = [e.t_break_s for e in s.tapes if e.t_break_s is not None]
     assert breaks == sorted(breaks)
     assert s.tapes_broken == len(breaks)
@@ -322,3 +352,39 @@ def test_wave_contact_keeps_the_impact_on_the_tape_load():
     assert imp.t_reach_s == pytest.approx(wave.t_reach_s, abs=1e-9)
     assert 0 < wave.substage_b_ms < imp.substage_b_ms
     assert wave.peak_tension_N == pytest.approx(2000.0, rel=1e-6)
+
+
+# ------------------------------------------------------------------ tension-only line
+
+
+@pytest.mark.parametrize("strength", [None, 500.0, 2500.0])
+@pytest.mark.parametrize("preset", preset_names())
+def test_tension_only_on_every_preset(preset, strength):
+    over = [] if strength is None else [f"tapes.break_strength_N={strength}"]
+    run = integrate(load_config(preset, over))
+    _assert_tension_only(result_from_run(run))
+    # the presets' bundle is far draggier per kg than the pilot chute: the line goes slack at
+    # the pilot chute when the pull at the mouth drops (at the stretch at least)
+    assert run.detachments
+
+
+def test_slack_pilot_chute_flies_free():
+    """While the line is slack at the pilot chute, the pilot chute is a falling body with
+    quadratic drag: dv/dt = g' - k v^2, k = rho CdS / (2 M_pc), whose solution from v0 > v_inf
+    is v(t) = v_inf / tanh(g' t / v_inf + artanh(v_inf / v0)), v_inf = sqrt(g' / k)."""
+    c = _cfg("pilot_chute.cds_peak_m2=0.43", "pilot_chute.mass_kg=2.0")  # CdS constant after the ramp
+    run = integrate(c)
+    free = [sg for sg in run.segments if sg.mode.pc_free and sg.t1 - sg.t0 > 1e-3]
+    assert free
+    g = c.flight.g_m_s2
+    k = 0.5 * c.flight.air_density_kg_m3 * c.pilot_chute.cds_steady_m2 / c.pilot_chute.mass_kg
+    v_inf = math.sqrt(g / k)
+    for sg in free:
+        t = np.linspace(sg.t0, sg.t1, 50)
+        y = sg.sampler(t)
+        vc0 = y[0, 11]
+        assert vc0 > v_inf
+        exact = v_inf / np.tanh(g * (t - sg.t0) / v_inf + math.atanh(v_inf / vc0))
+        np.testing.assert_allclose(y[:, 11], exact, rtol=1e-6)
+        # the pilot chute stays ahead of the line's end (the slack is open)
+        assert np.all(y[1:, 10] - y[1:, 2] > -1e-9)

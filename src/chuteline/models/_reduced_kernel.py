@@ -10,8 +10,10 @@ holds them once, compiled with numba, for both integrators:
 - ``scipy``: ``solve_ivp(method="DOP853")`` calling the same compiled functions (the
   reference, used in the tests to check the compiled integrator).
 
-State y (10): x_p, v_p, x_d, v_d, then integrated budgets: work of gravity, work of drag,
-friction, pickup and damper dissipation (J), and the external impulse (N s).
+State y (12): x_p, v_p, x_d, v_d, then integrated budgets: work of gravity, work of drag,
+friction, pickup and damper dissipation (J), and the external impulse (N s), then the pilot
+chute's own position and velocity x_c, v_c (equal to x_d, v_d while it is attached to the
+extracted line; docs/REDUCED_MODEL.md, "The pilot chute on a tension-only line").
 """
 
 from __future__ import annotations
@@ -24,8 +26,8 @@ from numba import njit
 from chuteline.pack import friction_scalar_N
 from chuteline.pilot_chute import drag_area_scalar_m2
 
-XP, VP, XD, VD, WG, WD, DF, DP, DD, IE = range(10)
-N_STATE = 10
+XP, VP, XD, VD, WG, WD, DF, DP, DD, IE, XC, VC = range(12)
+N_STATE = 12
 
 # stage codes
 STICK, A, SLACK, B, S = 0, 1, 2, 3, 4
@@ -52,11 +54,16 @@ STICK, A, SLACK, B, S = 0, 1, 2, 3, 4
 ) = range(17)
 N_PAR = 17
 
-# forces output layout (the last five are reused by the right-hand side)
-F_AP, F_AD, F_TB, F_TMOUTH, F_TTOP, F_FRIC, F_TC, F_DPC, F_DLINE, F_DPAY, F_MD, F_MP = range(12)
-N_FORCES = 12
+# forces output layout (F_DPC on are reused by the right-hand side)
+F_AP, F_AD, F_TB, F_TMOUTH, F_TTOP, F_FRIC, F_TC, F_DPC, F_DLINE, F_DPAY, F_MD, F_MP, F_AC = range(13)
+N_FORCES = 13
 
-N_EV = 4
+N_EV = 5
+
+# The pilot chute leaves its line only once the extracted line has at least this fraction of the
+# pilot chute's mass (0.5 mm of the presets' bundle). Shorter, the free line's equations are
+# singular (mass and pull both -> 0); its compressive T_top is then below f_t l v^2 (~0.02 N).
+MIN_FREE_LINE_MASS_FRACTION = 1e-6
 MAX_NT = 4096
 
 
@@ -81,11 +88,16 @@ def extracted(y: np.ndarray, stage: int, l: float) -> float:
 
 
 @njit(cache=True)
-def forces(t: float, y: np.ndarray, stage: int, l_held: float, taut: bool, p: np.ndarray, f: np.ndarray) -> None:
+def forces(
+    t: float, y: np.ndarray, stage: int, l_held: float, taut: bool, pc_free: bool, p: np.ndarray, f: np.ndarray
+) -> None:
     """Accelerations and line forces of the two bodies in one stage (MODEL.md section 4).
 
     Drogue side (pilot chute + extracted line, m_d = M_pc + mu l) and payload side
-    (payload + pack + stowed line, m_p = M_body + mu (L - l)):
+    (payload + pack + stowed line, m_p = M_body + mu (L - l)). With ``pc_free`` the line has
+    gone slack at the pilot chute (T_top would be compressive): the drogue side is the
+    extracted line alone (m_d = mu l, drag D_line) and the pilot chute flies free,
+    M_pc a_c = M_pc g' - D_pc(v_c), T_top = 0.
 
     - A:     m_d a_d = m_d g' - D_pc - D_line + F_fric + mu v_rel^2,  m_p a_p = m_p g' - D_pay - F_fric
     - stick: common acceleration; T_c = m_d a - (m_d g' - D_pc - D_line) is the pull needed
@@ -94,20 +106,23 @@ def forces(t: float, y: np.ndarray, stage: int, l_held: float, taut: bool, p: np
 
     with D_pc = 0.5 rho |v_d| v_d CdS(t) (eq. 6), D_line = f_t l |v_d| v_d (tangential law,
     MODEL.md section 2), D_pay = 0.5 rho |v_p| v_p CdS_pay. The pilot-chute-end tension is
-    T_top = D_pc - M_pc (g' - a_d) (MODEL.md section 1). Forces in N, accelerations in m/s^2.
+    T_top = D_pc - M_pc (g' - a_d) (MODEL.md section 1) while attached. Forces in N,
+    accelerations in m/s^2.
     """
     v_p = y[VP]
     v_d = y[VD]
     sep = y[XP] - y[XD]
     v_rel = v_p - v_d
     l = sep if stage == A else l_held
-    m_d = p[P_MPC] + p[P_MU] * l
+    # free: the line alone (1e-30 kg keeps a line of zero length finite: 0/0 -> g)
+    m_d = max(p[P_MU] * l, 1e-30) if pc_free else p[P_MPC] + p[P_MU] * l
     m_p = p[P_MBODY] + p[P_MU] * (p[P_L] - l)
     g = p[P_G]
-    d_pc = 0.5 * p[P_RHO] * abs(v_d) * v_d * cds(t, p)
+    v_c = y[VC] if pc_free else v_d
+    d_pc = 0.5 * p[P_RHO] * abs(v_c) * v_c * cds(t, p)
     d_line = p[P_FT] * l * abs(v_d) * v_d
     d_pay = 0.5 * p[P_RHO] * abs(v_p) * v_p * p[P_CDSPAY]
-    free_d = m_d * g - d_pc - d_line
+    free_d = m_d * g - d_line if pc_free else m_d * g - d_pc - d_line
     free_p = m_p * g - d_pay
     tb = 0.0
     tm = 0.0
@@ -141,7 +156,12 @@ def forces(t: float, y: np.ndarray, stage: int, l_held: float, taut: bool, p: np
     f[F_AD] = a_d
     f[F_TB] = tb
     f[F_TMOUTH] = tm
-    f[F_TTOP] = d_pc - p[P_MPC] * (g - a_d)
+    if pc_free:
+        f[F_TTOP] = 0.0
+        f[F_AC] = g - d_pc / p[P_MPC]
+    else:
+        f[F_TTOP] = d_pc - p[P_MPC] * (g - a_d)
+        f[F_AC] = a_d
     f[F_FRIC] = ff
     f[F_TC] = tc
     f[F_DPC] = d_pc
@@ -152,10 +172,12 @@ def forces(t: float, y: np.ndarray, stage: int, l_held: float, taut: bool, p: np
 
 
 @njit(cache=True)
-def rhs(t: float, y: np.ndarray, stage: int, l_held: float, taut: bool, p: np.ndarray, dy: np.ndarray) -> None:
+def rhs(
+    t: float, y: np.ndarray, stage: int, l_held: float, taut: bool, pc_free: bool, p: np.ndarray, dy: np.ndarray
+) -> None:
     """dy/dt of the state, including the energy and impulse budgets (J/s, N)."""
     f = np.empty(N_FORCES)
-    forces(t, y, stage, l_held, taut, p, f)
+    forces(t, y, stage, l_held, taut, pc_free, p, f)
     v_p = y[VP]
     v_d = y[VD]
     sep = y[XP] - y[XD]
@@ -167,8 +189,16 @@ def rhs(t: float, y: np.ndarray, stage: int, l_held: float, taut: bool, p: np.nd
     dy[VP] = f[F_AP]
     dy[XD] = v_d
     dy[VD] = f[F_AD]
-    dy[WG] = p[P_G] * (m_p * v_p + m_d * v_d)
-    dy[WD] = -(d_pc + d_line) * v_d - d_pay * v_p
+    dy[XC] = y[VC]
+    dy[VC] = f[F_AC]
+    if pc_free:  # the pilot chute's own mass and drag, at its own velocity
+        dy[WG] = p[P_G] * (m_p * v_p + m_d * v_d + p[P_MPC] * y[VC])
+        dy[WD] = -d_pc * y[VC] - d_line * v_d - d_pay * v_p
+        m_c = p[P_MPC]
+    else:
+        dy[WG] = p[P_G] * (m_p * v_p + m_d * v_d)
+        dy[WD] = -(d_pc + d_line) * v_d - d_pay * v_p
+        m_c = 0.0
     dy[DF] = f[F_FRIC] * v_rel
     dy[DP] = 0.5 * p[P_MU] * v_rel * v_rel * v_rel if stage == A else 0.0
     if (stage == B or stage == S) and taut and sep > l:
@@ -176,7 +206,7 @@ def rhs(t: float, y: np.ndarray, stage: int, l_held: float, taut: bool, p: np.nd
         dy[DD] = f[F_TB] * v_rel - p[P_EA] / l * (sep - l) * v_rel
     else:
         dy[DD] = 0.0
-    dy[IE] = (m_p + m_d) * p[P_G] - d_pc - d_line - d_pay
+    dy[IE] = (m_p + m_d + m_c) * p[P_G] - d_pc - d_line - d_pay
 
 
 @njit(cache=True)
@@ -186,6 +216,7 @@ def events(
     stage: int,
     l_held: float,
     taut: bool,
+    pc_free: bool,
     stop: float,
     fb: float,
     p: np.ndarray,
@@ -193,7 +224,7 @@ def events(
 ) -> None:
     """Event functions of a stage, in fixed slots (see :func:`event_spec`)."""
     f = np.empty(N_FORCES)
-    forces(t, y, stage, l_held, taut, p, f)
+    forces(t, y, stage, l_held, taut, pc_free, p, f)
     sep = y[XP] - y[XD]
     v_rel = y[VP] - y[VD]
     for i in range(N_EV):
@@ -212,6 +243,12 @@ def events(
             g[1] = f[F_TB] - fb
             g[2] = p[P_EA] / l_held * v_rel + p[P_BA] / l_held * (f[F_AP] - f[F_AD])
         g[3] = v_rel
+    # slot 4: the pilot-chute end goes slack (T_top = 0) or the slack there closes (x_c = x_d)
+    # (inactive, +1, while the line is too short to fly on its own)
+    if pc_free:
+        g[4] = y[XC] - y[XD]
+    elif p[P_MU] * (sep if stage == A else l_held) >= MIN_FREE_LINE_MASS_FRACTION * p[P_MPC]:
+        g[4] = f[F_TTOP]
 
 
 def event_spec(stage: int, taut: bool, has_tape: bool, l_held: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -223,6 +260,8 @@ def event_spec(stage: int, taut: bool, has_tape: bool, l_held: float) -> tuple[n
     - B, S taut:  0 sep = l (down, terminal: slack); 1 T = F_break (up, terminal, B only);
                   2 dT/dt = 0 (down: tension maxima, recorded); 3 v_rel = 0 (down, recorded, B only)
     - B, S slack: 0 sep = l (up, terminal: contact); 3 as above
+    - every stage: 4 T_top = 0 (down, terminal: the pilot chute leaves the line) while attached,
+      x_c - x_d = 0 (down, terminal: the slack at the pilot chute closes) while free
     """
     direction = np.zeros(N_EV)
     terminal = np.zeros(N_EV, dtype=np.bool_)
@@ -253,6 +292,9 @@ def event_spec(stage: int, taut: bool, has_tape: bool, l_held: float) -> tuple[n
             active[0] = True
         direction[3] = -1.0
         active[3] = stage == B
+    direction[4] = -1.0
+    terminal[4] = True
+    active[4] = True
     return direction, terminal, active
 
 
@@ -297,6 +339,7 @@ def integrate_segment(
     stage: int,
     l_held: float,
     taut: bool,
+    pc_free: bool,
     stop: float,
     fb: float,
     p: np.ndarray,
@@ -333,8 +376,8 @@ def integrate_segment(
     g_mid = np.empty(N_EV)
     ymid = np.empty(N_STATE)
     rc = np.empty((5, N_STATE))
-    events(t, y, stage, l_held, taut, stop, fb, p, g_old)
-    rhs(t, y, stage, l_held, taut, p, ytmp)
+    events(t, y, stage, l_held, taut, pc_free, stop, fb, p, g_old)
+    rhs(t, y, stage, l_held, taut, pc_free, p, ytmp)
     k[0, :] = ytmp
     # initial step (Hairer's simple estimate)
     sc0 = 0.0
@@ -363,7 +406,7 @@ def integrate_segment(
                 for j in range(s):
                     acc += h * _A[s, j] * k[j, i]
                 ytmp[i] = acc
-            rhs(t + _C[s] * h, ytmp, stage, l_held, taut, p, k[s])
+            rhs(t + _C[s] * h, ytmp, stage, l_held, taut, pc_free, p, k[s])
         for i in range(N_STATE):
             ynew[i] = ytmp[i]  # stage 7 argument is the 5th-order solution (FSAL)
         err = 0.0
@@ -390,7 +433,7 @@ def integrate_segment(
                 acc += _D[j] * k[j, i]
             rc[4, i] = h * acc
         t_new = t + h
-        events(t_new, ynew, stage, l_held, taut, stop, fb, p, g_new)
+        events(t_new, ynew, stage, l_held, taut, pc_free, stop, fb, p, g_new)
         # events in this step, earliest terminal first
         t_hit = math.inf
         slot = -1
@@ -411,10 +454,12 @@ def integrate_segment(
                     tr = 0.5 * (a_t + b_t)
                 else:
                     tr = (a_t * gb - b_t * ga) / (gb - ga)
-                if not (a_t < tr < b_t):
+                # bisection once Illinois stalls (a bracket whose g dips before it crosses, as
+                # when a light line leaves contact just as drag brings it back)
+                if _it >= 20 or not (a_t < tr < b_t):
                     tr = 0.5 * (a_t + b_t)
                 dense_eval(rc, t, h, tr, ymid)
-                events(tr, ymid, stage, l_held, taut, stop, fb, p, g_mid)
+                events(tr, ymid, stage, l_held, taut, pc_free, stop, fb, p, g_mid)
                 gm = g_mid[e]
                 if gm == 0.0 or b_t - a_t < 1e-13:
                     break
@@ -488,12 +533,19 @@ def sample_dense(
 
 @njit(cache=True)
 def forces_batch(
-    times: np.ndarray, ys: np.ndarray, stage: int, l_held: float, taut: bool, p: np.ndarray, out: np.ndarray
+    times: np.ndarray,
+    ys: np.ndarray,
+    stage: int,
+    l_held: float,
+    taut: bool,
+    pc_free: bool,
+    p: np.ndarray,
+    out: np.ndarray,
 ) -> None:
     """:func:`forces` at many (t, y) of one stage; out[q] holds the forces layout plus CdS and l."""
     f = np.empty(N_FORCES)
     for q in range(times.shape[0]):
-        forces(times[q], ys[q], stage, l_held, taut, p, f)
+        forces(times[q], ys[q], stage, l_held, taut, pc_free, p, f)
         out[q, :N_FORCES] = f
         out[q, N_FORCES] = cds(times[q], p)
         out[q, N_FORCES + 1] = extracted(ys[q], stage, l_held)

@@ -110,6 +110,7 @@ class Mode:
     tape: int | None = None
     taut: bool = True
     offset_N: float = 0.0  # 'wave' contact: tape load above the spring-damper's (F + sqrt(EA mu) v_rel at contact)
+    pc_free: bool = False  # the line is slack at the pilot chute, which flies on its own
 
     @property
     def name(self) -> str:
@@ -135,6 +136,8 @@ class Run:
     tapes: list[dict] = field(default_factory=list)
     segments: list[Segment] = field(default_factory=list)
     releases: list[tuple[float, float]] = field(default_factory=list)  # (t, J) lost at jumps
+    recontacts: list[tuple[float, float]] = field(default_factory=list)  # (t, J): pilot chute meets the line again
+    detachments: list[float] = field(default_factory=list)  # times the pilot chute left the line
     snatch_peaks: list[tuple[float, float]] = field(default_factory=list)
     t_stretch: float | None = None
     dv_stretch: float | None = None
@@ -143,12 +146,13 @@ class Run:
 
     @property
     def release_loss_J(self) -> float:
-        """Energy lost at the release jumps (mass transfer and stored stretch), J."""
+        """Energy lost at the jumps (released stretch and mass transfer at tape breaks, the pilot
+        chute meeting its line again), J."""
         return sum(e for _, e in self.releases)
 
     def forces(self, mode: Mode, t: float, y: np.ndarray) -> np.ndarray:
         f = np.empty(K.N_FORCES)
-        K.forces(t, y, mode.stage, mode.l, mode.taut, self.p, f)
+        K.forces(t, y, mode.stage, mode.l, mode.taut, mode.pc_free, self.p, f)
         return f
 
     def sample(self, times: np.ndarray) -> tuple[np.ndarray, list[int]]:
@@ -190,6 +194,7 @@ class _Integrator:
                 mode.stage,
                 mode.l,
                 mode.taut,
+                mode.pc_free,
                 stop,
                 fb,
                 self.p,
@@ -232,7 +237,7 @@ class _Integrator:
         g = np.empty(K.N_EV)
 
         def fun(t: float, y: np.ndarray) -> np.ndarray:
-            K.rhs(t, y, mode.stage, mode.l, mode.taut, p, dy)
+            K.rhs(t, y, mode.stage, mode.l, mode.taut, mode.pc_free, p, dy)
             return dy.copy()
 
         slots = [i for i in range(K.N_EV) if active[i]]
@@ -240,7 +245,7 @@ class _Integrator:
         for i in slots:
 
             def ev(t: float, y: np.ndarray, i: int = i) -> float:
-                K.events(t, y, mode.stage, mode.l, mode.taut, stop, fb, p, g)
+                K.events(t, y, mode.stage, mode.l, mode.taut, mode.pc_free, stop, fb, p, g)
                 return float(g[i])
 
             ev.terminal = bool(terminal[i])  # type: ignore[attr-defined]
@@ -293,11 +298,17 @@ def integrate(config: Config) -> Run:
     l0 = config.flight.initial_extracted_length_m
     y = np.zeros(K.N_STATE)
     y[K.XP], y[K.VP], y[K.XD], y[K.VD] = l0, config.flight.v0_m_s, 0.0, config.flight.v0_m_s
+    y[K.XC], y[K.VC] = y[K.XD], y[K.VD]
     t, t_end = 0.0, config.solver.t_end_s
     tape_next = 0
+    free = False  # the pilot chute has left the line (slack at the pilot-chute end)
+
+    def M(stage: int, l: float, tape: int | None = None, taut: bool = True) -> Mode:
+        return Mode(stage, l, tape, taut, pc_free=free)
 
     def m_d(l: float) -> float:
-        return p[K.P_MPC] + mu * l
+        """Mass of the drogue side: the extracted line, with the pilot chute while attached, kg."""
+        return (0.0 if free else p[K.P_MPC]) + mu * l
 
     def m_p(l: float) -> float:
         return p[K.P_MBODY] + mu * (L - l)
@@ -307,12 +318,12 @@ def integrate(config: Config) -> Run:
 
     def zero_vrel_mode(l: float, t: float, y: np.ndarray, allow_slide: bool) -> Mode:
         """No relative motion at sep = l, no tape holding: slide (A), slack or stick, by T_c."""
-        tc = run.forces(Mode(K.STICK, l), t, y)[K.F_TC]
+        tc = run.forces(M(K.STICK, l), t, y)[K.F_TC]
         if allow_slide and tc >= K.friction(l, p):
-            return Mode(K.A, l)
+            return M(K.A, l)
         if tc < 0 and l > 0:
-            return Mode(K.SLACK, l)
-        return Mode(K.STICK, l)
+            return M(K.SLACK, l)
+        return M(K.STICK, l)
 
     def transfer(y: np.ndarray, l_old: float, l_new: float, t: float) -> np.ndarray:
         """Line l_new - l_old joins the drogue side, inelastically (momentum conserved)."""
@@ -329,14 +340,14 @@ def integrate(config: Config) -> Run:
     def enter_held(l_new: float, t: float, y: np.ndarray) -> Mode:
         """Enter B (the next tape at l_new) or S (l_new = L), taut."""
         if tape_next < tapes.count and l_new == tapes.positions_m[tape_next]:
-            m = Mode(K.B, l_new, tape=tape_next)
+            m = M(K.B, l_new, tape=tape_next)
             run.tapes[tape_next]["t_reach"] = t
             run.tapes[tape_next]["peak"] = run.forces(m, t, y)[K.F_TB]
             return m
         run.t_stretch = t
         run.dv_stretch = float(y[K.VP] - y[K.VD])
-        run.m_eff_stretch = reduced_mass_kg(m_p(L), m_d(L))
-        m = Mode(K.S, L)
+        run.m_eff_stretch = reduced_mass_kg(m_p(L), p[K.P_MPC] + mu * L)
+        m = M(K.S, L)
         run.snatch_peaks.append((t, float(run.forces(m, t, y)[K.F_TB])))
         return m
 
@@ -346,7 +357,7 @@ def integrate(config: Config) -> Run:
         l_i = tapes.positions_m[i]
         sep = y[K.XP] - y[K.XD]
         run.tapes[i]["t_break"] = t
-        t_now = run.forces(Mode(K.B, l_i, i), t, y)[K.F_TB] + offset
+        t_now = run.forces(M(K.B, l_i, i), t, y)[K.F_TB] + offset
         run.tapes[i]["peak"] = max(run.tapes[i]["peak"] or 0.0, float(t_now))
         e_el = 0.5 * (EA / l_i) * max(0.0, sep - l_i) ** 2
         tape_next = i + 1
@@ -371,7 +382,7 @@ def integrate(config: Config) -> Run:
         if l_new >= stop:
             return enter_held(stop, t, y), y
         if y[K.VP] - y[K.VD] > 0:
-            return Mode(K.A, l_new), y
+            return M(K.A, l_new), y
         return zero_vrel_mode(l_new, t, y, allow_slide=False), y
 
     z_wave = math.sqrt(EA * mu) if config.reduced.tape_contact in ("impedance", "wave") else 0.0
@@ -409,6 +420,8 @@ def integrate(config: Config) -> Run:
 
     def switch(mode: Mode, slot: int, t: float, y: np.ndarray) -> tuple[Mode, np.ndarray]:
         """The stage after terminal event ``slot`` of ``mode`` (slots: see event_spec)."""
+        if slot == 4:
+            return pilot_event(mode, t, y)
         if mode.stage == K.A:
             if slot == 0:  # reached the next tape or the full length
                 y = y.copy()
@@ -416,24 +429,67 @@ def integrate(config: Config) -> Run:
                 return settle(enter_held(next_stop(), t, y), t, y)
             return zero_vrel_mode(y[K.XP] - y[K.XD], t, y, allow_slide=False), y
         if mode.stage == K.STICK:
-            return (Mode(K.A, mode.l), y) if slot == 0 else (Mode(K.SLACK, mode.l), y)
+            return (M(K.A, mode.l), y) if slot == 0 else (M(K.SLACK, mode.l), y)
         if mode.stage == K.SLACK:
-            return Mode(K.A, mode.l), y
+            return M(K.A, mode.l), y
         if mode.taut:
             if slot == 0:  # the line went slack
-                return Mode(mode.stage, mode.l, mode.tape, taut=False), y
+                return M(mode.stage, mode.l, mode.tape, taut=False), y
             assert mode.tape is not None  # slot 1: the tape reached its break strength
             m2, y2 = after_break(mode.tape, t, y, mode.offset_N)
             return settle(m2, t, y2)
-        m = Mode(mode.stage, mode.l, mode.tape, taut=True)  # contact again
+        m = M(mode.stage, mode.l, mode.tape, taut=True)  # contact again
         if m.stage == K.S:
             run.snatch_peaks.append((t, float(run.forces(m, t, y)[K.F_TB])))
         return settle(m, t, y, sliding=False)
+
+    def pilot_event(mode: Mode, t: float, y: np.ndarray) -> tuple[Mode, np.ndarray]:
+        """Event slot 4: the pilot-chute end of the line goes slack, or its slack closes.
+
+        Going slack: T_top reached 0 from above; the pilot chute flies on alone. Closing: the
+        pilot chute meets the taut line again (x_c = x_d); the tension-only, inextensible link
+        makes it a perfectly inelastic impact (momentum kept, 0.5 M_r (v_c - v_d)^2 lost), after
+        which the pilot chute rides with the line again unless the line's pull would be
+        compressive at once.
+        """
+        nonlocal free
+        if not free:
+            free = True
+            run.detachments.append(t)
+            return replace(mode, pc_free=True), y
+        y = y.copy()
+        ml, mc = mu * K.extracted(y, mode.stage, mode.l), p[K.P_MPC]
+        dv = y[K.VC] - y[K.VD]
+        loss = 0.5 * mc * ml / (mc + ml) * dv * dv
+        run.releases.append((t, loss))
+        run.recontacts.append((t, loss))
+        y[K.VD] = y[K.VC] = (mc * y[K.VC] + ml * y[K.VD]) / (mc + ml)
+        y[K.XC] = y[K.XD]
+        attached = replace(mode, pc_free=False)
+        if run.forces(attached, t, y)[K.F_TTOP] >= 0.0:
+            free = False
+            return attached, y
+        return mode, y
+
+    def check_pilot(mode: Mode, t: float, y: np.ndarray) -> tuple[Mode, np.ndarray]:
+        """At the start of a stage: an attached pilot chute whose line would push it (T_top < 0,
+        after a jump of the line force) leaves the line; an attached one rides with the line."""
+        nonlocal free
+        if not mode.pc_free:
+            y = y.copy()
+            y[K.XC], y[K.VC] = y[K.XD], y[K.VD]
+            long_enough = mu * K.extracted(y, mode.stage, mode.l) >= K.MIN_FREE_LINE_MASS_FRACTION * p[K.P_MPC]
+            if long_enough and run.forces(mode, t, y)[K.F_TTOP] < 0.0:
+                free = True
+                run.detachments.append(t)
+                return replace(mode, pc_free=True), y
+        return mode, y
 
     mode = zero_vrel_mode(l0, t, y, allow_slide=True)
     for _ in range(_MAX_SEGMENTS):
         if t >= t_end:
             break
+        mode, y = check_pilot(mode, t, y)
         fb = tapes.break_strength_N[mode.tape] - mode.offset_N if mode.tape is not None else math.inf
         stop = next_stop() if mode.stage == K.A else mode.l
         status, t1, y1, slot, nts, sampler = integ(mode, t, t_end, y, stop, fb)
@@ -484,14 +540,16 @@ def sample_run(run: Run, times: np.ndarray) -> dict[str, np.ndarray]:
         sel = np.nonzero(idx_a == j)[0]
         mode = run.segments[j].mode
         sub = np.empty((len(sel), K.N_FORCES + 2))
-        K.forces_batch(times[sel], np.ascontiguousarray(ys[sel]), mode.stage, mode.l, mode.taut, run.p, sub)
+        K.forces_batch(
+            times[sel], np.ascontiguousarray(ys[sel]), mode.stage, mode.l, mode.taut, mode.pc_free, run.p, sub
+        )
         aux[sel] = sub
         stage[sel] = mode.stage
     return {
         "payload_along_path_m": ys[:, K.XP],
         "payload_v_along_path_m_s": ys[:, K.VP],
-        "pilot_chute_along_path_m": ys[:, K.XD],
-        "pilot_chute_v_along_path_m_s": ys[:, K.VD],
+        "pilot_chute_along_path_m": ys[:, K.XC],
+        "pilot_chute_v_along_path_m_s": ys[:, K.VC],
         "extracted_length_m": aux[:, K.N_FORCES + 1],
         "tension_pilot_end_N": aux[:, K.F_TTOP],
         "tension_pack_mouth_N": aux[:, K.F_TMOUTH],
@@ -560,12 +618,12 @@ def energy_budget(run: Run, t: float) -> dict[str, float]:
     p = run.p
     sep = y[K.XP] - y[K.XD]
     l = K.extracted(y, mode.stage, mode.l)
-    md = p[K.P_MPC] + p[K.P_MU] * l
+    ml, mc = p[K.P_MU] * l, p[K.P_MPC]
     mp = p[K.P_MBODY] + p[K.P_MU] * (p[K.P_L] - l)
     taut = mode.stage in (K.B, K.S) and mode.taut and sep > l
     release = sum(e for te, e in run.releases if te <= t)
     return {
-        "kinetic_J": float(0.5 * mp * y[K.VP] ** 2 + 0.5 * md * y[K.VD] ** 2),
+        "kinetic_J": float(0.5 * mp * y[K.VP] ** 2 + 0.5 * ml * y[K.VD] ** 2 + 0.5 * mc * y[K.VC] ** 2),
         "elastic_J": float(0.5 * p[K.P_EA] / l * (sep - l) ** 2) if taut else 0.0,
         "friction_J": float(y[K.DF]),
         "pickup_J": float(y[K.DP]),
@@ -573,7 +631,7 @@ def energy_budget(run: Run, t: float) -> dict[str, float]:
         "release_J": float(release),
         "work_gravity_J": float(y[K.WG]),
         "work_drag_J": float(y[K.WD]),
-        "momentum_kg_m_s": float(mp * y[K.VP] + md * y[K.VD]),
+        "momentum_kg_m_s": float(mp * y[K.VP] + ml * y[K.VD] + mc * y[K.VC]),
         "external_impulse_N_s": float(y[K.IE]),
     }
 

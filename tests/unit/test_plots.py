@@ -54,13 +54,16 @@ def test_negative_tension_is_drawn_as_zero_and_marked_slack():
 
 
 def test_reduced_pilot_end_slack_never_drawn_below_zero(tmp_path):
-    """The reduced model's pilot-chute-end value goes below 0 where the line is slack; the drawn line does not."""
+    """The reduced model's pilot-chute-end tension is never negative (the pilot chute flies free
+    where the line goes slack); a computed series that dips below 0 is still drawn at 0."""
     from chuteline.plots._figure import new_figure
     from chuteline.plots.tension import draw_tension
 
     r = simulate(load_config("paper-tapes6"), "reduced")
     T = r.timeseries["tension_pilot_end_N"].values
-    assert T.min() < 0  # the case this guards against
+    assert T.min() >= -1e-6
+    T = T - 300.0  # a series with slack intervals, the case the drawing guards against
+    assert T.min() < 0
     fig = new_figure(4, 3)
     ax = fig.add_subplot()
     draw_tension(ax, r.timeseries["time"].values, T, shade_slack=True, label="pilot-chute end")

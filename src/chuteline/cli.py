@@ -105,7 +105,9 @@ def presets() -> None:
 
 @app.command()
 def show(
-    source: Annotated[str, typer.Argument(help="preset name, YAML file, or a run's summary.json")],
+    source: Annotated[
+        str, typer.Argument(help="preset name, YAML file, a run's summary.json or folder, a study's cases/<id>.json")
+    ],
     set_: SetOpt = None,
     sources: Annotated[
         bool,
@@ -183,6 +185,8 @@ def simulate(
     from chuteline.prints import summary_table
     from chuteline.results import warn
 
+    if Path(source).is_dir() and (Path(source) / "summary.json").is_file():
+        source = str(Path(source) / "summary.json")  # a run folder replays its run
     model = model or recorded_model(source) or "reduced"
     try:
         cfg = load_config(source, set_ or [])

@@ -7,9 +7,11 @@ by file with ``os.replace``; a run that fails before that leaves the target as i
 from __future__ import annotations
 
 import json
+import logging
 import os
 import shutil
 import tempfile
+import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -18,6 +20,8 @@ import xarray as xr
 
 from chuteline.errors import ChutelineError
 from chuteline.results import SimulationResult, Summary
+
+log = logging.getLogger("chuteline.io")
 
 
 @contextmanager
@@ -79,10 +83,13 @@ def write_result(
     extra: Callable[[Path], None] | None = None,
 ) -> Path:
     """Write summary.json, timeseries.nc, fields.nc (field models) and figures to ``out_dir``, atomically."""
+    t0 = time.perf_counter()
     with OutputDir(out_dir) as tmp:
         write_result_files(result, tmp, plots=plots)
         if extra is not None:
             extra(tmp)
+        names = sorted(p.name for p in tmp.iterdir())
+    log.info("wrote %s/: %s (%.2f s)", out_dir, ", ".join(names), time.perf_counter() - t0)
     return Path(out_dir)
 
 

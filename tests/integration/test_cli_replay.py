@@ -36,6 +36,13 @@ def test_lumped_summary_replays_on_the_lumped_model(lumped_run, tmp_path):
         assert s2[key] == s[key], key  # the run is deterministic: a replay repeats it exactly
 
 
+def test_a_run_folder_replays_like_its_summary(lumped_run, tmp_path):
+    r = chuteline("simulate", str(lumped_run), "--out", str(tmp_path / "again"), "--no-plots")
+    assert r.returncode == 0, r.stderr
+    s, s2 = (json.loads((d / "summary.json").read_text()) for d in (lumped_run, tmp_path / "again"))
+    assert s2["model"] == "lumped" and s2["snatch_load_N"] == s["snatch_load_N"]
+
+
 def test_explicit_model_overrides_the_recorded_one(lumped_run, tmp_path):
     out = tmp_path / "reduced"
     r = chuteline("simulate", str(lumped_run / "summary.json"), "--model", "reduced", "--out", str(out), "--no-plots")

@@ -184,7 +184,7 @@ def field_cmd(
             lambda: sur.field(cfg, t, s, correction=correction, allow_extrapolation=allow_extrapolation)
         )
         with atomic_path(out) as tmp:
-            write_netcdf(ds, tmp)
+            write_netcdf(ds, tmp, config=cfg.to_dict())
     except ChutelineError as e:
         _fail(str(e))
     T = ds["tension_N"].values

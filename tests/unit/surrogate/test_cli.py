@@ -82,6 +82,9 @@ def test_field_writes_netcdf_that_matches_query(tiny_model, tmp_path):
     assert ds["tension_N"].dims == ("time", "s_norm") and ds["tension_N"].shape == (121, 11)  # t_max 1.2 s
     assert ds["tension_N"].attrs["units"] == "N" and ds["v_y_m_s"].attrs["units"] == "m/s"
     assert ds.attrs["model"] == "surrogate"
+    # provenance (CF-1.10), the configuration included
+    assert ds.attrs["Conventions"] == "CF-1.10" and ds.attrs["history"].endswith(ds.attrs["command"])
+    assert json.loads(ds.attrs["config"])["tapes"]["positions_m"] == [5.0]
     q = CliRunner().invoke(app, ["query", str(tiny_model.dir), "--config", str(cfg), "--t", "0.5", "--s", "0.3"])
     point = json.loads(q.stdout.strip().splitlines()[-1])
     it, js = int(np.argmin(np.abs(ds["time"].values - 0.5))), int(np.argmin(np.abs(ds["s_norm"].values - 0.3)))

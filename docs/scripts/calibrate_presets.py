@@ -1,117 +1,231 @@
-"""Fit the presets' unknown parameters to the paper's Table 5/6 headline numbers (reduced model).
+"""Fit the presets' unknown parameters to the paper's timings AND loads, on the lumped model.
 
-Run: ``python docs/scripts/calibrate_presets.py [--samples 300] [--seed 0]`` (a few minutes).
+Run: ``python docs/scripts/calibrate_presets.py [--samples 300] [--full 40] [--refine 120]
+[--friction-law proportional_stowed|constant] [--no-screen] [--start JSON] [--log FILE]``.
+Runtime on the idle 2-core machine: ~1.6 s per fully evaluated candidate (five lumped runs,
+two processes), ~0.6 s per screened one; the defaults take about 10 min (3-4 x that under
+load). docs/dev/calibration_0.1.0.md logs the searches run with it.
 
-The reduced model as shipped (tape contact 'impedance', release 'elastic' with the preset's
-``reduced.release_energy_returned``) is run at the Table 6 strengths on paper-tapes6 with the
-candidate values. Fixed: the line diameter (the paper's node mass, ``paper_diameter_m()``) and
-every value of docs/CALIBRATION.md's "fixed" table. Fitted: pilot-chute mass, pack friction,
-Young's modulus (the bundle's stiffness), tangential Cd_t and payload mass. Cost: squared
-misfits of extraction time (scale 0.02 s) and dv (scale 1 m/s) at 500 / 1500 / 2500 N (1500 N
-weighted 3x), plus 50 for a wrong stagnation verdict or a wrong broken count (6/6, 6/6, 6/6,
-2/6 at 3500 N). Method: a Latin-hypercube random search in log space, then Nelder-Mead from the
-five best. Prints the best values and their cost; the presets carry the rounded result.
+The lumped-mass line model (the reference) is run on paper-tapes6 (G1) at the Table 6
+strengths 1500 / 2500 / 3000 / 3500 N and on paper-notape with the candidate values
+(numerical damping 0). Fixed: every value of docs/CALIBRATION.md's "fixed" table, the pack
+friction law (``--friction-law``), the strain limit (``--strain-limit``) and the rated
+strength E A strain_limit. Fitted (log space, ranges in PARAMS): line diameter, Young's
+modulus, tangential Cd_t (<= 0.1), drogue-side mass, pack friction (with the whole line
+stowed), payload mass, and with the fading friction law the payload's drag area.
+
+Cost (every term ~1 at its tolerance):
+- extraction time at 1500 / 2500 N against Table 6 (scale 2 %), dv (scale 5 %);
+- the G1 snatch against Table 5's 3860 N and the no-tape snatch against Fig. 9's 4095 N
+  (scale 5 %); the six-tape reduction against 5.5 % (scale 2.5 %, i.e. the 3-8 % band);
+- the two ends' snatch peaks against each other (scale 5 %);
+- F_crit in 2500-3000 N (all tapes break at 2500 N, the run stagnates at 3000 N) and the
+  stagnation at 3500 N with 2 of 6 tapes broken: 25 for each miss;
+- the largest line strain above 0.97 x the strain limit: ((strain - 0.97 limit) / 0.1 %)^2;
+- a payload drag area above the one that balances its weight at v0 (scale 5 %).
+
+Method: a Latin-hypercube search (screened on the two snatch runs unless ``--no-screen``),
+the best evaluated in full, then a shrinking random local search from the best. Prints the
+best values, their metrics and cost, and the convergence of the best G1 run (step halved,
+nodes doubled): a candidate whose G1 run moves by more than the targets' tolerances under
+that check is not a result, however low its cost.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
+import math
+from multiprocessing import Pool
 
 import numpy as np
-from scipy.optimize import minimize
 from scipy.stats import qmc
 
 from chuteline import load_config
-from chuteline.config import apply_overrides, load_raw
 from chuteline.errors import ChutelineError
-from chuteline.line_bundle import paper_diameter_m
-from chuteline.models.reduced import simulate_reduced
-from chuteline.studies.tape_strength import all_break, critical_strength
+from chuteline.models.lumped import simulate_lumped
 
-# Paper Table 6 (Table 5 G1 at 1500 N): break strength, t_extract [s], dv [m/s], broken, weight.
-TARGETS = [
-    (500, 1.000, 26.87, 6, 1.0),
-    (1500, 1.048, 25.60, 6, 3.0),
-    (2500, 1.249, 22.12, 6, 1.0),
-    (3500, None, None, 2, 1.0),
+PARAMS = [  # dotted path, low, high (log space)
+    ("lines.diameter_m", 0.7e-3, 1.6e-3),
+    ("lines.elastic_modulus_Pa", 1.4e9, 35e9),
+    ("lines.cd_tangential", 0.008, 0.1),
+    ("pilot_chute.mass_kg", 2.0, 6.0),
+    ("pack.friction_N", 150.0, 1500.0),
+    ("payload.mass_kg", 70.0, 250.0),
+    ("payload.cds_m2", 0.02, 1.0),
 ]
-PARAMS = [  # dotted path, low, high (searched in log space)
-    ("pilot_chute.mass_kg", 0.5, 6.0),
-    ("pack.friction_N", 50.0, 800.0),
-    ("lines.elastic_modulus_Pa", 1.4e9, 2.0e10),
-    ("lines.cd_tangential", 0.005, 0.5),
-    ("payload.mass_kg", 50.0, 400.0),
-]
+FIXED = ["lumped.numerical_damping_ratio=0"]
+FRICTION_LAW = ["pack.friction_law=proportional_stowed"]  # set by --friction-law
+STRAIN_LIMIT = 0.04
+LIMIT = [STRAIN_LIMIT]  # lines.strain_limit of the fit (--strain-limit)
+
+T1500, DV1500, T2500, DV2500 = 1.048, 25.60, 1.249, 22.12  # paper Table 6 (Table 5 G1)
+SNATCH_G1_N, SNATCH_NOTAPE_N = 3860.0, 4095.0  # paper Table 5 G1, Fig. 9
 
 
-F_CRIT_TARGET_N = 2800.0  # inside the paper's 2500-3000 N, off the cliff at 2500 N
-F_CRIT_SCALE_N = 100.0
+def terminal_cds_m2(cfg) -> float:
+    """Payload drag area at which its drag balances its weight at v0, 2 M g / (rho v0^2), m^2."""
+    f = cfg.flight
+    return 2 * cfg.payload.mass_kg * f.g_m_s2 / (f.air_density_kg_m3 * f.v0_m_s**2)
 
 
-def critical_strength_N(sets: list[str], lo: float = 1500.0, hi: float = 4500.0, tol: float = 25.0) -> float:
-    """F_crit by the tape-strength study's bisection, N (lo if lo already stagnates, hi if hi does not)."""
-    raw = apply_overrides(load_raw("paper-tapes6"), sets)
-    if not all_break(raw, lo, "reduced"):
-        return lo
-    if all_break(raw, hi, "reduced"):
-        return hi
-    return critical_strength(raw, "reduced", lo, hi, tol)[0]
-
-
-def cost(values: np.ndarray, extra: list[str], verbose: bool = False) -> float:
+def overrides(values) -> list[str]:
+    """The candidate's dotted overrides, with the rated strength E A strain_limit per line."""
+    d, e = values[0], values[1]
+    rated = e * math.pi * d * d / 4 * LIMIT[0]
     sets = [f"{p}={v:.6g}" for (p, _, _), v in zip(PARAMS, values, strict=True)]
-    sets += [f"lines.diameter_m={paper_diameter_m()}"] + extra
-    total = 0.0
+    return sets + FIXED + FRICTION_LAW + [f"lines.strain_limit={LIMIT[0]}", f"lines.rated_strength_N={rated:.6g}"]
+
+
+def _run(preset: str, sets: list[str], t_end: float):
+    s = simulate_lumped(load_config(preset, sets + [f"solver.t_end_s={t_end}"]), record=False).summary
+    return {
+        "t": s.extraction_time_s,
+        "dv": s.straightening_dv_m_s,
+        "snatch": s.snatch_load_N,
+        "pay": s.snatch_load_payload_end_N,
+        "pilot": s.snatch_load_pilot_end_N,
+        "strain": s.max_line_strain,
+        "broken": s.tapes_broken,
+        "stag": s.stagnated,
+    }
+
+
+def evaluate(values, full: bool = True) -> dict:
+    """Lumped metrics of one candidate: the snatch runs, and with ``full`` the strength runs."""
+    sets = overrides(values)
+    cfg = load_config("paper-tapes6", sets)
+    out: dict = {"cds": cfg.payload.cds_m2, "cds_terminal": terminal_cds_m2(cfg)}
     try:
-        fcrit = critical_strength_N(sets)
-    except ChutelineError:
+        out["g1"] = _run("paper-tapes6", sets + ["tapes.break_strength_N=1500"], 2.0)
+        out["notape"] = _run("paper-notape", sets, 2.0)
+        if full:
+            out["f2500"] = _run("paper-tapes6", sets + ["tapes.break_strength_N=2500"], 2.5)
+            out["f3000"] = _run("paper-tapes6", sets + ["tapes.break_strength_N=3000"], 3.5)
+            out["f3500"] = _run("paper-tapes6", sets + ["tapes.break_strength_N=3500"], 3.5)
+    except ChutelineError as exc:
+        out["error"] = str(exc)
+    return out
+
+
+def _rel(a, b):
+    return (a - b) / b
+
+
+def cost(m: dict) -> float:
+    if "error" in m or "g1" not in m:
         return 1e6
-    total += ((fcrit - F_CRIT_TARGET_N) / F_CRIT_SCALE_N) ** 2
-    if verbose:
-        print("F_crit", fcrit)
-    for fb, te, dv, nb, w in TARGETS:
-        try:
-            s = simulate_reduced(
-                load_config("paper-tapes6", sets + [f"tapes.break_strength_N={fb}"]), record=False
-            ).summary
-        except ChutelineError:
-            return 1e6
-        if verbose:
-            print(fb, s.extraction_time_s, s.straightening_dv_m_s, s.tapes_broken, s.stagnated)
-        if te is None:
-            total += 50.0 * (not s.stagnated) + 50.0 * (s.tapes_broken != nb)
-            continue
-        if s.stagnated or s.extraction_time_s is None:
-            total += 50.0 + 50.0 * (s.tapes_broken != nb)
-            continue
-        total += 50.0 * (s.tapes_broken != nb)
-        total += w * (((s.extraction_time_s - te) / 0.02) ** 2 + ((s.straightening_dv_m_s - dv) / 1.0) ** 2)
-    return total
+    g1, nt = m["g1"], m["notape"]
+    if g1["stag"] or g1["t"] is None or nt["t"] is None or g1["snatch"] is None:
+        return 1e4
+    c = (_rel(g1["t"], T1500) / 0.02) ** 2 + (_rel(g1["dv"], DV1500) / 0.05) ** 2
+    c += (_rel(g1["snatch"], SNATCH_G1_N) / 0.05) ** 2 + (_rel(nt["snatch"], SNATCH_NOTAPE_N) / 0.05) ** 2
+    red = 1 - g1["snatch"] / nt["snatch"]
+    c += ((red - 0.055) / 0.025) ** 2
+    for r in (g1, nt):
+        c += ((r["pay"] - r["pilot"]) / max(r["pay"], r["pilot"]) / 0.05) ** 2
+    strain = max(g1["strain"], nt["strain"])
+    if "f2500" in m:
+        a, b, d = m["f2500"], m["f3000"], m["f3500"]
+        strain = max(strain, a["strain"], b["strain"], d["strain"])
+        if a["stag"] or a["t"] is None:
+            c += 25 + 2 * 25
+        else:
+            c += (_rel(a["t"], T2500) / 0.02) ** 2 + (_rel(a["dv"], DV2500) / 0.05) ** 2
+        c += 25 * (not b["stag"]) + 25 * (not d["stag"]) + 25 * (d["broken"] != 2)
+    c += (max(0.0, strain - 0.97 * LIMIT[0]) / 0.001) ** 2
+    c += (max(0.0, m["cds"] / m["cds_terminal"] - 1.0) / 0.05) ** 2
+    return float(c)
+
+
+def _eval_full(v):
+    return evaluate(v, True)
+
+
+def _eval_screen(v):
+    return evaluate(v, False)
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--samples", type=int, default=300)
+    ap.add_argument("--samples", type=int, default=400, help="Latin-hypercube points (screened)")
+    ap.add_argument("--full", type=int, default=40, help="screened points evaluated in full")
+    ap.add_argument(
+        "--screen",
+        action=argparse.BooleanOptionalAction,
+        default=True,
+        help="screen the search on the two snatch runs (--no-screen: evaluate every point in full)",
+    )
+    ap.add_argument("--refine", type=int, default=120, help="local-search candidates")
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--set", action="append", default=[], help="extra dotted.path=value for every run")
+    ap.add_argument("--procs", type=int, default=2)
+    ap.add_argument("--start", type=str, default=None, help="JSON list of values to refine from (skips the LHS)")
+    ap.add_argument("--strain-limit", type=float, default=STRAIN_LIMIT, help="lines.strain_limit (material)")
+    ap.add_argument("--e-max", type=float, default=None, help="upper bound of E, Pa")
+    ap.add_argument("--friction-law", choices=["constant", "proportional_stowed"], default="proportional_stowed")
+    ap.add_argument("--log", type=str, default=None, help="append every evaluation as a JSON line")
     args = ap.parse_args()
+    FRICTION_LAW[0] = f"pack.friction_law={args.friction_law}"
+    LIMIT[0] = args.strain_limit
+    if args.e_max:
+        PARAMS[1] = (PARAMS[1][0], PARAMS[1][1], args.e_max)
+    if args.friction_law == "constant":  # the payload's drag stays the paper's (eq. 13: none)
+        PARAMS[:] = [p for p in PARAMS if p[0] != "payload.cds_m2"]
     lo = np.log([p[1] for p in PARAMS])
     hi = np.log([p[2] for p in PARAMS])
-    u = qmc.LatinHypercube(d=len(PARAMS), seed=args.seed).random(args.samples)
-    cand = np.exp(lo + u * (hi - lo))
-    costs = np.array([cost(c, args.set) for c in cand])
-    best = None
-    for i in np.argsort(costs)[:5]:
-        f = lambda z: cost(np.exp(np.clip(z, lo, hi)), args.set)  # noqa: E731
-        r = minimize(f, np.log(cand[i]), method="Nelder-Mead", options={"maxfev": 400, "xatol": 1e-3, "fatol": 1e-3})
-        if best is None or r.fun < best.fun:
-            best = r
-    assert best is not None
-    vals = np.exp(np.clip(best.x, lo, hi))
-    print(f"best cost {best.fun:.3f}")
-    for (p, _, _), v in zip(PARAMS, vals, strict=True):
+    rng = np.random.default_rng(args.seed)
+    log = open(args.log, "a") if args.log else None  # noqa: SIM115
+
+    def record(vals, ms, costs):
+        if log:
+            for v, m, c in zip(vals, ms, costs, strict=True):
+                log.write(json.dumps({"values": list(map(float, v)), "cost": c, "metrics": m}) + "\n")
+            log.flush()
+
+    with Pool(args.procs) as pool:
+        if args.start:
+            best_v = np.array(json.loads(args.start), dtype=float)
+            best_m = pool.map(_eval_full, [best_v])[0]
+            best_c = cost(best_m)
+        else:
+            u = qmc.LatinHypercube(d=len(PARAMS), seed=args.seed).random(args.samples)
+            cand = np.exp(lo + u * (hi - lo))
+            if args.screen:
+                ms = pool.map(_eval_screen, list(cand), chunksize=4)
+                cs = [cost(m) for m in ms]
+                record(cand, ms, cs)
+                top = [cand[i] for i in np.argsort(cs)[: args.full]]
+            else:
+                top = list(cand)
+            ms = pool.map(_eval_full, top, chunksize=2)
+            cs = [cost(m) for m in ms]
+            record(top, ms, cs)
+            i = int(np.argmin(cs))
+            best_v, best_m, best_c = top[i], ms[i], cs[i]
+            print(f"after the search: cost {best_c:.3f}", flush=True)
+        step = 0.15
+        n_batch = args.procs
+        for it in range(0, args.refine, n_batch):
+            z = np.log(best_v)
+            trial = [np.exp(np.clip(z + step * rng.standard_normal(len(PARAMS)), lo, hi)) for _ in range(n_batch)]
+            ms = pool.map(_eval_full, trial)
+            cs = [cost(m) for m in ms]
+            record(trial, ms, cs)
+            j = int(np.argmin(cs))
+            if cs[j] < best_c:
+                best_v, best_m, best_c = trial[j], ms[j], cs[j]
+                print(f"  {it}: cost {best_c:.3f} {json.dumps(list(map(float, best_v)))}", flush=True)
+            elif it and it % 20 == 0:
+                step = max(0.02, 0.7 * step)
+    print(f"best cost {best_c:.3f}")
+    for (p, _, _), v in zip(PARAMS, best_v, strict=True):
         print(f"  {p} = {v:.5g}")
-    cost(vals, args.set, verbose=True)
+    print(json.dumps(best_m, indent=1))
+    print("convergence of the best G1 run (relative change of t_extract, dv, snatch):")
+    for label, extra in (("step halved", ["lumped.dt_safety=0.35"]), ("nodes doubled", ["lumped.n_nodes=244"])):
+        r = _run("paper-tapes6", overrides(best_v) + ["tapes.break_strength_N=1500"] + extra, 2.0)
+        g = best_m["g1"]
+        print(f"  {label}: " + ", ".join(f"{_rel(r[k], g[k]):+.4f}" for k in ("t", "dv", "snatch")))
 
 
 if __name__ == "__main__":

@@ -1,26 +1,27 @@
-"""Print the paper-vs-ours tables of docs/CALIBRATION.md and the energy budget of docs/REDUCED_MODEL.md.
+"""Print the targets-vs-ours tables of docs/CALIBRATION.md and the energy budget of docs/REDUCED_MODEL.md.
 
-Run: ``python docs/scripts/calibration_table.py`` (reduced model, presets as shipped; Table 5 also lumped).
+Run: ``python docs/scripts/calibration_table.py`` (presets as shipped; the lumped model is the
+reference, the reduced model beside it; about 1 min).
 """
 
 from __future__ import annotations
 
 import json
+import math
 from importlib.resources import files
 
 from chuteline import load_config
-from chuteline.models.lumped import simulate_lumped
-from chuteline.models.reduced import energy_budget, integrate, result_from_run
+from chuteline.config import load_raw
+from chuteline.line_bundle import area_per_line_m2
+from chuteline.models import simulate
+from chuteline.models.reduced import energy_budget, integrate
+from chuteline.studies.tape_strength import critical_strength
 
-TABLE5 = json.loads(files("chuteline").joinpath("data/paper_tables.json").read_text())["table5_tape_position"]
-
-# Paper numbers (Table 5 G1, Table 6), typed in from the source paper.
-TABLE6 = [
-    (500, 1.000, 26.87, 6, 0.82),
-    (1500, 1.048, 25.60, 6, 13.27),
-    (2500, 1.249, 22.12, 6, 37.03),
-    (3500, None, 17.01, 2, None),
-]
+PAPER = json.loads(files("chuteline").joinpath("data/paper_tables.json").read_text())
+TABLE5 = PAPER["table5_tape_position"]
+TABLE6 = PAPER["table6_tape_strength"]
+MODELS = ("lumped", "reduced")
+SNATCH_G1_N, SNATCH_NOTAPE_N = 3860.0, 4095.0  # paper Table 5 G1, Fig. 9
 
 
 def _f(v, d):
@@ -31,27 +32,107 @@ def _rel(a, b):
     return "-" if a is None or b is None else f"{100 * (a - b) / b:+.1f} %"
 
 
-def main() -> None:
+def _summary(preset: str, model: str, over: list[str] | None = None):
+    return simulate(load_config(preset, over or []), model, record=False).summary
+
+
+def _ends(s) -> float:
+    """Relative difference of the two ends' snatch peaks, |payload - pilot| / max."""
+    a, b = s.snatch_load_payload_end_N, s.snatch_load_pilot_end_N
+    return abs(a - b) / max(a, b)
+
+
+def table6() -> None:
     print(
-        "| F_break [N] | t_extract paper [s] | ours [s] | diff | dv paper [m/s] | ours [m/s] | diff |"
-        " broken paper | ours | substage B tape 6 paper [ms] | ours [ms] | stagnation time ours [s] |"
+        "| F_break [N] | t_extract paper [s] | lumped [s] | diff | reduced [s] | dv paper [m/s] | lumped [m/s] |"
+        " diff | reduced [m/s] | broken paper | lumped | reduced | stagnation time lumped / reduced [s] |"
     )
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
-    for fb, te, dv, nb, b6 in TABLE6:
-        s = result_from_run(
-            integrate(load_config("paper-tapes6", [f"tapes.break_strength_N={fb}"])), record=False
-        ).summary
-        te_paper = "0.981 (stagnation)" if te is None else f"{te:.3f}"
-        dv_paper = f"{dv:.2f}" + (" (stagnation)" if te is None else "")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for row in TABLE6:
+        fb = row["F_break_N"]
+        stag = bool(row.get("stagnated"))
+        te, dv = (None, None) if stag else (row["t_extract_s"], row["dv_m_s"])
+        lum, red = (_summary("paper-tapes6", m, [f"tapes.break_strength_N={fb}"]) for m in MODELS)
+        te_paper = f"{row['t_extract_s']:.3f}" + (" (stagnation)" if stag else "")
+        dv_paper = f"{row['dv_m_s']:.2f}" + (" (stagnation)" if stag else "")
         print(
-            f"| {fb} | {te_paper} | {_f(s.extraction_time_s, 3)} | {_rel(s.extraction_time_s, te)} | "
-            f"{dv_paper} | {_f(s.straightening_dv_m_s, 2)} | "
-            f"{_rel(s.straightening_dv_m_s, None if te is None else dv)} | "
-            f"{nb}/6 | {s.tapes_broken}/6 | {_f(b6, 2)} | {_f(s.tapes[5].substage_b_ms, 2)} | "
-            f"{_f(s.stagnation_time_s, 3)} |"
+            f"| {fb:.0f} | {te_paper} | {_f(lum.extraction_time_s, 3)} | {_rel(lum.extraction_time_s, te)} | "
+            f"{_f(red.extraction_time_s, 3)} | {dv_paper} | {_f(lum.straightening_dv_m_s, 2)} | "
+            f"{_rel(lum.straightening_dv_m_s, dv)} | {_f(red.straightening_dv_m_s, 2)} | {row['broken']}/6 | "
+            f"{lum.tapes_broken}/6 | {red.tapes_broken}/6 | {_f(lum.stagnation_time_s, 3)} / "
+            f"{_f(red.stagnation_time_s, 3)} |"
         )
-    print()
-    print("| preset | energy term | J |")
+    crit = [critical_strength(load_raw("paper-tapes6"), m, 2000.0, 4000.0, tol=25.0)[0] for m in MODELS]
+    print(f"\nF_crit (bisection to 25 N; paper 2500-3000 N): lumped {crit[0]:.0f} N, reduced {crit[1]:.0f} N")
+
+
+def loads() -> None:
+    print("\n| load | target | lumped | diff | reduced | diff |")
+    print("|---|---|---|---|---|---|")
+    g1 = {m: _summary("paper-tapes6", m) for m in MODELS}
+    nt = {m: _summary("paper-notape", m) for m in MODELS}
+    red = {m: 1 - g1[m].snatch_load_N / nt[m].snatch_load_N for m in MODELS}
+    print(f"| snatch G1, 1500 N [N] | 3860 +- 5 % (Table 5) | {g1['lumped'].snatch_load_N:.0f} | "
+          f"{_rel(g1['lumped'].snatch_load_N, SNATCH_G1_N)} | {g1['reduced'].snatch_load_N:.0f} | "
+          f"{_rel(g1['reduced'].snatch_load_N, SNATCH_G1_N)} |")  # fmt: skip
+    print(f"| snatch, no tapes [N] | 4095 +- 5 % (Fig. 9) | {nt['lumped'].snatch_load_N:.0f} | "
+          f"{_rel(nt['lumped'].snatch_load_N, SNATCH_NOTAPE_N)} | {nt['reduced'].snatch_load_N:.0f} | "
+          f"{_rel(nt['reduced'].snatch_load_N, SNATCH_NOTAPE_N)} |")  # fmt: skip
+    print(f"| six tapes lower the snatch by | 3-8 % (Fig. 6: 5.73 %) | {100 * red['lumped']:.1f} % | | "
+          f"{100 * red['reduced']:.1f} % | |")  # fmt: skip
+    for preset, s in (("paper-tapes6", g1), ("paper-notape", nt)):
+        print(f"| ends' snatch peaks differ by, {preset} | < 5 % (Fig. 9) | {100 * _ends(s['lumped']):.1f} % "
+              f"({s['lumped'].snatch_load_payload_end_N:.0f} / {s['lumped'].snatch_load_pilot_end_N:.0f} N) | | "
+              f"{100 * _ends(s['reduced']):.1f} % | |")  # fmt: skip
+    run = simulate(load_config("paper-tapes6"), "lumped")
+    ts = run.timeseries
+    during = ts["tension_pilot_end_N"].where(ts["time"] <= run.summary.extraction_time_s, drop=True)
+    print(f"| mean pilot-chute-end tension during extraction, G1 [N] | ~900-1000 (Sect. 3.2; not fitted) | "
+          f"{float(during.mean()):.0f} | | | |")  # fmt: skip
+    for preset, s in (("paper-tapes6", g1), ("paper-notape", nt)):
+        lim = load_config(preset).lines.strain_limit
+        print(f"| largest line strain, {preset} | <= {lim:.3f} (strain limit) | {s['lumped'].max_line_strain:.4f} | | "
+              f"{s['reduced'].max_line_strain:.4f} | |")  # fmt: skip
+        w = [w for m in MODELS for w in s[m].warnings]
+        print(f"| warnings, {preset} | none | {len(s['lumped'].warnings)} | | {len(s['reduced'].warnings)} | |")
+        if w:
+            print("\n".join(f"|   {x} | | | | | |" for x in w))
+
+
+def parameters() -> None:
+    lines = load_config("paper-tapes6").lines
+    ea_line = lines.elastic_modulus_Pa * area_per_line_m2(lines)
+    mu = lines.n_lines * lines.density_kg_m3 * area_per_line_m2(lines)
+    print("\n| check | value |")
+    print("|---|---|")
+    print(f"| tangential drag coefficient Cd_t (<= 0.1) | {lines.cd_tangential} |")
+    ratio = lines.rated_strength_N / (ea_line * lines.strain_limit)
+    print(f"| rated strength per line / (E A strain_limit) | {ratio:.3f} |")
+    print(f"| bundle mass mu L [kg] | {mu * lines.length_m:.3f} |")
+    c = math.sqrt(lines.elastic_modulus_Pa / lines.density_kg_m3)
+    print(f"| bundle wave speed sqrt(E / rho) [m/s] | {c:.0f} |")
+    print(f"| bundle impedance sqrt(EA mu) [N s/m] | {math.sqrt(lines.n_lines * ea_line * mu):.1f} |")
+
+
+def table5() -> None:
+    print(
+        "\n| layout | t_extract paper [s] | lumped [s] | reduced [s] | snatch paper [N] | lumped [N] | diff |"
+        " reduced [N] | broken lumped / reduced |"
+    )
+    print("|---|---|---|---|---|---|---|---|---|")
+    for g in TABLE5:
+        over = [f"tapes.positions_m={g['positions_m']}"]
+        lum, red = (_summary("paper-tapes6", m, over) for m in MODELS)
+        print(
+            f"| {g['group']} | {g['t_extract_s']:.3f} | {_f(lum.extraction_time_s, 3)} | "
+            f"{_f(red.extraction_time_s, 3)} | {g['F_snatch_N']} | {_f(lum.snatch_load_N, 0)} | "
+            f"{_rel(lum.snatch_load_N, g['F_snatch_N'])} | {_f(red.snatch_load_N, 0)} | "
+            f"{lum.tapes_broken}/{lum.tapes_total} / {red.tapes_broken}/{red.tapes_total} |"
+        )
+
+
+def energy() -> None:
+    print("\n| preset | energy term (reduced model) | J |")
     print("|---|---|---|")
     for preset in ("paper-notape", "paper-tapes6"):
         run = integrate(load_config(preset))
@@ -72,24 +153,14 @@ def main() -> None:
         for name, v in rows:
             print(f"| {preset} | {name} | {v:.1f} |")
         print(f"| {preset} | **balance (in - out) / in** | {(rhs - lhs) / rhs:.2e} |")
-    print()
-    print(
-        "| layout | t_extract paper [s] | ours [s] | snatch paper [N] | ours reduced [N] | ours lumped [N] | broken |"
-    )
-    print("|---|---|---|---|---|---|---|")
-    for g in TABLE5:
-        over = [f"tapes.positions_m={g['positions_m']}"]
-        s = result_from_run(integrate(load_config("paper-tapes6", over)), record=False).summary
-        lum = simulate_lumped(load_config("paper-tapes6", over)).summary
-        print(
-            f"| {g['group']} | {g['t_extract_s']:.3f} | {_f(s.extraction_time_s, 3)} | {g['F_snatch_N']} | "
-            f"{_f(s.snatch_load_N, 0)} | {_f(lum.snatch_load_N, 0)} | {s.tapes_broken}/{s.tapes_total} |"
-        )
-    s0 = result_from_run(integrate(load_config("paper-notape")), record=False).summary
-    l0 = simulate_lumped(load_config("paper-notape")).summary
-    print(
-        f"\nno tapes: snatch reduced {s0.snatch_load_N:.0f} N, lumped {l0.snatch_load_N:.0f} N (paper Fig. 9: 4095 N)"
-    )
+
+
+def main() -> None:
+    table6()
+    loads()
+    parameters()
+    table5()
+    energy()
 
 
 if __name__ == "__main__":

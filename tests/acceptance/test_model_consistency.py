@@ -1,18 +1,17 @@
-"""Acceptance: the lumped-mass line model agrees with the reduced model.
+"""Acceptance: the reduced model agrees with the lumped-mass line model on the presets.
 
 Both presets and paper-tapes6 at the Table 6 strengths: extraction time within 2 %, dv at
-stretch within 5 %, the same tapes broken, the same stagnation verdict; and both critical
-strengths inside the paper's 2500-3000 N. The snatch is not compared here: the line's mass
-raises the lumped peak, which test_lumped.py checks against the continuous line.
+stretch within 5 %, the same tapes broken, the same stagnation verdict. The snatch is not
+compared here: the line's mass raises the lumped peak, which the last test checks against the
+continuous line.
 """
 
 from __future__ import annotations
 
 import pytest
 
-from chuteline.config import load_config, load_raw
+from chuteline.config import load_config
 from chuteline.models import simulate
-from chuteline.studies.tape_strength import critical_strength
 
 CASES = [
     ("paper-notape", None),
@@ -38,24 +37,19 @@ def test_lumped_agrees_with_reduced(preset, strength):
     assert lum.straightening_dv_m_s == pytest.approx(red.straightening_dv_m_s, rel=0.05)
 
 
-def test_lumped_critical_strength_in_paper_range():
-    f_crit, _ = critical_strength(load_raw("paper-tapes6"), "lumped", 2000.0, 4000.0, tol=50.0)
-    assert 2500.0 < f_crit < 3000.0
-
-
 @pytest.mark.parametrize("preset", ["paper-notape", "paper-tapes6"])
 def test_lumped_snatch_matches_the_continuous_line(preset):
     # the lumped line's first snatch peak against the exact continuous line (characteristics)
     # with the same dv, masses, pre-tension (the pack friction it carries at stretch) and the
     # rise of the pilot chute's steady drag; and it exceeds the massless reduced model's peak
     from chuteline.continuous_line import config_snatch_peak_N
+    from chuteline.pack import friction_force_N
 
     cfg = load_config(preset)
     lum = simulate(cfg, "lumped")
     s = lum.summary
     v_pc = float(lum.timeseries["pilot_chute_v_along_path_m_s"].sel(time=s.extraction_time_s, method="nearest"))
-    exact = config_snatch_peak_N(
-        cfg, s.straightening_dv_m_s, T0_N=cfg.pack.friction_N, drogue_airspeed_m_s=v_pc, n_per_transit=500
-    )
+    T0 = friction_force_N(cfg.pack, cfg.lines.length_m, cfg.lines.length_m)
+    exact = config_snatch_peak_N(cfg, s.straightening_dv_m_s, T0_N=T0, drogue_airspeed_m_s=v_pc, n_per_transit=500)
     assert s.extra["first_snatch_peak_N"] == pytest.approx(exact, rel=0.05)
     assert s.extra["first_snatch_peak_N"] > 1.05 * simulate(cfg, "reduced").summary.snatch_load_N

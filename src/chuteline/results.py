@@ -111,6 +111,7 @@ class Summary:
 
         Keys that are not fields go to ``extra``, except the run's ``config``, ``provenance``
         and ``chuteline_version``. Old names are mapped first by :func:`chuteline.naming.upgrade_summary`.
+        A field without a default that the mapping lacks raises :class:`ChutelineError`.
         """
         from chuteline.naming import upgrade_summary
 
@@ -127,7 +128,7 @@ class Summary:
                 v = d[f.name]
                 kwargs[f.name] = tuple(v) if isinstance(v, list) else v
             elif f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING:
-                kwargs[f.name] = None
+                raise ChutelineError(f"summary.json: missing key {f.name!r}")
         skip = names | {"config", "provenance", "chuteline_version"}
         kwargs["extra"] = {k: v for k, v in d.items() if k not in skip}
         return cls(**kwargs)

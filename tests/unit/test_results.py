@@ -77,6 +77,15 @@ def test_load_result_of_a_folder_that_is_no_run(tmp_path):
         chuteline.load_result(tmp_path)
 
 
+def test_a_summary_missing_a_key_is_a_one_line_error(reduced, tmp_path):
+    reduced.save(tmp_path / "run", plots=False)
+    d = json.loads((tmp_path / "run" / "summary.json").read_text())
+    del d["snatch_load_N"]
+    (tmp_path / "run" / "summary.json").write_text(json.dumps(d))
+    with pytest.raises(ChutelineError, match="missing key 'snatch_load_N'"):
+        chuteline.load_result(tmp_path / "run")
+
+
 def test_reduced_fields_raise_a_clear_error(reduced):
     assert not reduced.has_fields
     with pytest.raises(NoFieldError, match="--model lumped"):

@@ -146,7 +146,7 @@ def test_ci_runs_the_readme_test_command_verbatim() -> None:
 #: words about how the project was made, not about the software
 HISTORY_WORDS = re.compile(r"\bsessions?\b|\bissues?\s+#?\d+|previous calibration|for the record", re.I)
 #: pages whose wording is reviewed on their own
-WORDING_REVIEWED_SEPARATELY = {"docs/CALIBRATION.md", "docs/SURROGATE.md"}
+WORDING_REVIEWED_SEPARATELY: set[str] = set()
 
 
 def test_no_project_history_in_the_product() -> None:

@@ -66,13 +66,34 @@ def train_cmd(
     checkpoint_every: Annotated[int, typer.Option(help="steps between checkpoints")] = 500,
     resume: Annotated[bool, typer.Option(help="continue from OUT/checkpoint when present")] = True,
     progress: Annotated[bool, typer.Option(help="show a progress bar")] = True,
+    base: Annotated[
+        str | None,
+        typer.Option("--base", help="preset or YAML file of the system to train for (default: the preset's data)"),
+    ] = None,
+    vary: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--vary",
+            help="KEY=LO:HI, repeatable: a scalar of the base (payload.mass_kg=80:120) or the tapes "
+            "(tapes.positions_m, tapes.break_strength_N, tapes.count); without tape ranges the base's tapes stay fixed",
+        ),
+    ] = None,
+    n_nodes: Annotated[int | None, typer.Option("--n-nodes", help="lumped-model nodes of the training runs")] = None,
+    t_max_s: Annotated[float | None, typer.Option("--t-max-s", help="end of the trained time range, s")] = None,
+    points_per_config: Annotated[
+        int | None, typer.Option("--points-per-config", help="training points drawn per configuration")
+    ] = None,
 ) -> None:
-    """Train a surrogate on lumped-model fields (seeded, checkpointed, resumable)."""
+    """Train a surrogate on lumped-model fields (seeded, checkpointed, resumable).
+
+    With --base and --vary it is trained over a design space of your own: every query of it is
+    checked against the varied ranges, and refused where a parameter it did not vary differs.
+    """
     _need_torch()
     import dataclasses
 
     from chuteline.surrogate.loss import LossSpec
-    from chuteline.surrogate.training import PRESET_TRAINING, default_data, train
+    from chuteline.surrogate.training import PRESET_TRAINING, default_data, design_data, train
 
     try:
         if arch not in PRESET_TRAINING:
@@ -87,6 +108,11 @@ def train_cmd(
         data = dataclasses.replace(data, seed=seed)
         if n_configs:
             data = dataclasses.replace(data, n_configs=n_configs)
+        for k, v in (("n_nodes", n_nodes), ("t_max_s", t_max_s), ("points_per_config", points_per_config)):
+            if v is not None:
+                data = dataclasses.replace(data, **{k: v})
+        if base is not None or vary:
+            data = design_data(data, base, vary or [], arch)
         res = train(
             arch,
             out,

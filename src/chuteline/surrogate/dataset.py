@@ -15,6 +15,12 @@ configuration draws (with a seeded generator):
 Configuration 0 has no tapes and is always trained on. With ``paper_g1_test`` the paper's G1
 layout (6 tapes at k L / 7, 1500 N, Table 5) is added to the held-out test set.
 
+A design space of one's own (:mod:`chuteline.surrogate.design_space`, ``train --vary``) adds
+``scalars``: every configuration, configuration 0 included, draws each varied scalar uniformly
+in its range, from a generator of its own (seeded by ``seed``), so that the tape draws are those
+of a tape-only data set. With ``fixed_tapes`` no tape varies: every configuration keeps the
+base's tapes (and there is no G1 layout).
+
 Fields. Each configuration is run once with the lumped-mass model (its fields tension_N, alpha,
 v_y on (time, s), MODEL.md section 5) up to ``t_max_s`` and once with the reduced model (its
 tape events, the features of :mod:`chuteline.surrogate.features`). Results are cached per
@@ -48,6 +54,7 @@ import numpy as np
 
 from chuteline.config import Config, apply_overrides, config_from_dict, load_config
 from chuteline.errors import ChutelineError
+from chuteline.surrogate.design_space import Vary, draw_scalars, flatten, scalars_from_lists, with_scalars
 from chuteline.surrogate.features import (
     FeatureSpec,
     TapeEvents,
@@ -82,6 +89,9 @@ class DataSpec:
     point_split : (val, test) fractions of grid points for a single-configuration data set.
     paper_g1_test : add the paper's G1 layout at 1500 N to the test set.
     seed : seed of every random draw.
+    overrides : ``--set``-style overrides applied to the base.
+    scalars : varied scalars of the design space, ``(key, lo, hi)`` each (key's units).
+    fixed_tapes : keep the base's tapes in every configuration (no tape is drawn).
     """
 
     base: str = "paper-notape"
@@ -102,12 +112,14 @@ class DataSpec:
     paper_g1_test: bool = True
     seed: int = 0
     overrides: tuple[str, ...] = field(default_factory=tuple)
+    scalars: tuple[tuple[str, float, float], ...] = ()
+    fixed_tapes: bool = False
 
     def to_dict(self) -> dict[str, Any]:
         d = asdict(self)
         for k, v in d.items():
             if isinstance(v, tuple):
-                d[k] = list(v)
+                d[k] = [list(x) if isinstance(x, tuple) else x for x in v]
         return d
 
     @classmethod
@@ -116,7 +128,13 @@ class DataSpec:
         for k in ("tape_count", "positions_m", "strengths_N", "point_split", "overrides"):
             if k in d and d[k] is not None:
                 d[k] = tuple(d[k])
+        d["scalars"] = tuple((str(k), float(lo), float(hi)) for k, lo, hi in d.get("scalars") or ())
         return cls(**d)
+
+    @property
+    def varied(self) -> tuple[Vary, ...]:
+        """The varied scalars as :class:`~chuteline.surrogate.design_space.Vary`."""
+        return scalars_from_lists(self.scalars)
 
     @property
     def single_config(self) -> bool:
@@ -147,8 +165,10 @@ class ConfigRecord:
 
 
 def base_config(spec: DataSpec) -> Config:
-    """The base configuration with the data overrides (node count, end time), no tapes."""
-    ov = ["tapes.positions_m=[]", "tapes.break_strength_N=[]", *spec.overrides]
+    """The base configuration with the data overrides (node count, end time), no tapes (its own
+    with ``fixed_tapes``)."""
+    ov = [] if spec.fixed_tapes else ["tapes.positions_m=[]", "tapes.break_strength_N=[]"]
+    ov += list(spec.overrides)
     if spec.n_nodes is not None:
         ov.append(f"lumped.n_nodes={spec.n_nodes}")
     ov.append(f"lumped.output_dt_s={spec.output_dt_s}")
@@ -181,17 +201,10 @@ def sample_configs(spec: DataSpec) -> tuple[list[Config], dict[str, list[int]]]:
     """The configurations and the split {"train", "val", "test"} (lists of indices)."""
     base = base_config(spec)
     rng = np.random.default_rng(spec.seed)
-    configs = [with_tapes(base, [], [], "cfg000-notape")]
-    lo_n, hi_n = spec.tape_count
-    lo_c = max(lo_n, 1) if hi_n > 0 else 0  # configuration 0 is the one without tapes
-    for i in range(1, spec.n_configs):
-        n = lo_c + (i - 1) % (hi_n - lo_c + 1)  # every count in turn: all are covered
-        pos = sample_positions(rng, n, *spec.positions_m, spec.min_spacing_m)
-        if rng.random() < 0.5:
-            fb = [round(float(rng.uniform(*spec.strengths_N)), -1)] * n
-        else:
-            fb = [round(float(x), -1) for x in rng.uniform(*spec.strengths_N, size=n)]
-        configs.append(with_tapes(base, pos, fb, f"cfg{i:03d}-{n}tapes"))
+    if spec.fixed_tapes:
+        configs = _fixed_tape_configs(base, spec)
+    else:
+        configs = _tape_configs(base, spec, rng)
     if spec.single_config:
         return configs, {"train": [0], "val": [0], "test": [0]}
     rest = rng.permutation(np.arange(1, spec.n_configs)).tolist()
@@ -202,14 +215,56 @@ def sample_configs(spec: DataSpec) -> tuple[list[Config], dict[str, list[int]]]:
         "val": sorted(rest[n_test : n_test + n_val]),
         "train": sorted([0, *rest[n_test + n_val :]]),
     }
-    if spec.paper_g1_test and spec.tape_count[1] >= 6:
+    if spec.paper_g1_test and spec.tape_count[1] >= 6 and not spec.fixed_tapes:
         L = base.lines.length_m
         g1 = [round(p, 3) for p in evenly_spaced_positions_m(6, L)]
         if min(g1) >= spec.positions_m[0] and max(g1) <= spec.positions_m[1]:
             fb_g1 = min(max(1500.0, spec.strengths_N[0]), spec.strengths_N[1])
-            configs.append(with_tapes(base, g1, [fb_g1] * 6, "paper-G1"))
+            g1_base = with_scalars(base, {v.key: _clip(_flat_value(base, v.key), v) for v in spec.varied})
+            configs.append(with_tapes(g1_base, g1, [fb_g1] * 6, "paper-G1"))
             split["test"].append(len(configs) - 1)
     return configs, split
+
+
+def _flat_value(config: Config, key: str) -> float:
+    return float(flatten(config.to_dict())[key])
+
+
+def _clip(x: float, v: Vary) -> float:
+    return min(max(x, v.lo), v.hi)
+
+
+def _scalar_draws(spec: DataSpec) -> list[dict[str, float]]:
+    """One draw of the varied scalars per configuration (empty dicts without any)."""
+    rng = np.random.default_rng([spec.seed, 7])  # apart from the tapes' generator
+    return [draw_scalars(rng, spec.varied) for _ in range(spec.n_configs)]
+
+
+def _fixed_tape_configs(base: Config, spec: DataSpec) -> list[Config]:
+    """The base's tapes in every configuration, the varied scalars drawn."""
+    draws = _scalar_draws(spec)
+    tp = base.tapes
+    return [
+        with_tapes(with_scalars(base, draws[i]), tp.positions_m, tp.break_strength_N, f"cfg{i:03d}")
+        for i in range(spec.n_configs)
+    ]
+
+
+def _tape_configs(base: Config, spec: DataSpec, rng: np.random.Generator) -> list[Config]:
+    """Configuration 0 without tapes, then drawn tape layouts (module docstring); scalars drawn."""
+    draws = _scalar_draws(spec)
+    configs = [with_tapes(with_scalars(base, draws[0]), [], [], "cfg000-notape")]
+    lo_n, hi_n = spec.tape_count
+    lo_c = max(lo_n, 1) if hi_n > 0 else 0  # configuration 0 is the one without tapes
+    for i in range(1, spec.n_configs):
+        n = lo_c + (i - 1) % (hi_n - lo_c + 1)  # every count in turn: all are covered
+        pos = sample_positions(rng, n, *spec.positions_m, spec.min_spacing_m)
+        if rng.random() < 0.5:
+            fb = [round(float(rng.uniform(*spec.strengths_N)), -1)] * n
+        else:
+            fb = [round(float(x), -1) for x in rng.uniform(*spec.strengths_N, size=n)]
+        configs.append(with_tapes(with_scalars(base, draws[i]), pos, fb, f"cfg{i:03d}-{n}tapes"))
+    return configs
 
 
 def solver_fingerprint() -> str:
@@ -359,24 +414,21 @@ def generate(
     configs, split = sample_configs(spec)
     want = list(range(len(configs))) if indices is None else list(indices)
     salt = solver_fingerprint() if simulate is None and simulate_reduced is None else "custom"
-    records: list[ConfigRecord] = []
-    todo = []
-    for i in want:
-        path = cache / f"cfg_{i:03d}_{config_hash(configs[i], salt)}.npz"
-        if path.is_file():
-            records.append(load_record(path))
-        else:
-            todo.append((i, path))
-    if todo:
-        from chuteline.prints.console import progress_bar
+    from chuteline.prints.console import progress_bar, progress_console
 
-        with progress_bar(enabled=progress) as bar:
-            task = bar.add_task("solving configurations (training data)", total=len(todo))
-            for i, path in todo:
+    records: list[ConfigRecord] = []
+    # configurations done / total with the time left; silent with -q or when stderr is no terminal
+    with progress_bar(enabled=progress and progress_console.is_terminal) as bar:
+        task = bar.add_task("solver runs (training data)", total=len(want))
+        for i in want:
+            path = cache / f"cfg_{i:03d}_{config_hash(configs[i], salt)}.npz"
+            if path.is_file():
+                records.append(load_record(path))
+            else:
                 rec = run_config(i, configs[i], spec.t_max_s, simulate, simulate_reduced)
                 save_record(path, rec)
                 records.append(rec)
-                bar.advance(task)
+            bar.advance(task)
     records.sort(key=lambda r: r.index)
     return records, split
 
@@ -521,7 +573,22 @@ def describe_range(spec: DataSpec, records: list[ConfigRecord], split: dict[str,
     counts = [r.config.tapes.count for r in train]
     pos = [p for r in train for p in r.config.tapes.positions_m]
     fb = [f for r in train for f in r.config.tapes.break_strength_N]
+    own: dict[str, Any] = {}  # a design space of one's own: what query.py checks beside the tapes
+    if spec.scalars or spec.fixed_tapes:
+        own = {"varied": [list(v) for v in spec.scalars], "tapes_fixed": spec.fixed_tapes}
+    if spec.fixed_tapes:
+        return {
+            "t_range_s": [0.0, spec.t_max_s],
+            "tape_count": [min(counts), max(counts)],
+            "positions_m": [],
+            "min_spacing_m": None,
+            "strengths_N": [],
+            "n_train_configs": len(train),
+            **own,
+            "_note": "the tapes are the base configuration's; queries are checked against the varied ranges",
+        }
     return {
+        **own,
         "t_range_s": [0.0, spec.t_max_s],
         "tape_count": [min(counts), max(counts)],
         "positions_m": list(spec.positions_m) if pos else [],

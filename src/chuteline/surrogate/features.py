@@ -39,6 +39,7 @@ import numpy as np
 
 from chuteline.config import Config
 from chuteline.errors import ChutelineError
+from chuteline.surrogate.design_space import Vary, scalar_features, scalars_from_lists
 from chuteline.tapes import tape_s_norm
 
 #: Most tapes a tape model takes (the paper's 18 = 3 x 6 features).
@@ -106,20 +107,27 @@ class FeatureSpec:
     kind : one of :data:`KINDS` ("none" for ``paper-a``: no context).
     t_max_s : the time normalisation T_max, s (t_norm = t / T_max).
     F_ref_N : strength normalisation of the ``design`` choice, N (bundle).
+    scalars : the varied scalars of the design space
+        (:class:`~chuteline.surrogate.design_space.Vary`), appended to the context normalised
+        to their ranges; empty for a tape-only design space.
     """
 
     kind: str = "events"
     t_max_s: float = 1.5
     F_ref_N: float = 2000.0
+    scalars: tuple[Vary, ...] = ()
 
     def __post_init__(self) -> None:
         if self.kind not in KINDS:
             raise ChutelineError(f"features: unknown kind {self.kind!r}; choose one of {', '.join(KINDS)}")
+        if any(not isinstance(v, Vary) for v in self.scalars):  # as read from model.json: [key, lo, hi]
+            object.__setattr__(self, "scalars", scalars_from_lists(self.scalars))  # type: ignore[arg-type]
 
     @property
     def n_context(self) -> int:
-        """Length of the context vector: 0, 18 or 19."""
-        return {"none": 0, "design": 3 * MAX_TAPES, "events": 3 * MAX_TAPES}.get(self.kind, 3 * MAX_TAPES + 1)
+        """Length of the context vector: 0, 18 or 19 tape values, plus one per varied scalar."""
+        n_tape = {"none": 0, "design": 3 * MAX_TAPES, "events": 3 * MAX_TAPES}.get(self.kind, 3 * MAX_TAPES + 1)
+        return n_tape + len(self.scalars)
 
     @property
     def needs_events(self) -> bool:
@@ -131,7 +139,10 @@ class FeatureSpec:
         return N_STATE if self.kind == "events+state" else 0
 
     def to_dict(self) -> dict[str, Any]:
-        return {"kind": self.kind, "t_max_s": self.t_max_s, "F_ref_N": self.F_ref_N}
+        d: dict[str, Any] = {"kind": self.kind, "t_max_s": self.t_max_s, "F_ref_N": self.F_ref_N}
+        if self.scalars:
+            d["scalars"] = [v.to_list() for v in self.scalars]
+        return d
 
 
 @dataclass(frozen=True)
@@ -251,8 +262,9 @@ def tape_features(config: Config, spec: FeatureSpec, events: TapeEvents | None =
         raise ChutelineError(f"tapes.positions_m: {n} tapes; the surrogate takes at most {MAX_TAPES}")
     present = np.zeros(MAX_TAPES, dtype=bool)
     present[:n] = True
+    extra = scalar_features(config, spec.scalars)  # the design space's varied scalars, in [0, 1]
     if spec.kind == "none":
-        return np.zeros(0), present
+        return extra, present
     order = np.argsort(config.tapes.positions_m)
     pos = np.asarray(config.tapes.positions_m, dtype=float)[order]
     fb = np.asarray(config.tapes.break_strength_N, dtype=float)[order]
@@ -261,7 +273,7 @@ def tape_features(config: Config, spec: FeatureSpec, events: TapeEvents | None =
     if spec.kind == "design":
         for k in range(n):
             feats[k] = (s_tape[k], fb[k] / spec.F_ref_N, 1.0)
-        return feats.ravel(), present
+        return np.concatenate([feats.ravel(), extra]), present
     if events is None:
         events = reduced_events(config)
     if len(events.t_reach_s) != n:
@@ -275,4 +287,4 @@ def tape_features(config: Config, spec: FeatureSpec, events: TapeEvents | None =
     out = feats.ravel()
     if spec.kind in ("events+stretch", "events+state"):
         out = np.concatenate([out, [_tnorm(events.extraction_time_s, spec.t_max_s)]])
-    return out, present
+    return np.concatenate([out, extra]), present

@@ -12,6 +12,11 @@ time outside [0, T_max], tape count, a tape position or strength outside the des
 closer than the trained minimum spacing, or any non-tape parameter different from the base
 configuration the model was trained for. ``allow_extrapolation=True`` turns the refusal into a
 warning (:class:`ExtrapolationWarning`). s outside [0, 1] is always refused.
+
+A model trained over a design space of one's own (``train --vary``, its ``training_range``
+holds ``varied``) also checks every varied scalar against its range (refused, or a warning
+with ``allow_extrapolation``); a parameter it did not vary that differs from its base is always
+refused (the network has no input for it), as are the base's tapes when they were kept fixed.
 """
 
 from __future__ import annotations
@@ -28,6 +33,8 @@ import numpy as np
 from chuteline.config import Config
 from chuteline.errors import ChutelineError
 from chuteline.surrogate.correction import CorrectionReport, apply_correction
+from chuteline.surrogate.design_space import Vary, scalars_from_lists
+from chuteline.surrogate.design_space import flatten as _flatten
 from chuteline.surrogate.features import (
     FeatureSpec,
     ReducedState,
@@ -62,17 +69,6 @@ def resolve_model_dir(model: str | Path) -> Path:
     if (q / "model.json").is_file():
         return q
     raise ChutelineError(f"{model}: no such model directory (and no shipped model of that name)")
-
-
-def _flatten(d: dict[str, Any], prefix: str = "") -> dict[str, Any]:
-    out: dict[str, Any] = {}
-    for k, v in d.items():
-        key = f"{prefix}{k}"
-        if isinstance(v, dict):
-            out.update(_flatten(v, key + "."))
-        else:
-            out[key] = v
-    return out
 
 
 def _same(a: Any, b: Any) -> bool:
@@ -155,20 +151,43 @@ class Surrogate:
                         f"tapes.break_strength_N[{i}] = {f:g} N is outside the trained range [{f_lo:g}, {f_hi:g}] N"
                     )
                     break
-        mine = _flatten({k: v for k, v in config.to_dict().items() if k not in FREE_SECTIONS})
-        base = _flatten({k: v for k, v in self.base.items() if k not in FREE_SECTIONS})
-        for key in sorted(set(mine) | set(base)):
-            if not _same(mine.get(key), base.get(key)):
-                probs.append(
-                    f"{key} = {mine.get(key)!r} differs from the trained base configuration "
-                    f"({base.get(key)!r}); the surrogate varies the tapes only"
-                )
-                break
+        mine = _flatten(config.to_dict())
+        for v in self.varied:
+            x = mine.get(v.key)
+            if not isinstance(x, (int, float)) or not v.lo - 1e-9 * abs(v.lo) <= x <= v.hi + 1e-9 * abs(v.hi):
+                probs.append(f"{v.key} = {x!r} is outside the trained range [{v.lo:g}, {v.hi:g}]")
+        other = self.base_problem(config)
+        if other is not None:
+            probs.append(other)
         return probs
+
+    @property
+    def varied(self) -> tuple[Vary, ...]:
+        """The scalars the model was trained over (empty for a tape-only design space)."""
+        return scalars_from_lists(self.range.get("varied"))
+
+    def base_problem(self, config: Config) -> str | None:
+        """The first parameter, neither varied nor free, in which ``config`` differs from the base."""
+        free = set(FREE_SECTIONS) - ({"tapes"} if self.range.get("tapes_fixed") else set())
+        varied = {v.key for v in self.varied}
+        mine = _flatten({k: v for k, v in config.to_dict().items() if k not in free})
+        base = _flatten({k: v for k, v in self.base.items() if k not in free})
+        for key in sorted(set(mine) | set(base)):
+            if key not in varied and not _same(mine.get(key), base.get(key)):
+                what = ", ".join(["the tapes"] * (not self.range.get("tapes_fixed")) + sorted(varied)) or "nothing"
+                return (
+                    f"{key} = {mine.get(key)!r} differs from the trained base configuration "
+                    f"({base.get(key)!r}); the surrogate varies {what} only"
+                )
+        return None
 
     def check(self, config: Config, t_s: np.ndarray, allow_extrapolation: bool = False) -> None:
         """Raise (or warn, with ``allow_extrapolation``) when the query leaves the trained range."""
-        probs = self.range_problems(config, t_s)
+        if "varied" in self.range:  # a design space of one's own: the network has no input for the rest
+            other = self.base_problem(config)
+            if other is not None:
+                raise ChutelineError(other)
+        probs = self.range_problems(config, t_s)  # a tape-only model: the base is a range problem
         if not probs:
             return
         if not allow_extrapolation:

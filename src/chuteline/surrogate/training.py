@@ -83,6 +83,40 @@ def default_data(arch: str) -> ds.DataSpec:
     return ds.DataSpec()
 
 
+def design_data(data: ds.DataSpec, base: str | None, vary: list[str], arch: str) -> ds.DataSpec:
+    """``data`` over the design space ``vary`` (``KEY=LO:HI`` items) of the system ``base``.
+
+    ``base`` is a preset name or YAML file (None: ``data.base``). Tape ranges replace the
+    drawn tapes' ranges (the tape count defaults to as many as fit at ``data.min_spacing_m``,
+    at most 6); without them every configuration keeps the base's tapes. The varied scalars
+    are stored in ``data.scalars``. One-line :class:`~chuteline.errors.ChutelineError` on a bad item.
+    """
+    from chuteline.surrogate.design_space import parse_design_space
+    from chuteline.surrogate.features import MAX_TAPES
+
+    if arch == "paper-a":
+        raise ChutelineError("--vary/--base: paper-a trains on one configuration; choose cpu, cpu-fast or paper-b")
+    if base is not None and Path(base).is_file():
+        base = str(Path(base).resolve())  # the data can be remade from elsewhere (evaluate)
+    data = dataclasses.replace(data, base=base or data.base, paper_g1_test=False)
+    space = parse_design_space(ds.base_config(dataclasses.replace(data, fixed_tapes=True)), vary)
+    scalars = tuple((v.key, v.lo, v.hi) for v in space.scalars)
+    if not space.varies_tapes:
+        return dataclasses.replace(data, scalars=scalars, fixed_tapes=True)
+    assert space.positions_m is not None and space.strengths_N is not None
+    lo, hi = space.positions_m
+    fit = min(MAX_TAPES, int((hi - lo) // data.min_spacing_m) + 1)
+    count = space.tape_count or (0, fit)
+    if count[1] > fit:
+        raise ChutelineError(
+            f"--vary tapes.count: {count[1]} tapes at {data.min_spacing_m:g} m spacing do not fit in "
+            f"positions [{lo:g}, {hi:g}] m (at most {fit})"
+        )
+    return dataclasses.replace(
+        data, scalars=scalars, positions_m=(lo, hi), strengths_N=space.strengths_N, tape_count=count
+    )
+
+
 def default_features(arch: str) -> str:
     """Feature kind of a preset: none (paper-a), events (paper-b: 18), events+state (cpu: 19 + 6 per point)."""
     return {"paper-a": "none", "paper-b": "events"}.get(arch, "events+state")
@@ -197,7 +231,12 @@ def train(
     out = Path(out_dir)
     name = arch if isinstance(arch, str) else arch.name
     data = data or default_data(name)
-    fspec = FeatureSpec(kind=features or default_features(name), t_max_s=data.t_max_s, F_ref_N=data.strengths_N[1])
+    fspec = FeatureSpec(
+        kind=features or default_features(name),
+        t_max_s=data.t_max_s,
+        F_ref_N=data.strengths_N[1],
+        scalars=data.varied,  # the design space's varied scalars join the context
+    )
     loss = loss or LossSpec()
     tspec = train_spec or TrainSpec()
     if records is None:

@@ -102,22 +102,30 @@ def write_result_files(result: SimulationResult, folder: Path, plots: bool = Tru
     from chuteline.plots import plot_result
     from chuteline.provenance import provenance
 
-    prov = result.provenance or provenance(result.summary.model)
+    now = provenance(result.summary.model)
+    prov = result.provenance or now
+    history = None
+    if result.provenance is not None and "created_utc" in prov and "command" in prov:
+        # CF history: the run's own line, then this writing
+        history = f"{prov['created_utc']}: {prov['command']}\n{now['created_utc']}: {now['command']}"
     config = result.config.to_dict()
     (folder / "summary.json").write_text(result.summary_json(prov))
-    write_netcdf(result.timeseries, folder / "timeseries.nc", prov, config)
+    write_netcdf(result.timeseries, folder / "timeseries.nc", prov, config, history)
     if result.has_fields:
-        write_netcdf(result.fields, folder / "fields.nc", prov, config)
+        write_netcdf(result.fields, folder / "fields.nc", prov, config, history)
     if plots:
         plot_result(result, folder)
 
 
-def write_netcdf(ds: xr.Dataset, path: Path, prov: dict | None = None, config: dict | None = None) -> None:
+def write_netcdf(
+    ds: xr.Dataset, path: Path, prov: dict | None = None, config: dict | None = None, history: str | None = None
+) -> None:
     """netCDF4 through h5netcdf, every variable gzip-compressed (level 4; lossless), CF-1.10.
 
     The global attributes carry the provenance (:func:`chuteline.provenance.netcdf_attributes`;
     recorded now when ``prov`` is None) and ``config`` (the resolved configuration) where
-    given; the time coordinate gets ``standard_name = time`` and ``axis = T``.
+    given, and ``history`` (CF's audit lines) when given instead of the provenance's one line;
+    the time coordinate gets ``standard_name = time`` and ``axis = T``.
     """
     from chuteline.provenance import netcdf_attributes, provenance
 
@@ -125,6 +133,8 @@ def write_netcdf(ds: xr.Dataset, path: Path, prov: dict | None = None, config: d
         prov = provenance(str(ds.attrs.get("model", "unknown")))
     out = ds.copy(deep=False)
     out.attrs = {**ds.attrs, **netcdf_attributes(prov, str(ds.attrs.get("title", "chuteline output")), config)}
+    if history is not None:
+        out.attrs["history"] = history
     if "time" in out.coords:
         out["time"].attrs = {**out["time"].attrs, "standard_name": "time", "axis": "T"}
     enc = {v: {"zlib": True, "complevel": 4} for v in out.data_vars if out[v].ndim > 0}

@@ -50,6 +50,10 @@ def test_saving_a_loaded_result_keeps_its_provenance(reduced, tmp_path):
     first = json.loads((tmp_path / "a" / "summary.json").read_text())["provenance"]
     chuteline.load_result(tmp_path / "a").save(tmp_path / "b", plots=False)
     assert json.loads((tmp_path / "b" / "summary.json").read_text())["provenance"] == first
+    # the .nc history keeps the run's line and adds the new writing's (CF audit trail)
+    with xr.open_dataset(tmp_path / "b" / "timeseries.nc", engine="h5netcdf", decode_times=False) as ds:
+        lines = ds.attrs["history"].splitlines()
+    assert len(lines) == 2 and lines[0] == f"{first['created_utc']}: {first['command']}"
 
 
 def test_save_writes_what_the_cli_writes(reduced, tmp_path):

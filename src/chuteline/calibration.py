@@ -40,19 +40,22 @@ from typing import Any
 import numpy as np
 import pandas as pd
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import Field, ValidationError, model_validator
 from scipy.optimize import least_squares
 
+from chuteline._base import SpecBase
 from chuteline.config import Config, config_from_dict
 from chuteline.errors import ChutelineError, ConfigError
 from chuteline.sweep.paths import ParamPath, check_model_and_paths, get_path, parse_path, set_paths
 
+MAX_TRACE_BYTES = 256 * 2**20  # a measured trace larger than this is not read
+MIN_USABLE_FRACTION = 0.5  # a trace with fewer finite (time, tension) rows than this is refused
 _MISSING_RESIDUAL = 100.0  # a target the model does not produce (e.g. no extraction time: stagnated)
 _TAPE_KEY = re.compile(r"^tapes\[(\d+)\]\.(t_reach_s|t_break_s|peak_tension_N|substage_b_ms)$")
 
 
-class _Spec(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+class _Spec(SpecBase):
+    """Spec sections: unknown keys are errors, numbers finite, no booleans for numbers."""
 
 
 class FitParameter(_Spec):
@@ -194,9 +197,18 @@ def evaluate(config: Config, model: str, trace_until_s: float | None = None, dt_
     """
     if model == "reduced":
         from chuteline.models.reduced import integrate, result_from_run
+        from chuteline.results import review, snatch_peak_reached
 
         run = integrate(config)
-        summary = result_from_run(run, record=False).summary_dict()
+        result = review(result_from_run(run, record=False))
+        if not snatch_peak_reached(result.summary, config.solver.t_end_s):
+            raise ChutelineError(
+                f"solver.t_end_s = {config.solver.t_end_s:g} s ends before the snatch peak of a model run "
+                "(line stretch at {:.4g} s): give the base a longer solver.t_end_s".format(
+                    result.summary.extraction_time_s
+                )
+            )
+        summary = result.summary_dict()
         if trace_until_s is None:
             return Evaluation(summary)
         t, T = _reduced_trace(run, trace_until_s, dt_s)
@@ -268,9 +280,13 @@ def read_trace(spec: TraceTarget, spec_dir: Path) -> Trace:
     path = Path(spec.file) if Path(spec.file).is_absolute() else spec_dir / spec.file
     if not path.is_file():
         raise ConfigError(f"trace.file {path}: no such file")
+    if path.stat().st_size > MAX_TRACE_BYTES:
+        raise ConfigError(
+            f"trace.file {path}: larger than {MAX_TRACE_BYTES // 2**20} MiB (a trace is a CSV of samples)"
+        )
     try:
         df = pd.read_csv(path)
-    except (pd.errors.ParserError, UnicodeDecodeError, pd.errors.EmptyDataError) as err:
+    except (pd.errors.ParserError, UnicodeDecodeError, pd.errors.EmptyDataError, OSError, ValueError) as err:
         raise ConfigError(f"trace.file {path}: not a readable CSV ({type(err).__name__})") from None
     for col in (spec.time_column, spec.tension_column):
         if col not in df:
@@ -281,6 +297,11 @@ def read_trace(spec: TraceTarget, spec_dir: Path) -> Trace:
     t = pd.to_numeric(df[spec.time_column], errors="coerce").to_numpy(float) + spec.time_offset_s
     y = pd.to_numeric(df[spec.tension_column], errors="coerce").to_numpy(float)
     ok = np.isfinite(t) & np.isfinite(y)
+    if t.size and ok.sum() < MIN_USABLE_FRACTION * t.size:
+        raise ConfigError(
+            f"trace.file {path}: only {int(ok.sum())} of {t.size} rows hold finite numbers in both columns "
+            f"(fewer than {MIN_USABLE_FRACTION:.0%}): is it the right file and column?"
+        )
     if spec.t_min_s is not None:
         ok &= t >= spec.t_min_s
     if spec.t_max_s is not None:

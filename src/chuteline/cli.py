@@ -19,8 +19,8 @@ import typer
 from typer.core import TyperGroup
 
 from chuteline._version import __version__
-from chuteline.config import load_config, preset_names, preset_text
-from chuteline.errors import ChutelineError
+from chuteline.config import check_source_name, load_config, preset_names, preset_text
+from chuteline.errors import ChutelineError, one_line
 from chuteline.prints import console as out_
 from chuteline.prints.console import print_table
 
@@ -90,8 +90,13 @@ SetOpt = Annotated[
 ]
 
 
+OverwriteOpt = Annotated[
+    bool, typer.Option("--overwrite", help="replace an earlier output in --out (as a whole)")
+]
+
+
 def _fail(msg: str) -> None:
-    print(f"error: {msg}", file=sys.stderr)
+    print(f"error: {one_line(msg)}", file=sys.stderr)
     raise typer.Exit(2)
 
 
@@ -174,28 +179,34 @@ def simulate(
     ] = None,
     set_: SetOpt = None,
     plots: Annotated[bool, typer.Option(help="write figures")] = True,
+    overwrite: OverwriteOpt = False,
 ) -> None:
     """Simulate one configuration; write summary.json, timeseries.nc (fields.nc) and figures.
 
     A run's summary.json (or a study's cases/<id>.json) replays that run: same configuration,
     same model, unless --model or --set say otherwise.
     """
-    from chuteline.io import recorded_model, write_result
+    from chuteline.io import OutputDir, recorded_model, write_result_files
+    from chuteline.models import MODELS
     from chuteline.models import simulate as run_model
     from chuteline.prints import summary_table
     from chuteline.results import warn
 
-    if Path(source).is_dir() and (Path(source) / "summary.json").is_file():
-        source = str(Path(source) / "summary.json")  # a run folder replays its run
-    model = model or recorded_model(source) or "reduced"
     try:
+        source = check_source_name(source)
+        if Path(source).is_dir() and (Path(source) / "summary.json").is_file():
+            source = str(Path(source) / "summary.json")  # a run folder replays its run
+        model = model or recorded_model(source) or "reduced"
+        if model not in MODELS:
+            raise ChutelineError(f"--model: unknown model {model!r}; choose one of {', '.join(MODELS)}")
         cfg = load_config(source, set_ or [])
-        with err_console.status(f"{cfg.name}: {model} model"):
-            t0 = time.perf_counter()
-            result = run_model(cfg, model)
-            log.info("%s model: %.2f s", model, time.perf_counter() - t0)
-        with err_console.status(f"writing {out}/"):
-            write_result(result, out, plots=plots)
+        with OutputDir(out, overwrite=overwrite, what="simulate") as tmp:
+            with err_console.status(f"{cfg.name}: {model} model"):
+                t0 = time.perf_counter()
+                result = run_model(cfg, model)
+                log.info("%s model: %.2f s", model, time.perf_counter() - t0)
+            with err_console.status(f"writing {out}/"):
+                write_result_files(result, tmp, plots=plots)
     except ChutelineError as e:
         _fail(str(e))
     warn(result.summary.warnings)
@@ -211,14 +222,17 @@ def compare(
         list[str] | None,
         typer.Option("--label", help="a run's name in the table, once per run in order (default: the folder names)"),
     ] = None,
+    overwrite: OverwriteOpt = False,
 ) -> None:
     """Runs side by side (any models): compare.csv, compare.md and the tensions overlaid."""
     from chuteline.compare import compare_runs, write_comparison
+    from chuteline.io import check_target
     from chuteline.prints.compare import compare_table
 
     try:
+        check_target(out)
         comp = compare_runs(runs, labels=label)
-        write_comparison(comp, out)
+        write_comparison(comp, out, overwrite=overwrite)
     except ChutelineError as e:
         _fail(str(e))
     print_table(compare_table(comp))
@@ -228,12 +242,13 @@ def compare(
 @app.command()
 def demo(
     out: Annotated[Path, typer.Option("--out", help="output folder")] = Path("demo-out"),
+    overwrite: OverwriteOpt = False,
 ) -> None:
     """The main job: simulate the paper presets, write summaries, plots and a summary table."""
     from chuteline.demo import run_demo
 
     try:
-        run_demo(out, console)
+        run_demo(out, console, overwrite=overwrite)
     except ChutelineError as e:
         _fail(str(e))
 
@@ -245,6 +260,7 @@ def study(
     model: Annotated[str, typer.Option("--model", help="reduced or lumped")] = "reduced",
     base: Annotated[str, typer.Option("--base", help="preset or file the cases start from")] = "paper-tapes6",
     set_: SetOpt = None,
+    overwrite: OverwriteOpt = False,
 ) -> None:
     """Run one of the paper's studies; write table.csv/.parquet, findings.json, cases/ and figures."""
     from chuteline.io import OutputDir
@@ -257,8 +273,8 @@ def study(
     if model not in MODELS:
         _fail(f"--model: unknown model {model!r}; choose one of {', '.join(MODELS)}")
     try:
-        res = STUDIES[name](base=base, model=model, overrides=set_ or [], console=err_console)
-        with OutputDir(out) as tmp:
+        with OutputDir(out, overwrite=overwrite, what=f"study {name}") as tmp:
+            res = STUDIES[name](base=base, model=model, overrides=set_ or [], console=err_console)
             write_study(res, tmp)
     except ChutelineError as e:
         _fail(str(e))
@@ -304,6 +320,7 @@ app.command("calibrate", help="Fit unknown parameters to scalar targets or a ten
 def optimize(
     spec: Annotated[Path, typer.Argument(help="optimisation spec (YAML)")],
     out: Annotated[Path, typer.Option("--out", help="output folder")] = Path("optimize-out"),
+    overwrite: OverwriteOpt = False,
 ) -> None:
     """Tape layout (and strength): lowest straightening tension, full extraction, robust; verified."""
     from rich.table import Table
@@ -314,8 +331,8 @@ def optimize(
 
     try:
         sp = load_optimize_spec(spec)
-        res = run_optimize(sp, console=err_console)
-        with OutputDir(out) as tmp:
+        with OutputDir(out, overwrite=overwrite, what="optimize") as tmp:
+            res = run_optimize(sp, console=err_console)
             write_optimize(res, tmp)
     except ChutelineError as e:
         _fail(str(e))

@@ -185,13 +185,16 @@ def compare_runs(folders: Sequence[str | Path], labels: Sequence[str] | None = N
     return compare(results, labels if labels is not None else [Path(f).resolve().name for f in folders])
 
 
-def write_comparison(comp: Comparison, out_dir: str | Path) -> list[Path]:
-    """Write compare.csv, compare.md and compare_tension.png into ``out_dir``, atomically."""
+def write_comparison(comp: Comparison, out_dir: str | Path, overwrite: bool = False) -> list[Path]:
+    """Write compare.csv, compare.md and compare_tension.png into ``out_dir``, as a whole folder.
+
+    An earlier output in ``out_dir`` needs ``overwrite`` (:class:`~chuteline.io.OutputDir`).
+    """
     from chuteline.io import OutputDir
     from chuteline.plots.compare import plot_compare_tension
 
     names = ["compare.csv", "compare.md", "compare_tension.png"]
-    with OutputDir(out_dir) as tmp:
+    with OutputDir(out_dir, overwrite=overwrite, what="compare") as tmp:
         comp.table.to_csv(tmp / names[0], index_label="key")
         (tmp / names[1]).write_text(comp.to_markdown())
         plot_compare_tension(comp, tmp / names[2])

@@ -28,13 +28,15 @@ import yaml
 from pydantic import Field, ValidationError, model_validator
 
 from chuteline._base import Params
-from chuteline.errors import ConfigError
+from chuteline.errors import ConfigError, quote
 from chuteline.flight import Flight
 from chuteline.line_bundle import LineBundle
 from chuteline.pack import Pack
 from chuteline.payload import Payload
 from chuteline.pilot_chute import PilotChute
 from chuteline.tapes import Tapes
+
+T_END_LIMIT_S = 100.0  # the longest run, s (solver.t_end_s's upper bound)
 
 
 class Solver(Params):
@@ -43,7 +45,7 @@ class Solver(Params):
     t_end_s: float = Field(
         3.5,
         gt=0,
-        le=100,
+        le=T_END_LIMIT_S,
         description="end time, s. Chosen >= 3 x the no-tape extraction time (~1 s) so that a "
         "stagnation can be decided (MODEL.md section 4)",
     )
@@ -160,7 +162,7 @@ def _format_validation_error(err: ValidationError) -> str:
     if typ == "value_error":
         msg = msg.removeprefix("Value error, ")
     if e.get("input") is not None and typ != "value_error" and not isinstance(e["input"], dict):
-        msg = f"{msg} (got {e['input']!r})"
+        msg = f"{msg} (got {quote(e['input'])})"
     more = f" (and {len(err.errors()) - 1} more errors)" if len(err.errors()) > 1 else ""
     return f"{loc}: {msg}{more}"
 
@@ -191,10 +193,56 @@ def preset_text(name: str) -> str:
     return resources.files("chuteline.presets").joinpath(f"{name}.yaml").read_text()
 
 
+MAX_CONFIG_BYTES = 1_000_000  # a parameter file is a few kB; anything larger is not one
+MAX_YAML_DEPTH = 20  # sections nest 3 deep; a deeper file is refused before it is built
+
+
 class _Loader(yaml.SafeLoader):
-    """SafeLoader that also reads '1e7' and '2E-3' as floats (YAML 1.2 style), not strings."""
+    """SafeLoader for parameter files.
+
+    Reads '1e7' and '2E-3' as floats (YAML 1.2 style), not strings; refuses a duplicated key
+    in one mapping, an alias of a mapping or list (the "billion laughs" expansion), nesting
+    deeper than :data:`MAX_YAML_DEPTH`, and integers of more than 100 digits.
+    """
+
+    def compose_node(self, parent, index):  # noqa: ANN001 - PyYAML's signature
+        if self.check_event(yaml.AliasEvent):
+            event = self.peek_event()
+            anchor = event.anchor
+            if anchor in self.anchors and not isinstance(self.anchors[anchor], yaml.ScalarNode):
+                raise _Refused(f"an alias (*{anchor}) of a section or list is not allowed")
+        self._depth = getattr(self, "_depth", 0) + 1
+        try:
+            if self._depth > MAX_YAML_DEPTH:
+                raise _Refused(f"nested deeper than {MAX_YAML_DEPTH} levels")
+            return super().compose_node(parent, index)
+        finally:
+            self._depth -= 1
+
+    def construct_mapping(self, node, deep=False):  # noqa: ANN001 - PyYAML's signature
+        seen = set()
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=True)
+            try:
+                dup = key in seen
+            except TypeError:  # an unhashable key: let PyYAML say so
+                break
+            if dup:
+                raise _Refused(f"duplicate key {quote(key)} at line {key_node.start_mark.line + 1}")
+            seen.add(key)
+        return super().construct_mapping(node, deep=deep)
+
+    def construct_yaml_int(self, node):  # noqa: ANN001 - PyYAML's signature
+        if len(str(node.value)) > 100:
+            raise _Refused(f"an integer of {len(str(node.value))} digits at line {node.start_mark.line + 1}")
+        return super().construct_yaml_int(node)
 
 
+class _Refused(Exception):
+    """A YAML construct the loader refuses (message names it)."""
+
+
+_Loader.add_constructor("tag:yaml.org,2002:int", _Loader.construct_yaml_int)
 _Loader.add_implicit_resolver(
     "tag:yaml.org,2002:float",
     re.compile(
@@ -209,13 +257,48 @@ _Loader.add_implicit_resolver(
 )
 
 
-def _parse_yaml(text: str, where: str) -> Any:
+def parse_yaml(text: str, where: str) -> Any:
+    """Parse YAML text with :class:`_Loader`; any failure is a one-line :class:`ConfigError`."""
     try:
         return yaml.load(text, Loader=_Loader)  # noqa: S506 - a SafeLoader subclass
+    except _Refused as err:
+        raise ConfigError(f"{where}: {err}") from None
     except yaml.YAMLError as err:
         mark = getattr(err, "problem_mark", None)
         at = f" at line {mark.line + 1}" if mark is not None else ""
-        raise ConfigError(f"{where}: not valid YAML{at}") from None
+        problem = getattr(err, "problem", None)
+        why = f" ({problem})" if problem else ""
+        raise ConfigError(f"{where}: not valid YAML{at}{why}"[:300]) from None
+    except (RecursionError, ValueError, OverflowError, MemoryError) as err:
+        raise ConfigError(f"{where}: cannot be read as YAML ({type(err).__name__})") from None
+
+
+_parse_yaml = parse_yaml
+
+
+def read_text_file(path: Path, label: str | None = None, limit: int = MAX_CONFIG_BYTES) -> str:
+    """The UTF-8 text of a user's file, or a one-line :class:`ConfigError`.
+
+    Refused: a missing or unreadable file, a folder, more than ``limit`` bytes, bytes that are
+    not UTF-8 (a binary file, UTF-16, Latin-1), and NUL characters.
+    """
+    label = label or str(path)
+    try:
+        if not path.is_file():
+            raise ConfigError(f"{label}: no such file")
+        size = path.stat().st_size
+        if size > limit:
+            raise ConfigError(f"{label}: {size} bytes is too large for a parameter file (limit {limit})")
+        raw = path.read_bytes()
+    except OSError as err:
+        raise ConfigError(f"{label}: cannot be read ({err.strerror})") from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError:
+        raise ConfigError(f"{label}: not a UTF-8 text file (binary, UTF-16 or Latin-1?)") from None
+    if "\x00" in text:
+        raise ConfigError(f"{label}: not a text file (holds NUL bytes)")
+    return text.removeprefix("\ufeff")
 
 
 def load_raw(source: str | Path) -> dict[str, Any]:
@@ -223,31 +306,51 @@ def load_raw(source: str | Path) -> dict[str, Any]:
     return resolve_raw(source)[0]
 
 
-def _read_raw(source: str | Path) -> dict[str, Any]:
-    """The raw mapping of one preset name, YAML file, or a run's summary.json (no base applied)."""
+def check_source_name(source: str | Path) -> str:
+    """A preset name or file path as text; a name no file system holds is a one-line error."""
     s = str(source)
-    path = Path(s)
+    if not s.strip():
+        raise ConfigError("config: an empty name is neither a preset nor a file")
+    if len(s) > 4096 or "\x00" in s or any(len(part.encode()) > 255 for part in s.split("/")):
+        raise ConfigError(f"config {quote(s)}: neither a preset name nor a file path")
+    return s
+
+
+def _read_raw(source: str | Path) -> dict[str, Any]:
+    """The raw mapping of one preset name, YAML file, or a run's summary.json (no base applied).
+
+    An empty file, or one holding only comments, is an error (it would silently run the
+    built-in defaults).
+    """
+    s = check_source_name(source)
+    try:
+        return _load_raw(s, Path(s))
+    except OSError as err:  # a path through a file, a folder without permission, ...
+        raise ConfigError(f"{quote(s)}: cannot be read ({err.strerror or type(err).__name__})") from None
+
+
+def _load_raw(s: str, path: Path) -> dict[str, Any]:
     if path.suffix == ".json" or path.name == "summary.json":
-        if not path.is_file():
-            raise ConfigError(f"{s}: no such file")
         try:
-            data = json.loads(path.read_text())
-        except json.JSONDecodeError:
+            data = json.loads(read_text_file(path, s), parse_constant=_no_constant)
+        except (json.JSONDecodeError, RecursionError, ValueError):
             raise ConfigError(f"{s}: not valid JSON") from None
         if not isinstance(data, dict) or "config" not in data:
             raise ConfigError(f"{s}: a summary.json must hold a 'config' key")
         return data["config"]
     if path.suffix in (".yaml", ".yml") or path.exists():
-        if not path.is_file():
-            raise ConfigError(f"{s}: no such file")
-        data = _parse_yaml(path.read_text(), s)
+        data = parse_yaml(read_text_file(path, s), s)
     else:
-        data = _parse_yaml(preset_text(s), f"preset {s}")
+        data = parse_yaml(preset_text(s), f"preset {s}")
     if data is None:
-        data = {}
+        raise ConfigError(f"{s}: the file is empty (or holds only comments); give at least one section")
     if not isinstance(data, dict):
         raise ConfigError(f"{s}: the file must hold a mapping of sections (payload:, lines:, ...)")
     return data
+
+
+def _no_constant(name: str) -> Any:
+    raise ValueError(f"{name} is not a number")
 
 
 def section(root: dict[str, Any], keys: list[str] | tuple[str, ...], label: str, suffix: str = "") -> dict[str, Any]:
@@ -365,7 +468,7 @@ def resolve_raw(
     base that does not exist, a circular chain of bases, or a file without ``base`` that leaves
     out a physical parameter.
     """
-    kind = _kind(source)
+    kind = _kind(check_source_name(source))
     label = f"{kind} {source}"
     ident = str(Path(str(source)).resolve()) if kind != "preset" else f"preset:{source}"
     if ident in _chain:

@@ -9,7 +9,7 @@ from rich.table import Table
 
 from chuteline.config import load_config
 from chuteline.io import OutputDir, write_result_files
-from chuteline.models import MODELS
+from chuteline.models import MODELS, simulate
 from chuteline.prints.console import print_table
 from chuteline.results import SimulationResult
 
@@ -20,8 +20,12 @@ def _fmt(v: float | None, d: int) -> str:
     return "-" if v is None else f"{v:.{d}f}"
 
 
-def run_demo(out: str | Path, console: Console | None = None) -> list[SimulationResult]:
-    """Run each demo preset with each model; write ``out/<preset>-<model>/`` and ``out/summary.md``."""
+def run_demo(out: str | Path, console: Console | None = None, overwrite: bool = False) -> list[SimulationResult]:
+    """Run each demo preset with each model; write ``out/<preset>-<model>/`` and ``out/summary.md``.
+
+    ``out`` is written whole (:class:`~chuteline.io.OutputDir`); an earlier demo there needs
+    ``overwrite``.
+    """
     console = console or Console()
     results: list[SimulationResult] = []
     table = Table(title="chuteline demo")
@@ -38,12 +42,12 @@ def run_demo(out: str | Path, console: Console | None = None) -> list[Simulation
     for c in cols:
         table.add_column(c)
     lines = ["# chuteline demo", "", "| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
-    with OutputDir(out) as tmp:
+    with OutputDir(out, overwrite=overwrite, what="demo") as tmp:
         for preset in DEMO_PRESETS:
             cfg = load_config(preset)
-            for model, fn in MODELS.items():
+            for model in MODELS:
                 with console.status(f"{preset}: {model} model"):
-                    r = fn(cfg)
+                    r = simulate(cfg, model)
                 folder = tmp / f"{preset}-{model}"
                 folder.mkdir()
                 write_result_files(r, folder)

@@ -19,7 +19,7 @@ import pandas as pd
 import xarray as xr
 
 from chuteline.errors import ChutelineError
-from chuteline.io import OutputDir, read_netcdf
+from chuteline.io import OutputFiles, read_netcdf
 
 FORMATS = ("csv", "parquet")
 
@@ -108,7 +108,7 @@ def export_run(run_dir: str | Path, fmt: str = "csv", out: str | Path | None = N
     target = Path(out) if out is not None else src
     units: dict[str, dict[str, dict[str, str]]] = {}
     names = []
-    with OutputDir(target) as tmp:
+    with OutputFiles(target) as tmp:  # beside the run's own files: added, each replaced whole
         for stem, path in sources.items():
             try:
                 ds = read_netcdf(path)

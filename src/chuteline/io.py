@@ -1,11 +1,29 @@
-"""Writing results to disk atomically (summary.json, netCDF time series and fields, figures), and reading them back.
+"""Writing results to disk (whole output folders replaced atomically, locked; single files), and reading them back.
 
-Everything is written into a temporary folder beside the target, then moved into place file
-by file with ``os.replace``; a run that fails before that leaves the target as it was.
+Every command that writes a folder goes through :class:`OutputDir`:
+
+* the target is checked before any work (an empty name, the current folder, a symbolic link,
+  a file where the folder goes, a folder holding something other than chuteline output, an
+  earlier output without ``overwrite``: each a one-line :class:`~chuteline.errors.OutputError`);
+* a lock (``fcntl.flock`` on ``.<name>.lock`` beside the target) is held from the check to the
+  end, so a second writer to the same folder refuses at once instead of mixing two results;
+* temporaries left by a killed earlier writer (``.<name>.tmp-*``, ``.<name>.old-*``) are
+  removed (an ``.old-*`` is first restored when the target itself is missing);
+* everything is written into a fresh temporary folder beside the target, which then replaces
+  the target whole: rename the old folder aside, rename the new one in, delete the old one.
+  A run that fails leaves the target as it was; a reader sees the old folder or the new one,
+  never a mix (docs/RELIABILITY.md).
+
+A folder chuteline wrote holds a marker file :data:`MARKER`; ``overwrite`` replaces only such a
+folder (or an empty one), never a folder of other files. Sweep folders and a report's docs
+folder are worked in place (:class:`OutputFiles`: locked, files replaced one by one), because
+a sweep resumes from its shards and a report shares its folder with other documents.
 """
 
 from __future__ import annotations
 
+import contextlib
+import fcntl
 import json
 import logging
 import os
@@ -18,62 +36,282 @@ from pathlib import Path
 
 import xarray as xr
 
-from chuteline.errors import ChutelineError
+from chuteline._version import __version__
+from chuteline.errors import ChutelineError, OutputError
 from chuteline.results import SimulationResult, Summary
 
 log = logging.getLogger("chuteline.io")
 
+MARKER = ".chuteline-output"  # a folder chuteline wrote holds this file (JSON: what wrote it)
+
+
+def _why(err: OSError) -> str:
+    return err.strerror or type(err).__name__
+
+
+def check_target(target: str | Path, label: str = "--out", folder: bool = True) -> Path:
+    """A target path, checked before any work; a one-line :class:`OutputError` otherwise.
+
+    Refused: an empty name (or ``.``, the current folder), a symbolic link (dangling or not),
+    for a folder a file in its place, for a file a folder in its place.
+    """
+    text = str(target)
+    if not text.strip() or Path(text) in (Path("."), Path("/")) or Path(text).name in ("", ".", ".."):
+        raise OutputError(f"{label} {text!r}: give a {'folder' if folder else 'file'} name (not the current folder)")
+    path = Path(text)
+    try:
+        if path.is_symlink():
+            raise OutputError(f"{label} {text}: is a symbolic link; give a real path")
+        if folder and path.exists() and not path.is_dir():
+            raise OutputError(f"{label} {text}: exists and is not a folder")
+        if not folder and path.is_dir():
+            raise OutputError(f"{label} {text}: is a folder; give a file name")
+    except OSError as err:  # a name too long, a path through a file, ...
+        raise OutputError(f"{label} {text[:80]}: cannot write there ({_why(err)})") from None
+    return path
+
+
+def _holds_output(path: Path) -> bool:
+    try:
+        return any(path.iterdir())
+    except OSError:
+        return True
+
 
 @contextmanager
-def atomic_path(target: str | Path) -> Iterator[Path]:
+def folder_lock(target: Path, label: str = "--out") -> Iterator[None]:
+    """Hold an exclusive lock on ``target`` (``.<name>.lock`` beside it) for the block.
+
+    A second process asking for the same lock gets :class:`OutputError` at once. The lock file
+    is removed on exit; a lock file whose inode changed under us (removed by the previous
+    holder) is opened again, so two processes never hold locks on different inodes.
+    """
+    parent = target.absolute().parent
+    try:
+        parent.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise OutputError(f"{label} {target}: cannot write there ({_why(err)})") from None
+    lock = parent / f".{target.name}.lock"
+    for _ in range(10):
+        try:
+            fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o644)
+        except OSError as err:
+            raise OutputError(f"{label} {target}: cannot write there ({_why(err)})") from None
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            os.close(fd)
+            raise OutputError(
+                f"{label} {target}: another chuteline process is writing it (lock {lock.name} held); "
+                "wait for it or choose another folder"
+            ) from None
+        try:
+            same = os.fstat(fd).st_ino == os.stat(lock).st_ino
+        except FileNotFoundError:
+            same = False
+        if same:
+            break
+        os.close(fd)
+    else:  # pragma: no cover - a lock file replaced ten times in a row
+        raise OutputError(f"{label} {target}: its lock file keeps changing; is another process writing it?")
+    try:
+        yield
+    finally:
+        with contextlib.suppress(OSError):
+            lock.unlink()
+        os.close(fd)
+
+
+def clean_stale(target: Path) -> list[Path]:
+    """Remove what a killed writer of ``target`` left beside it; call with the lock held.
+
+    ``.<name>.tmp-*`` folders are half-written outputs; an ``.<name>.old-*`` folder is the
+    previous output set aside during a swap: restored if ``target`` is missing, else removed.
+    Returns the removed paths.
+    """
+    parent = target.absolute().parent
+    removed = []
+    olds = sorted(parent.glob(f".{target.name}.old-*"))
+    if olds and not target.exists():
+        os.rename(olds[-1], target)
+        olds = olds[:-1]
+    for p in [*parent.glob(f".{target.name}.tmp-*"), *olds]:
+        shutil.rmtree(p, ignore_errors=True) if p.is_dir() else p.unlink(missing_ok=True)
+        removed.append(p)
+    return removed
+
+
+def write_marker(folder: Path, what: str, **info: object) -> None:
+    """The marker file saying chuteline wrote ``folder`` (with what, and ``info``)."""
+    data = {"written_by": f"chuteline {what}", "chuteline_version": __version__, **info}
+    (folder / MARKER).write_text(json.dumps(data, default=repr))
+
+
+@contextmanager
+def atomic_path(target: str | Path, label: str = "--out", overwrite: bool = True) -> Iterator[Path]:
     """A temporary file beside ``target`` that replaces it (``os.replace``) when the block succeeds.
 
     The parent folder is made if missing; on an error the temporary file is removed and
-    ``target`` is left as it was.
+    ``target`` is left as it was. ``overwrite=False`` refuses an existing ``target``.
     """
-    target = Path(target)
+    target = check_target(target, label, folder=False)
+    if not overwrite and target.exists():
+        raise OutputError(f"{label} {target}: exists; give --overwrite to replace it")
     try:
-        target.resolve().parent.mkdir(parents=True, exist_ok=True)
-        fd, name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.resolve().parent)
+        target.absolute().parent.mkdir(parents=True, exist_ok=True)
+        fd, name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.absolute().parent)
         os.close(fd)
     except OSError as err:
-        raise ChutelineError(f"--out {target}: cannot write there ({err.strerror})") from None
+        raise OutputError(f"{label} {target}: cannot write there ({_why(err)})") from None
     tmp = Path(name)
     try:
         yield tmp
-        os.replace(tmp, target)
+        try:
+            os.replace(tmp, target)
+        except OSError as err:
+            raise OutputError(f"{label} {target}: cannot write there ({_why(err)})") from None
     finally:
         tmp.unlink(missing_ok=True)
 
 
 class OutputDir:
-    """Context manager giving a temporary folder whose files land in ``target`` on success."""
+    """An output folder written whole: checked and locked on entry, swapped in on success.
 
-    def __init__(self, target: str | Path):
-        self.target = Path(target)
+    Use around the whole command, work included, so that the target is checked before the
+    work starts and no second writer runs meanwhile::
+
+        with OutputDir(out, overwrite=overwrite, what="simulate") as tmp:
+            ... run, write files into tmp ...
+
+    Parameters
+    ----------
+    target
+        The output folder.
+    overwrite
+        Replace a folder that holds an earlier chuteline output; without it such a folder is
+        refused. A non-empty folder without the :data:`MARKER` is always refused.
+    label
+        The option named in errors.
+    what
+        The command, recorded in the marker file.
+    """
+
+    def __init__(self, target: str | Path, overwrite: bool = False, label: str = "--out", what: str = "output"):
+        self.target = check_target(target, label)
+        self.overwrite = overwrite
+        self.label = label
+        self.what = what
+        self._lock: contextlib.ExitStack | None = None
+
+    def _check_existing(self) -> None:
+        t = self.target
+        if not t.exists() or not _holds_output(t):
+            return
+        if not (t / MARKER).is_file():
+            raise OutputError(
+                f"{self.label} {t}: the folder holds files chuteline did not write; "
+                "choose a new or empty folder (it is never replaced)"
+            )
+        if not self.overwrite:
+            raise OutputError(f"{self.label} {t}: holds an earlier output; give --overwrite to replace it whole")
 
     def __enter__(self) -> Path:
-        parent = self.target.resolve().parent
-        if self.target.exists() and not self.target.is_dir():
-            raise ChutelineError(f"--out {self.target}: exists and is not a folder")
+        stack = contextlib.ExitStack()
+        stack.enter_context(folder_lock(self.target, self.label))
         try:
-            parent.mkdir(parents=True, exist_ok=True)
+            clean_stale(self.target)
+            self._check_existing()
+            parent = self.target.absolute().parent
             self.tmp = Path(tempfile.mkdtemp(prefix=f".{self.target.name}.tmp-", dir=parent))
         except OSError as err:
-            raise ChutelineError(f"--out {self.target}: cannot write there ({err.strerror})") from None
+            stack.close()
+            raise OutputError(f"{self.label} {self.target}: cannot write there ({_why(err)})") from None
+        except BaseException:
+            stack.close()
+            raise
+        self._lock = stack
         return self.tmp
 
     def __exit__(self, exc_type, exc, tb) -> None:
         try:
             if exc_type is None:
-                self.target.mkdir(parents=True, exist_ok=True)
-                for root, _dirs, files in os.walk(self.tmp):
-                    rel = Path(root).relative_to(self.tmp)
-                    (self.target / rel).mkdir(parents=True, exist_ok=True)
-                    for f in files:
-                        os.replace(Path(root) / f, self.target / rel / f)
+                self._swap_in()
         finally:
             shutil.rmtree(self.tmp, ignore_errors=True)
+            if self._lock is not None:
+                self._lock.close()
+
+    def _swap_in(self) -> None:
+        t = self.target
+        try:
+            write_marker(self.tmp, self.what)
+            os.chmod(self.tmp, 0o777 & ~_umask())  # mkdtemp made it 0700
+            if t.exists():
+                old = Path(tempfile.mkdtemp(prefix=f".{t.name}.old-", dir=t.absolute().parent))
+                os.rmdir(old)
+                os.rename(t, old)
+                try:
+                    os.rename(self.tmp, t)
+                except OSError:
+                    os.rename(old, t)  # put the earlier output back
+                    raise
+                shutil.rmtree(old, ignore_errors=True)
+            else:
+                os.rename(self.tmp, t)
+        except OSError as err:
+            raise OutputError(f"{self.label} {t}: cannot write there ({_why(err)})") from None
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+class OutputFiles:
+    """A folder worked in place (a sweep's, a report's docs/): locked, files replaced one by one.
+
+    The block writes into a temporary folder; on success each file is moved into ``target``
+    with ``os.replace`` (each file whole; files of the target not written are kept).
+    """
+
+    def __init__(self, target: str | Path, label: str = "--out", lock: bool = True):
+        self.target = check_target(target, label)
+        self.label = label
+        self.lock = lock
+
+    def __enter__(self) -> Path:
+        self._stack = contextlib.ExitStack()
+        if self.lock:
+            self._stack.enter_context(folder_lock(self.target, self.label))
+        try:
+            parent = self.target.absolute().parent
+            self.tmp = Path(tempfile.mkdtemp(prefix=f".{self.target.name}.tmp-", dir=parent))
+        except OSError as err:
+            self._stack.close()
+            raise OutputError(f"{self.label} {self.target}: cannot write there ({_why(err)})") from None
+        return self.tmp
+
+    def __exit__(self, exc_type, exc, tb) -> None:
+        try:
+            if exc_type is None:
+                try:
+                    merge_into(self.tmp, self.target)
+                except OSError as err:
+                    raise OutputError(f"{self.label} {self.target}: cannot write there ({_why(err)})") from None
+        finally:
+            shutil.rmtree(self.tmp, ignore_errors=True)
+            self._stack.close()
+
+
+def merge_into(src: Path, target: Path) -> None:
+    """Move every file under ``src`` to the same place under ``target`` (``os.replace`` each)."""
+    target.mkdir(parents=True, exist_ok=True)
+    for root, _dirs, files in os.walk(src):
+        rel = Path(root).relative_to(src)
+        (target / rel).mkdir(parents=True, exist_ok=True)
+        for f in files:
+            os.replace(Path(root) / f, target / rel / f)
 
 
 def write_result(
@@ -81,10 +319,15 @@ def write_result(
     out_dir: str | Path,
     plots: bool = True,
     extra: Callable[[Path], None] | None = None,
+    overwrite: bool = False,
 ) -> Path:
-    """Write summary.json, timeseries.nc, fields.nc (field models) and figures to ``out_dir``, atomically."""
+    """Write summary.json, timeseries.nc, fields.nc (field models) and figures to ``out_dir``, whole.
+
+    ``out_dir`` is replaced as a whole (:class:`OutputDir`); an earlier output there needs
+    ``overwrite``.
+    """
     t0 = time.perf_counter()
-    with OutputDir(out_dir) as tmp:
+    with OutputDir(out_dir, overwrite=overwrite, what="simulate") as tmp:
         write_result_files(result, tmp, plots=plots)
         if extra is not None:
             extra(tmp)

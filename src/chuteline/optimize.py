@@ -65,14 +65,14 @@ from typing import Any
 
 import numpy as np
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import Field, ValidationError, model_validator
 from scipy.optimize import differential_evolution
 
+from chuteline._base import SpecBase
 from chuteline.config import Config, apply_overrides, config_from_dict, load_raw
 from chuteline.errors import ChutelineError, ConfigError
 from chuteline.io import atomic_path
 from chuteline.models import MODELS, simulate
-from chuteline.models.reduced import simulate_reduced
 from chuteline.results import finite_json
 from chuteline.tapes import evenly_spaced_positions_m
 
@@ -84,8 +84,8 @@ N_T, N_S = 61, 33
 _MAX_BATCH = 262_144
 
 
-class _Spec(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+class _Spec(SpecBase):
+    """Spec sections: unknown keys are errors, numbers finite, no booleans for numbers."""
 
 
 class Robust(_Spec):
@@ -114,7 +114,22 @@ class Robust(_Spec):
             raise ValueError(f"unknown model {self.model!r}; choose one of {', '.join(MODELS)}")
         if self.criterion not in ("estimate", "ci_lower"):
             raise ValueError(f"criterion: unknown {self.criterion!r}; choose estimate or ci_lower")
+        if self.tolerances:  # checked here, before any search runs
+            self.tolerance_spec()
         return self
+
+    def tolerance_spec(self) -> Any:
+        """The tolerances as a random-mode sweep spec (paths and distributions validated)."""
+        from chuteline.sweep.spec import SweepSpec
+
+        try:
+            return SweepSpec(
+                base="-", mode="random", n_samples=self.n_samples, seed=self.seed, parameters=self.tolerances
+            )
+        except ValidationError as err:
+            e = err.errors()[0]
+            loc = ".".join(str(x) for x in e["loc"] if x not in ("values", "uniform", "normal", "truncnormal"))
+            raise ValueError(f"tolerances: {loc}: {e['msg'].removeprefix('Value error, ')}") from None
 
 
 class OptimizeSpec(_Spec):
@@ -261,16 +276,13 @@ def extraction_probability(cfg: Config, robust: Robust, model: str = "reduced") 
     The draws depend on ``robust.seed`` only (not on the design), so two designs see the same
     parameter samples and strength factors.
     """
-    from chuteline.sweep.spec import SweepSpec, build_cases, case_config
+    from chuteline.sweep.spec import build_cases, case_config
     from chuteline.sweep.stats import wilson_interval
 
     raw = cfg.to_dict()
     rng = np.random.default_rng(robust.seed)
     if robust.tolerances:
-        spec = SweepSpec(
-            base="-", mode="random", n_samples=robust.n_samples, seed=robust.seed, parameters=robust.tolerances
-        )
-        inputs = [c.inputs for c in build_cases(spec, raw)]
+        inputs = [c.inputs for c in build_cases(robust.tolerance_spec(), raw)]
     else:
         inputs = [{} for _ in range(robust.n_samples)]
     n_ok, loads = 0, []
@@ -344,7 +356,7 @@ class _Objective:
                 state = reduced_state(cfg, self.sur.t_max_s)  # one run: summary and state inputs
                 s = state.summary
             else:
-                s = simulate_reduced(cfg, record=False).summary
+                s = simulate(cfg, "reduced", record=False).summary
             self.n_eval += 1
             if not _full(s):
                 self.n_infeasible += 1
@@ -495,11 +507,27 @@ def _say(console: Any, msg: str) -> None:
         console.print(msg)
 
 
+def check_tolerances(robust: Robust, base: Config) -> None:
+    """Each tolerance applies to ``base`` (list indices in range, values valid): one draw tried."""
+    if not robust.tolerances:
+        return
+    from chuteline.sweep.spec import build_cases, case_config
+
+    raw = base.to_dict()
+    spec = robust.tolerance_spec().model_copy(update={"n_samples": 1})
+    for c in build_cases(spec, raw):
+        try:
+            case_config(raw, raw, c.inputs)
+        except ConfigError as err:
+            raise ConfigError(f"optimize spec: robust.tolerances: {err}") from None
+
+
 def optimize(spec: OptimizeSpec, console: Any = None) -> dict[str, Any]:
     """Run the design search; returns the result mapping (also written by the CLI)."""
     t0 = time.perf_counter()
     base_raw = apply_overrides(load_raw(spec.base), spec.overrides)
     base = config_from_dict(base_raw)
+    check_tolerances(spec.robust, base)  # before the search: a bad tolerance fails in seconds
     n, d = spec.n_tapes, spec.min_spacing_m
     sur = _load_surrogate(spec) if spec.search_model == "surrogate" else None
     lo, hi, s_lo, s_hi, f_base = _bounds(spec, base, sur)

@@ -15,7 +15,7 @@ from typing import Any
 from rich.console import Console
 
 from chuteline.config import load_config
-from chuteline.io import OutputDir
+from chuteline.io import OutputFiles
 from chuteline.models import MODELS, simulate
 from chuteline.studies import STUDIES, StudyResult
 from chuteline.studies.paper import paper_tables
@@ -84,7 +84,7 @@ def build_report(out: str | Path, console: Console | None = None, models: list[s
     models = models or [m for m in ("reduced", "lumped") if m in MODELS]
     P = paper_tables()
     studies: dict[tuple[str, str], StudyResult] = {}
-    with OutputDir(out) as tmp:
+    with OutputFiles(out) as tmp:
         figdir = tmp / "figures"
         figdir.mkdir()
         d = _Doc()

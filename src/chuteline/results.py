@@ -91,9 +91,22 @@ class Summary:
     warnings: tuple[str, ...] = ()
     extra: dict[str, Any] = field(default_factory=dict)
 
+    @property
+    def outcome(self) -> str:
+        """'extracted' (the line stretched), 'stagnated' (a tape holds it) or 'undecided'.
+
+        A run that ends before line stretch with no tape holding the line has decided
+        neither: its extraction is slow or stalled, and a longer ``solver.t_end_s`` decides it.
+        """
+        if self.stagnated:
+            return "stagnated"
+        if self.extraction_time_s is not None:
+            return "extracted"
+        return "undecided"
+
     def to_dict(self, config: Config) -> dict[str, Any]:
         """JSON-able summary, with the resolved config so the run can be repeated from it."""
-        out: dict[str, Any] = {}
+        out: dict[str, Any] = {"outcome": self.outcome}
         for f in dataclasses.fields(self):
             if f.name in ("tapes", "extra"):
                 continue
@@ -129,7 +142,7 @@ class Summary:
                 kwargs[f.name] = tuple(v) if isinstance(v, list) else v
             elif f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING:
                 raise ChutelineError(f"summary.json: missing key {f.name!r}")
-        skip = names | {"config", "provenance", "chuteline_version"}
+        skip = names | {"config", "provenance", "chuteline_version", "outcome"}  # outcome is derived
         kwargs["extra"] = {k: v for k, v in d.items() if k not in skip}
         return cls(**kwargs)
 
@@ -191,6 +204,78 @@ def strength_checks(config: Config, max_tension_N: float) -> tuple[float, float,
     return t_line, strain, margin, warns
 
 
+def snatch_peak_reached(summary: Summary, t_end_s: float) -> bool:
+    """Whether a run that stretched the line also reached its snatch peak before ``t_end_s``.
+
+    The peak counts as reached when it lies after line stretch and the run goes on past it
+    for at least a quarter of its rise time (stretch to peak): a maximum that sits at the
+    stretch itself or at the end of the run is where the run stopped, not the peak. Runs
+    that did not stretch the line have no snatch peak to reach (True).
+    """
+    t_st, t_pk = summary.extraction_time_s, summary.snatch_time_s
+    if t_st is None or summary.stagnated:
+        return True
+    if t_pk is None or summary.snatch_load_N is None:
+        return False
+    rise = t_pk - t_st
+    return rise > 0 and t_end_s - t_pk >= 0.25 * rise
+
+
+VALIDITY_TOLERANCE_N = 1.0  # a tension below -max(1 N, 0.1 % of the largest) is outside the model
+
+
+def validity_warnings(summary: Summary) -> list[str]:
+    """Warnings for a run that left the model's validity, and for an undecided run.
+
+    A line carries no compression, so a negative reported tension (peak inflation tension,
+    snatch loads; beyond the tolerance :data:`VALIDITY_TOLERANCE_N` or 0.1 % of the largest
+    tension) and a negative relative velocity at line stretch (the bodies closing, not
+    separating) are outside what the models describe; the result is flagged, not reported
+    as a plain result. The time series are not scanned: the reduced model's pilot-end
+    tension is the spring force less the force accelerating the extracted line, which dips
+    below zero in the recoil after the snatch of ordinary runs.
+    """
+    out: list[str] = []
+    if summary.outcome == "undecided":
+        out.append(
+            "undecided: the run ended before line stretch with no tape holding the line; "
+            "neither extraction nor stagnation is decided (raise solver.t_end_s)"
+        )
+    tol = max(VALIDITY_TOLERANCE_N, 1e-3 * abs(summary.max_tension_N or 0.0))
+    scalars = {
+        "peak_inflation_tension_N": summary.peak_inflation_tension_N,
+        "snatch_load_N": summary.snatch_load_N,
+        "snatch_load_pilot_end_N": summary.snatch_load_pilot_end_N,
+        "snatch_load_payload_end_N": summary.snatch_load_payload_end_N,
+    }
+    for name, v in scalars.items():
+        if v is not None and math.isfinite(v) and v < -tol:
+            out.append(
+                f"outside the model's validity: {name} = {v:.4g} N is a compression (a line carries "
+                "none); this configuration is not described by the model"
+            )
+    dv = summary.straightening_dv_m_s
+    if dv is not None and math.isfinite(dv) and dv < 0:
+        out.append(
+            f"outside the model's validity: straightening_dv_m_s = {dv:.4g} m/s < 0 at line stretch "
+            "(the bodies close instead of separating)"
+        )
+    for name in ("max_tension_N", "peak_inflation_tension_N", "peak_inflation_time_s"):
+        v = getattr(summary, name)
+        if isinstance(v, float) and not math.isfinite(v):
+            out.append(f"outside the model's validity: {name} is not a finite number")
+    return out
+
+
+def review(result: SimulationResult) -> SimulationResult:
+    """The result with :func:`validity_warnings` added to its summary's warnings (once each)."""
+    new = [w for w in validity_warnings(result.summary) if w not in result.summary.warnings]
+    if not new:
+        return result
+    summary = dataclasses.replace(result.summary, warnings=(*result.summary.warnings, *new))
+    return dataclasses.replace(result, summary=summary)
+
+
 def warn(messages: tuple[str, ...] | list[str]) -> None:
     """Print run warnings on stderr, one line each."""
     for m in messages:
@@ -240,11 +325,14 @@ class SimulationResult:
             d["provenance"] = finite_json(provenance)
         return json.dumps(d, indent=2, allow_nan=False)
 
-    def save(self, out_dir: str | Path, plots: bool = True) -> Path:
-        """Write the run folder (summary.json, timeseries.nc, fields.nc, figures), as ``chuteline simulate`` does."""
+    def save(self, out_dir: str | Path, plots: bool = True, overwrite: bool = False) -> Path:
+        """Write the run folder (summary.json, timeseries.nc, fields.nc, figures), as ``chuteline simulate`` does.
+
+        The folder is written whole; one holding an earlier output needs ``overwrite``.
+        """
         from chuteline.io import write_result
 
-        return write_result(self, out_dir, plots=plots)
+        return write_result(self, out_dir, plots=plots, overwrite=overwrite)
 
     def plot(self, kind: str = "tension"):
         """A matplotlib Figure of the result (nothing written; pyplot and the backend untouched).

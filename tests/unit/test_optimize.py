@@ -219,6 +219,7 @@ def test_cli_writes_the_table(tmp_path):
         "best.yaml",
         "search_history.png",
         "layout.png",
+        ".chuteline-output",
     }
     for f in ("search_history.png", "layout.png"):
         assert (out / f).stat().st_size > 10_000

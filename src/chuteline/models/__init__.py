@@ -6,12 +6,13 @@
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable
 
-from chuteline.config import Config
-from chuteline.errors import ConfigError
+from chuteline.config import T_END_LIMIT_S, Config
+from chuteline.errors import ConfigError, SimulationError
 from chuteline.models.reduced import simulate_reduced
-from chuteline.results import SimulationResult
+from chuteline.results import SimulationResult, review, snatch_peak_reached
 
 MODELS: dict[str, Callable[..., SimulationResult]] = {
     "reduced": simulate_reduced,
@@ -25,17 +26,89 @@ except ImportError:  # pragma: no cover - during development only
     pass
 
 
+def _run(fn: Callable[..., SimulationResult], config: Config, record: bool) -> SimulationResult:
+    """One model run; arithmetic that fails on the inputs is a one-line :class:`SimulationError`."""
+    from chuteline.resources import check_run
+
+    try:
+        check_run(config, model_name(fn), record=record)
+        return fn(config, record=record)
+    except (OverflowError, FloatingPointError, ZeroDivisionError, ValueError) as err:
+        msg = str(err).splitlines()[0] if str(err) else type(err).__name__
+        raise SimulationError(
+            f"the model cannot run this configuration: {msg[:200]} ({type(err).__name__}; a parameter is "
+            "outside the range the model computes)"
+        ) from None
+
+
+def model_name(fn: Callable[..., SimulationResult]) -> str:
+    """The key of ``fn`` in :data:`MODELS` ('' if it is not registered)."""
+    return next((k for k, v in MODELS.items() if v is fn), "")
+
+
+MAX_EXTENSIONS = 4  # a run that still ends before its snatch peak after this many is refused
+PEAK_SEARCH_S = 2.0  # a snatch peak comes within this time of line stretch (the paper presets: 0.1 s)
+
+
 def simulate(config: Config, model: str = "reduced", *, record: bool = True) -> SimulationResult:
     """Run ``model`` (a key of :data:`MODELS`) on ``config``.
 
     ``record=False`` asks for the summary only: the reduced model then skips its time series
     (several times faster); the lumped model needs its series for the summary and keeps them.
+
+    A run that stretches the line but ends before the snatch peak
+    (:func:`~chuteline.results.snatch_peak_reached`) would report the load at its last
+    instant as the snatch; it is rerun with ``solver.t_end_s`` extended (at least doubled
+    past line stretch, up to the field's limit) and says so in its warnings; the result's
+    config holds the extended end time. If the peak is still not reached, the run raises
+    :class:`~chuteline.errors.SimulationError` instead of reporting the tension at its end as
+    the snatch load; a run with no peak at all in :data:`PEAK_SEARCH_S` after line stretch
+    (the line never loads again) says so in its warnings. Every result goes through
+    :func:`~chuteline.results.review` (undecided runs and runs outside the model's validity
+    flagged in the warnings).
     """
     try:
         fn = MODELS[model]
     except KeyError:
         raise ConfigError(f"--model: unknown model {model!r}; choose one of {', '.join(MODELS)}") from None
-    return fn(config, record=record)
+    t_asked = config.solver.t_end_s
+    result = _run(fn, config, record)
+    for _ in range(MAX_EXTENSIONS):
+        t_end = result.config.solver.t_end_s
+        t_st = result.summary.extraction_time_s
+        if snatch_peak_reached(result.summary, t_end) or t_end >= T_END_LIMIT_S:
+            break
+        if t_st is not None and t_end - t_st >= PEAK_SEARCH_S:
+            break  # long enough after stretch: a longer run would not find a peak either
+        t_st = t_end if t_st is None else t_st
+        t_new = min(T_END_LIMIT_S, max(2.0 * t_end, t_st + 2.0 * (t_end - t_st) + 0.2))
+        config = config.model_copy(update={"solver": config.solver.model_copy(update={"t_end_s": t_new})})
+        result = _run(fn, config, record)
+    t_end = result.config.solver.t_end_s
+    notes = []
+    if not snatch_peak_reached(result.summary, t_end):
+        s = result.summary
+        if t_end - (s.extraction_time_s or 0.0) < PEAK_SEARCH_S:
+            raise SimulationError(
+                f"solver.t_end_s: the run ends at {t_end:g} s before its snatch peak (line stretch at "
+                f"{s.extraction_time_s:.4g} s); give a longer solver.t_end_s"
+            )
+        notes.append(
+            f"no snatch peak in the {t_end - s.extraction_time_s:.3g} s after line stretch at "
+            f"{s.extraction_time_s:.4g} s (the line did not load again): snatch_load_N is the tension "
+            "at line stretch, not a peak"
+        )
+    if t_end != t_asked:
+        notes.insert(
+            0,
+            f"solver.t_end_s = {t_asked:g} s ended too soon after line stretch to find the snatch peak; "
+            f"the run was extended to {t_end:g} s (the config in this summary)",
+        )
+    if notes:
+        result = dataclasses.replace(
+            result, summary=dataclasses.replace(result.summary, warnings=(*notes, *result.summary.warnings))
+        )
+    return review(result)
 
 
 __all__ = ["MODELS", "simulate", "simulate_reduced"]

@@ -20,13 +20,53 @@ from typing import Annotated, Any
 
 import typer
 
-from chuteline.errors import ChutelineError
+from chuteline.errors import ChutelineError, one_line
 from chuteline.prints.console import say
 
 
 def _fail(msg: str) -> None:
-    print(f"error: {msg}", file=sys.stderr)
+    print(f"error: {one_line(msg)}", file=sys.stderr)
     raise typer.Exit(2)
+
+
+def _check_training_options(**opts: Any) -> None:
+    """Every training option in range, before any data is generated (one-line errors)."""
+    import math
+    import os
+
+    def bad(name: str, value: Any, allowed: str) -> None:
+        raise ChutelineError(f"--{name.replace('_', '-')} = {value}: allowed {allowed}")
+
+    for name in ("steps", "batch_size", "n_configs", "checkpoint_every", "points_per_config"):
+        v = opts.get(name)
+        if v is not None and not 1 <= v <= 10_000_000:
+            bad(name, v, "1 to 10000000")
+    lr = opts.get("lr")
+    if lr is not None and not (math.isfinite(lr) and 0 < lr <= 1):
+        bad("lr", lr, "0 < lr <= 1")
+    w = opts.get("physics_weight")
+    if w is not None and not (math.isfinite(w) and 0 <= w <= 1e6):
+        bad("physics_weight", w, "0 to 1e6")
+    n = opts.get("n_nodes")
+    if n is not None and not 10 <= n <= 5000:
+        bad("n_nodes", n, "10 to 5000")
+    tm = opts.get("t_max_s")
+    if tm is not None and not (math.isfinite(tm) and 0 < tm <= 100):
+        bad("t_max_s", tm, "0 < s <= 100")
+    th = opts.get("threads")
+    n_cpu = os.cpu_count() or 1
+    if th is not None and not 1 <= th <= 4 * n_cpu:
+        bad("threads", th, f"1 to {4 * n_cpu} (4 x the CPU count)")
+    if opts.get("seed") is not None and opts["seed"] < 0:
+        bad("seed", opts["seed"], ">= 0")
+
+
+def _finite_points(name: str, values: list[float]) -> None:
+    import math
+
+    for v in values:
+        if not math.isfinite(v):
+            raise ChutelineError(f"--{name} {v}: must be a finite number")
 
 
 def _need_torch() -> None:
@@ -92,10 +132,19 @@ def train_cmd(
     _need_torch()
     import dataclasses
 
+    from chuteline.io import check_target, folder_lock
     from chuteline.surrogate.loss import LossSpec
     from chuteline.surrogate.training import PRESET_TRAINING, default_data, design_data, train
 
     try:
+        _check_training_options(
+            steps=steps, batch_size=batch_size, lr=lr, n_configs=n_configs, threads=threads,
+            checkpoint_every=checkpoint_every, physics_weight=physics_weight, seed=seed,
+            n_nodes=n_nodes, t_max_s=t_max_s, points_per_config=points_per_config,
+        )  # fmt: skip
+        if physics not in ("none", "momentum", "monotone"):
+            raise ChutelineError(f"--physics {physics!r}: choose one of none, momentum, monotone")
+        out = check_target(out)
         if arch not in PRESET_TRAINING:
             raise ChutelineError(f"--arch {arch!r}: choose one of {', '.join(PRESET_TRAINING)}")
         tspec = PRESET_TRAINING[arch]
@@ -113,16 +162,17 @@ def train_cmd(
                 data = dataclasses.replace(data, **{k: v})
         if base is not None or vary:
             data = design_data(data, base, vary or [], arch)
-        res = train(
-            arch,
-            out,
-            data=data,
-            features=features,
-            train_spec=tspec,
-            loss=LossSpec(physics=physics, w_physics=physics_weight),
-            resume=resume,
-            progress=progress,
-        )
+        with folder_lock(out):
+            res = train(
+                arch,
+                out,
+                data=data,
+                features=features,
+                train_spec=tspec,
+                loss=LossSpec(physics=physics, w_physics=physics_weight),
+                resume=resume,
+                progress=progress,
+            )
     except ChutelineError as e:
         _fail(str(e))
     v = res["val"]
@@ -155,11 +205,14 @@ def query_cmd(
     try:
         if len(t) != len(s) and len(t) != 1 and len(s) != 1:
             raise ChutelineError(f"--t and --s: {len(t)} times for {len(s)} positions (give as many, or one)")
+        _finite_points("t", t)
+        _finite_points("s", s)
         cfg = load_config(config, set_ or [])
         sur = Surrogate.load(model_dir)
         p = _warnings_to_stderr(
             lambda: sur.predict(cfg, t, s, correction=correction, allow_extrapolation=allow_extrapolation)
         )
+        _finite_answer(p)
     except ChutelineError as e:
         _fail(str(e))
     keys = ("alpha", "tension_N", "v_y_m_s")
@@ -169,6 +222,19 @@ def query_cmd(
     else:
         out = {k: [float(x) for x in p[k].ravel()] for k in keys}
     print(json.dumps(out))
+
+
+def _finite_answer(p: Any) -> None:
+    """The surrogate's answer must be finite numbers (never print NaN or invalid JSON)."""
+    import numpy as np
+
+    for k in ("alpha", "tension_N", "v_y_m_s"):
+        v = p[k] if isinstance(p, dict) else p[k].values
+        if not np.all(np.isfinite(np.asarray(v, dtype=float))):
+            raise ChutelineError(f"the surrogate answered a non-finite {k}: refusing to report it (damaged model?)")
+
+
+BYTES_PER_FIELD_POINT = 400  # inputs, features, network activations in chunks, 3 outputs
 
 
 def field_cmd(
@@ -192,10 +258,12 @@ def field_cmd(
     import numpy as np
 
     from chuteline.config import load_config
-    from chuteline.io import atomic_path, write_netcdf
+    from chuteline.io import atomic_path, check_target, write_netcdf
+    from chuteline.resources import check_memory
     from chuteline.surrogate.query import Surrogate
 
     try:
+        check_target(out, folder=False)
         if out.suffix != ".nc":
             raise ChutelineError(f"--out {out}: give a .nc file name")
         if not 0.01 <= dt_ms <= 100.0:
@@ -206,9 +274,16 @@ def field_cmd(
         sur = Surrogate.load(model_dir)
         t = np.arange(0.0, sur.t_max_s + 1e-9, dt_ms * 1e-3)
         s = None if n_s is None else np.linspace(0.0, 1.0, n_s)
+        n_pts = len(t) * (n_s or int(sur.meta.get("data", {}).get("n_nodes", 0) or 200))
+        check_memory(
+            f"the field grid ({len(t)} times x {n_s or 'the training'} points)",
+            n_pts * BYTES_PER_FIELD_POINT,
+            " (a larger --dt-ms or a smaller --n-s)",
+        )
         ds = _warnings_to_stderr(
             lambda: sur.field(cfg, t, s, correction=correction, allow_extrapolation=allow_extrapolation)
         )
+        _finite_answer(ds)
         with atomic_path(out) as tmp:
             write_netcdf(ds, tmp, config=cfg.to_dict())
     except ChutelineError as e:
@@ -241,6 +316,7 @@ def evaluate_cmd(
 ) -> None:
     """Evaluate on the held-out data: Table 4 metrics, RMS field errors, a tension figure."""
     _need_torch()
+    from chuteline.io import check_target, folder_lock
     from chuteline.surrogate.evaluate import METRICS, evaluate
     from chuteline.surrogate.query import pretrained_dir, resolve_model_dir
 
@@ -248,7 +324,9 @@ def evaluate_cmd(
         d = resolve_model_dir(model_dir)
         if out is None and (not _writable(d) or d.resolve().parent == pretrained_dir("x").resolve().parent):
             out = Path("evaluation-" + d.name)  # never write into the installed package
-        res = evaluate(d, out, figure=figure, max_configs=max_configs)
+        target = check_target(out if out is not None else d)
+        with folder_lock(target):
+            res = evaluate(d, out, figure=figure, max_configs=max_configs)
     except ChutelineError as e:
         _fail(str(e))
     say(f"held-out configurations evaluated: {res['n_held_out_evaluated']} of {res['n_held_out']}")

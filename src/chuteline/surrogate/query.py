@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 import warnings
 from importlib import resources
 from pathlib import Path
@@ -65,6 +66,8 @@ def resolve_model_dir(model: str | Path) -> Path:
     p = Path(model)
     if p.is_dir():
         return p
+    if not re.fullmatch(r"[A-Za-z0-9][A-Za-z0-9_.-]{0,63}", str(model)) or ".." in str(model):
+        raise ChutelineError(f"{str(model)[:80]!r}: no such model directory (and not a shipped model's name)")
     q = pretrained_dir(str(model))
     if (q / "model.json").is_file():
         return q
@@ -107,7 +110,10 @@ class Surrogate:
 
         d = resolve_model_dir(model_dir)
         net, meta = load(d)
-        return cls(net, meta, d)
+        try:
+            return cls(net, meta, d)
+        except (KeyError, TypeError, ValueError, AttributeError) as err:
+            raise ChutelineError(f"{d}/model.json: malformed ({type(err).__name__}: {str(err)[:100]})") from None
 
     @classmethod
     def pretrained(cls, name: str = "cpu") -> Surrogate:
@@ -292,6 +298,8 @@ class Surrogate:
         :class:`~chuteline.surrogate.correction.CorrectionReport` or None).
         """
         tt, ss = np.broadcast_arrays(np.asarray(t, dtype=float), np.asarray(s, dtype=float))
+        if not np.all(np.isfinite(ss)):
+            raise ChutelineError("s: every position must be a finite number in [0, 1] (0 payload, 1 pilot chute)")
         if ss.size and (ss.min() < 0.0 or ss.max() > 1.0):
             raise ChutelineError(f"s = {ss.min():g} .. {ss.max():g} is outside [0, 1] (0 payload, 1 pilot chute)")
         if not np.all(np.isfinite(tt)):

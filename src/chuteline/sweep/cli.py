@@ -15,14 +15,14 @@ import typer
 from rich.markup import escape
 from rich.table import Table
 
-from chuteline.errors import ChutelineError
+from chuteline.errors import ChutelineError, one_line
 from chuteline.prints.console import err as err_console
 from chuteline.prints.console import out as console
 from chuteline.prints.console import print_table, progress_console
 
 
 def _fail(msg: str) -> None:
-    print(f"error: {msg}", file=sys.stderr)
+    print(f"error: {one_line(msg)}", file=sys.stderr)
     raise typer.Exit(2)
 
 
@@ -85,6 +85,12 @@ def sweep_cmd(
         list[str] | None,
         typer.Option("--set", help="override a base parameter: dotted.path=value (YAML value); repeatable"),
     ] = None,
+    overwrite: Annotated[
+        bool, typer.Option("--overwrite", help="discard the folder's earlier sweep (another spec) and start afresh")
+    ] = False,
+    case_timeout: Annotated[
+        float, typer.Option("--case-timeout", help="per-case time limit, s: a slower case is recorded as an error")
+    ] = 600.0,
 ) -> None:
     """Grid or Monte Carlo sweep on Dask: results.parquet, percentiles, histograms (resumable)."""
     from chuteline.sweep.runner import run_sweep
@@ -99,6 +105,8 @@ def sweep_cmd(
             retry_failed=retry_failed,
             sets=set_ or [],
             console=progress_console,
+            overwrite=overwrite,
+            case_timeout_s=case_timeout,
         )
     except ChutelineError as e:
         _fail(str(e))
@@ -106,7 +114,7 @@ def sweep_cmd(
     console.print(
         f"{o.n_cases} cases: {o.n_ok} ok, {o.n_error} error, {o.n_lost} lost; "
         f"{o.n_reused} reused from earlier runs, {o.n_run} run"
-        + (f" on {o.n_workers} workers, batch {o.batch_size}" if o.n_run else "")
+        + (f" on {o.n_workers_ran} of {o.n_workers} workers, batch {o.batch_size}" if o.n_run else "")
         + f", {o.wall_s:.1f} s"
     )
     if st.get("n_ok"):
@@ -137,6 +145,7 @@ def sweep_cmd(
 def calibrate_cmd(
     spec: Annotated[Path, typer.Argument(help="calibration spec (YAML)")],
     out: Annotated[Path, typer.Option("--out", help="output folder")] = Path("calibration-out"),
+    overwrite: Annotated[bool, typer.Option("--overwrite", help="replace an earlier output in --out (whole)")] = False,
 ) -> None:
     """Fit unknown parameters to scalar targets and/or a tension trace; write the calibrated config."""
     from chuteline.calibration import calibrate, calibrated_yaml, load_calibration_spec, plot_trace_fit
@@ -144,10 +153,10 @@ def calibrate_cmd(
 
     try:
         s = load_calibration_spec(spec)
-        r = calibrate(s, spec.resolve().parent, log=lambda m: progress_console.print(escape(m), highlight=False))
         import json
 
-        with OutputDir(out) as tmp:
+        with OutputDir(out, overwrite=overwrite, what="calibrate") as tmp:
+            r = calibrate(s, spec.resolve().parent, log=lambda m: progress_console.print(escape(m), highlight=False))
             (tmp / "calibrated.yaml").write_text(calibrated_yaml(r, str(spec)))
             (tmp / "calibration.json").write_text(json.dumps(r.to_dict(), indent=2))
             plot_trace_fit(r, tmp / "trace_fit.png")

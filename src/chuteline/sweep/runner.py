@@ -42,11 +42,14 @@ import numpy as np
 import pandas as pd
 
 from chuteline._version import __version__
-from chuteline.errors import ChutelineError, ConfigError
-from chuteline.io import OutputDir
+from chuteline.errors import ChutelineError, ConfigError, quote
+from chuteline.io import OutputFiles, check_target, clean_stale, folder_lock, write_marker
+from chuteline.resources import check_workers
 from chuteline.sweep.spec import Case, SweepSpec, Values, base_mapping, build_cases, case_config, load_spec, spec_text
 
 SHARD_VERSION = 1
+SCHEDULER_TIMEOUT_S = 20  # connecting to --scheduler, and waiting for its first worker
+WORKERS_LOST_TIMEOUT_S = 60  # no worker left for this long: the pending cases are recorded lost
 STATUS_OK, STATUS_ERROR, STATUS_LOST = "ok", "error", "lost"
 
 
@@ -207,6 +210,7 @@ class SweepOutcome:
     batch_size: int
     wall_s: float
     run_s: float = 0.0
+    n_workers_ran: int = 0  # distinct workers that finished a case in this run
     stats: dict[str, Any] = field(default_factory=dict)
     errors: list[str] = field(default_factory=list)
 
@@ -226,18 +230,49 @@ def auto_batch_size(n_pending: int, n_workers: int) -> int:
     return int(min(100, max(1, math.ceil(n_pending / (16 * max(1, n_workers))))))
 
 
+def _probe_scheduler(address: str, timeout_s: float) -> None:
+    """A tcp:// scheduler must accept a connection and speak first (Dask's handshake) within ``timeout_s``.
+
+    A port where nothing listens, or a server that accepts and stays silent (not Dask), is a
+    one-line :class:`ChutelineError` after at most ``timeout_s`` instead of a hang.
+    """
+    if not address.startswith("tcp://"):
+        return
+    host, _, port = address[len("tcp://") :].rpartition(":")
+    try:
+        with socket.create_connection((host.strip("[]"), int(port)), timeout=timeout_s) as sock:
+            sock.settimeout(timeout_s)
+            first = sock.recv(1)
+    except (OSError, ValueError) as err:
+        raise ChutelineError(
+            f"--scheduler {address}: cannot connect: no Dask scheduler answered within {timeout_s:g} s "
+            f"({type(err).__name__})"
+        ) from None
+    if not first:
+        raise ChutelineError(f"--scheduler {address}: the server closed the connection (not a Dask scheduler)")
+
+
 def _connect(scheduler: str | None, n_workers: int | None, processes: bool) -> tuple[Any, Any, int]:
     try:
         from distributed import Client, LocalCluster
     except ImportError:  # pragma: no cover - dask is in the sweep extra
         raise ChutelineError("sweeps need dask[distributed]: pip install 'chuteline[sweep]'") from None
     if scheduler:
+        _probe_scheduler(scheduler, SCHEDULER_TIMEOUT_S)
         try:
-            import dask
-
-            client = Client(scheduler, timeout=dask.config.get("distributed.comm.timeouts.connect"))
-        except (OSError, TimeoutError) as err:
-            raise ChutelineError(f"--scheduler {scheduler}: cannot connect ({type(err).__name__})") from None
+            client = Client(scheduler, timeout=f"{SCHEDULER_TIMEOUT_S}s")
+        except Exception as err:  # noqa: BLE001 - OSError, TimeoutError, a handshake with a non-Dask server
+            raise ChutelineError(
+                f"--scheduler {scheduler}: cannot connect: no Dask scheduler answered within {SCHEDULER_TIMEOUT_S} s "
+                f"({type(err).__name__})"
+            ) from None
+        try:
+            client.wait_for_workers(1, timeout=SCHEDULER_TIMEOUT_S)
+        except Exception:  # noqa: BLE001 - TimeoutError (its type moved between versions)
+            client.close()
+            raise ChutelineError(
+                f"--scheduler {scheduler}: the scheduler has no workers (waited {SCHEDULER_TIMEOUT_S} s)"
+            ) from None
         n = len(client.scheduler_info().get("workers", {}))
         return client, None, max(1, n)
     n = n_workers or os.cpu_count() or 1
@@ -265,6 +300,8 @@ def run_sweep(
     processes: bool = True,
     console: Any = None,
     on_batch: Callable[[int, int], None] | None = None,
+    overwrite: bool = False,
+    case_timeout_s: float = 600.0,
 ) -> SweepOutcome:
     """Run (or resume) the sweep of a spec file into ``out``.
 
@@ -290,25 +327,139 @@ def run_sweep(
         A rich Console for the progress bar (None: no progress shown).
     on_batch
         Called as ``on_batch(done, total)`` after each finished batch (cases counted).
+    overwrite
+        ``out`` holds a sweep of another spec: discard it and start afresh (without it, such
+        a folder is refused; a folder of the same spec is resumed).
+    case_timeout_s
+        Per-case time limit: a batch running longer than this times its case count is
+        cancelled and its cases recorded as errors (``TimeoutError``); ``--retry-failed``
+        reruns them.
+
+    Every input (spec, overrides, worker count, batch size, scheduler address, the output
+    folder) is checked before anything is written; the folder is locked for the whole run.
 
     Returns
     -------
     SweepOutcome
     """
     t_start = time.perf_counter()
+    check_workers(n_workers)
+    if not (math.isfinite(case_timeout_s) and 0 < case_timeout_s <= 86_400):
+        raise ChutelineError(f"--case-timeout {case_timeout_s}: allowed 0 < seconds <= 86400")
+    if batch_size is not None and batch_size < 1:
+        raise ChutelineError(f"--batch-size {batch_size}: must be >= 1")
+    if scheduler is not None:
+        check_scheduler_address(scheduler)
+    out = check_target(out)
     spec_path = Path(spec_path)
     spec: SweepSpec = load_spec(spec_path)
     base_raw, base_cfg = base_mapping(spec.base, spec_path.resolve().parent, spec.overrides, sets)
     cases = build_cases(spec, base_raw)
-    out = Path(out)
-    if out.exists() and not out.is_dir():
-        raise ChutelineError(f"--out {out}: exists and is not a folder")
+    check_case_paths(spec, base_raw, base_cfg, cases)
+    with folder_lock(out):
+        return _run_locked(
+            spec, spec_path, out, base_raw, base_cfg, cases, t_start,
+            scheduler=scheduler, n_workers=n_workers, batch_size=batch_size, retry_failed=retry_failed,
+            processes=processes, console=console, on_batch=on_batch, overwrite=overwrite,
+            case_timeout_s=case_timeout_s,
+        )  # fmt: skip
+
+
+def check_scheduler_address(address: str) -> None:
+    """A Dask scheduler address: ``tcp://host:port`` (or tls://, inproc://, ucx://)."""
+    import re
+
+    if not re.fullmatch(r"(tcp|tls|ucx)://[^\s/:]+:\d{1,5}|inproc://\S+", address.strip()):
+        raise ChutelineError(f"--scheduler {quote(address)}: not a Dask scheduler address (expected tcp://host:port)")
+
+
+def check_case_paths(spec: SweepSpec, base_raw: dict[str, Any], base_cfg: Any, cases: list[Case]) -> None:
+    """A parameter path's list index must lie inside the base config's list (a spec error)."""
+    from chuteline.sweep.paths import get_path, parse_path
+
+    resolved = base_cfg.to_dict()
+    for p in spec.parameters:
+        path = parse_path(p)
+        if path.index is not None:
+            try:
+                get_path(resolved, path)
+            except ConfigError as err:
+                raise ConfigError(f"sweep spec: parameters.{err}") from None
+
+
+def sweep_identity(spec: SweepSpec, base_raw: dict[str, Any]) -> dict[str, Any]:
+    """What makes a folder's sweep the same sweep: base (resolved), model, mode, seed, parameter paths.
+
+    The values of a parameter (and ``n_samples``) may grow between runs: the new cases run
+    and the finished ones are reused. Anything else is another spec.
+    """
+    return json.loads(
+        json.dumps(
+            {"base": base_raw, "overrides": spec.overrides, "model": spec.model, "mode": spec.mode,
+             "seed": spec.seed, "parameters": sorted(spec.parameters)},
+            sort_keys=True, default=repr,
+        )
+    )  # fmt: skip
+
+
+def _prepare_folder(out: Path, spec: SweepSpec, base_raw: dict[str, Any], overwrite: bool) -> None:
+    """Resume a folder of the same sweep, start an empty one, refuse (or with overwrite clear) others."""
+    import shutil
+
+    from chuteline.io import MARKER
+
+    clean_stale(out)
+    ident = sweep_identity(spec, base_raw)
+    if out.exists() and any(out.iterdir()):
+        try:
+            marker = json.loads((out / MARKER).read_text())
+        except (OSError, ValueError):
+            marker = None
+        legacy = marker is None and (out / "shards").is_dir() and (out / "spec.yaml").is_file()
+        if marker is None and not legacy:
+            raise ChutelineError(
+                f"--out {out}: the folder holds files that are not a sweep; choose a new or empty folder"
+            )
+        same = legacy or (isinstance(marker, dict) and marker.get("sweep") == ident)
+        if not same:
+            if not overwrite:
+                raise ChutelineError(
+                    f"--out {out}: holds a sweep of another spec (base, model, mode, seed or parameters "
+                    "differ); choose another folder, or give --overwrite to discard it"
+                )
+            for child in list(out.iterdir()):
+                shutil.rmtree(child) if child.is_dir() and not child.is_symlink() else child.unlink()
+    (out / "shards").mkdir(parents=True, exist_ok=True)
+    for stale in (out / "shards").glob(".*.tmp"):  # a shard half-written by a killed sweep
+        stale.unlink(missing_ok=True)
+    with OutputFiles(out, lock=False) as tmp:
+        (tmp / "spec.yaml").write_text(spec_text(spec))
+        write_marker(tmp, "sweep", sweep=ident)
+
+
+def _run_locked(
+    spec: SweepSpec,
+    spec_path: Path,
+    out: Path,
+    base_raw: dict[str, Any],
+    base_cfg: Any,
+    cases: list[Case],
+    t_start: float,
+    *,
+    scheduler: str | None,
+    n_workers: int | None,
+    batch_size: int | None,
+    retry_failed: bool,
+    processes: bool,
+    console: Any,
+    on_batch: Callable[[int, int], None] | None,
+    overwrite: bool,
+    case_timeout_s: float,
+) -> SweepOutcome:
     try:
-        (out / "shards").mkdir(parents=True, exist_ok=True)
+        _prepare_folder(out, spec, base_raw, overwrite)
     except OSError as err:
         raise ChutelineError(f"--out {out}: cannot write there ({err.strerror})") from None
-    with OutputDir(out) as tmp:
-        (tmp / "spec.yaml").write_text(spec_text(spec))
 
     rows: dict[str, dict[str, Any]] = {}
     pending: list[Case] = []
@@ -319,18 +470,18 @@ def run_sweep(
         else:
             pending.append(c)
     n_reused = len(rows)
+    run_keys = {c.key for c in pending}
 
     n_w, bs, run_s = 0, 0, 0.0
     if pending:
         client, cluster, n_w = _connect(scheduler, n_workers, processes)
         try:
             bs = batch_size if batch_size is not None else auto_batch_size(len(pending), n_w)
-            if bs < 1:
-                raise ChutelineError(f"--batch-size {bs}: must be >= 1")
             t_run = time.perf_counter()
             _execute(
-                client, base_raw, spec.model, _batches(pending, bs), out, rows, len(cases), n_reused, console, on_batch
-            )
+                client, base_raw, spec.model, _batches(pending, bs), out, rows, len(cases), n_reused, console, on_batch,
+                case_timeout_s=case_timeout_s,
+            )  # fmt: skip
             run_s = time.perf_counter() - t_run
         finally:
             client.close()
@@ -341,7 +492,7 @@ def run_sweep(
     from chuteline.plots.sweep import plot_sweep
     from chuteline.sweep.stats import write_stats
 
-    with OutputDir(out) as tmp:
+    with OutputFiles(out, lock=False) as tmp:
         frame.to_parquet(tmp / "results.parquet", index=False)
         grid_cols = None
         if spec.mode == "grid" and spec.n_samples is not None:
@@ -359,6 +510,7 @@ def run_sweep(
             n_error=int(counts.get(STATUS_ERROR, 0)),
             n_lost=int(counts.get(STATUS_LOST, 0)),
             n_workers=n_w,
+            n_workers_ran=len({r.get("worker") for k, r in rows.items() if k in run_keys and r.get("worker")}),
             batch_size=bs,
             wall_s=time.perf_counter() - t_start,
             run_s=run_s,
@@ -379,6 +531,23 @@ def run_sweep(
     return outcome
 
 
+POLL_S = 2.0  # how often a waiting sweep checks its workers and the per-case time limit
+
+
+def _wait_some(futures: set[Any], timeout_s: float) -> set[Any]:
+    """The futures of ``futures`` finished within ``timeout_s`` (at least one, or none on time-out)."""
+    from distributed import wait
+
+    try:
+        return set(wait(list(futures), timeout=timeout_s, return_when="FIRST_COMPLETED").done)
+    except TimeoutError:
+        return set()
+    except Exception as err:  # noqa: BLE001 - dask's own TimeoutError on older versions
+        if "Timeout" in type(err).__name__:
+            return set()
+        raise
+
+
 def _execute(
     client: Any,
     base_raw: dict[str, Any],
@@ -390,9 +559,8 @@ def _execute(
     done0: int,
     console: Any,
     on_batch: Callable[[int, int], None] | None,
+    case_timeout_s: float = 600.0,
 ) -> None:
-    from distributed import as_completed
-
     futures = {client.submit(run_batch, base_raw, model, b, pure=False): b for b in batches}
     progress = None
     if console is not None:
@@ -418,27 +586,64 @@ def _execute(
         progress.start()
         task = progress.add_task("sweep", total=total, completed=done0, failed=0)
     done, failed = done0, 0
+    remaining = set(futures)
+    started: dict[str, float] = {}  # task key -> when it was first seen running
+    last_worker = time.monotonic()
+
+    def record(batch: list[Case], status: str, msg: str) -> None:
+        nonlocal failed
+        for c in batch:
+            rows[c.key] = {"status": status, "error": msg}
+        failed += len(batch)
+
     try:
-        for fut in as_completed(list(futures)):
-            batch = futures[fut]
-            try:
-                result = fut.result()
-            except Exception as err:  # noqa: BLE001 - a lost batch (KilledWorker, ...) is recorded
-                msg = f"{type(err).__name__}: {str(err).splitlines()[0] if str(err) else ''}"
-                for c in batch:
-                    rows[c.key] = {"status": STATUS_LOST, "error": msg}
-                failed += len(batch)
-            else:
-                for c, r in zip(batch, result, strict=True):
-                    write_shard(out, c, r)
-                    rows[c.key] = r
-                    failed += r["status"] != STATUS_OK
-            done += len(batch)
-            fut.release()
-            if progress is not None:
-                progress.update(task, completed=done, failed=failed)
-            if on_batch is not None:
-                on_batch(done, total)
+        while remaining:
+            finished = _wait_some(remaining, POLL_S)
+            now = time.monotonic()
+            if not finished:
+                workers = client.scheduler_info().get("workers", {})
+                if workers:
+                    last_worker = now
+                elif now - last_worker > WORKERS_LOST_TIMEOUT_S:
+                    msg = f"no worker left for {WORKERS_LOST_TIMEOUT_S} s (all workers lost)"
+                    for fut in remaining:
+                        record(futures[fut], STATUS_LOST, msg)
+                        done += len(futures[fut])
+                    remaining.clear()
+                    break
+                running = {k for keys in client.processing().values() for k in keys}
+                for fut in list(remaining):
+                    if fut.key in running:
+                        t0 = started.setdefault(fut.key, now)
+                        limit = case_timeout_s * len(futures[fut])
+                        if now - t0 > limit:
+                            fut.cancel()
+                            remaining.discard(fut)
+                            record(
+                                futures[fut], STATUS_ERROR,
+                                f"TimeoutError: ran past the per-case time limit ({case_timeout_s:g} s a case)",
+                            )  # fmt: skip
+                            done += len(futures[fut])
+                continue
+            for fut in finished:
+                remaining.discard(fut)
+                batch = futures[fut]
+                try:
+                    result = fut.result()
+                except Exception as err:  # noqa: BLE001 - a lost batch (KilledWorker, ...) is recorded
+                    msg = f"{type(err).__name__}: {str(err).splitlines()[0] if str(err) else ''}"
+                    record(batch, STATUS_LOST, msg)
+                else:
+                    for c, r in zip(batch, result, strict=True):
+                        write_shard(out, c, r)
+                        rows[c.key] = r
+                        failed += r["status"] != STATUS_OK
+                done += len(batch)
+                fut.release()
+                if progress is not None:
+                    progress.update(task, completed=done, failed=failed)
+                if on_batch is not None:
+                    on_batch(done, total)
     finally:
         if progress is not None:
             progress.stop()

@@ -41,22 +41,31 @@ from typing import Annotated, Any, Literal
 
 import numpy as np
 import yaml
-from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag, ValidationError, model_validator
+from pydantic import BaseModel, Discriminator, Field, Tag, ValidationError, model_validator
 from scipy import stats
 
+from chuteline._base import SpecBase, non_finite
 from chuteline.config import Config, apply_overrides, config_from_dict, load_raw
-from chuteline.errors import ConfigError
+from chuteline.errors import ConfigError, quote
+from chuteline.resources import MAX_CASES
 from chuteline.sweep.paths import ParamPath, check_model_and_paths, parse_path, set_paths
 
 
-class _Spec(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+class _Spec(SpecBase):
+    """Spec sections: unknown keys are errors, numbers finite, no booleans for numbers."""
 
 
 class Values(_Spec):
     """A list of values: the grid points, or a uniform choice in random mode."""
 
     values: list[Any] = Field(min_length=1, description="the values (numbers, or lists for list parameters)")
+
+    @model_validator(mode="after")
+    def _finite(self) -> Values:
+        for i, v in enumerate(self.values):
+            if non_finite(v):
+                raise ValueError(f"values[{i}] = {quote(v)} is not a finite number")
+        return self
 
 
 class Uniform(_Spec):
@@ -138,7 +147,9 @@ class SweepSpec(_Spec):
     overrides: dict[str, Any] = Field(default_factory=dict, description="dotted.path: value, fixed for all cases")
     model: str = Field("reduced", description="a key of chuteline.models.MODELS")
     mode: Literal["grid", "random"] = "grid"
-    n_samples: int | None = Field(None, ge=1, le=10_000_000, description="random draws (per grid point in grid mode)")
+    n_samples: int | None = Field(
+        None, ge=1, le=MAX_CASES, description="random draws (per grid point in grid mode); cases in all <= 1e6"
+    )
     seed: int = Field(0, ge=0, description="seed of the random draws")
     parameters: dict[str, ParamSpec] = Field(min_length=1)
 
@@ -158,7 +169,20 @@ class SweepSpec(_Spec):
                 raise ValueError(
                     "n_samples: a grid of values only has no random draws (drop n_samples or use mode: random)"
                 )
+        if self.n_cases > MAX_CASES:
+            raise ValueError(
+                f"the spec makes {self.n_cases:.3g} cases, more than the {MAX_CASES:,} one sweep may hold "
+                "(split it into several sweeps)"
+            )
         return self
+
+    @property
+    def n_cases(self) -> int:
+        """Number of cases: grid points x draws per point (grid), or the draws (random)."""
+        if self.mode == "random":
+            return int(self.n_samples or 0)
+        points = math.prod(len(v.values) for v in self.parameters.values() if isinstance(v, Values))
+        return points * int(self.n_samples or 1)
 
 
 def _format(err: ValidationError) -> str:
@@ -185,12 +209,15 @@ def parse_spec(data: Any) -> SweepSpec:
 
 def read_yaml(path: str | Path, what: str) -> Any:
     """Read a YAML file (with chuteline's float rules) or raise a one-line :class:`ConfigError`."""
-    from chuteline.config import _parse_yaml
+    from chuteline.config import parse_yaml, read_text_file
 
     p = Path(path)
-    if not p.is_file():
-        raise ConfigError(f"{what} {p}: no such file")
-    return _parse_yaml(p.read_text(), str(p))
+    data = parse_yaml(read_text_file(p, f"{what} {p}"), f"{what} {p}")
+    if data is None:
+        raise ConfigError(f"{what} {p}: the file is empty (or holds only comments)")
+    if not isinstance(data, dict):
+        raise ConfigError(f"{what} {p}: the file must hold a mapping of keys")
+    return data
 
 
 def load_spec(path: str | Path) -> SweepSpec:

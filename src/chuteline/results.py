@@ -273,7 +273,7 @@ def review(result: SimulationResult) -> SimulationResult:
     if not new:
         return result
     summary = dataclasses.replace(result.summary, warnings=(*result.summary.warnings, *new))
-    return dataclasses.replace(result, summary=summary)
+    return result.replace(summary=summary)
 
 
 def warn(messages: tuple[str, ...] | list[str]) -> None:

@@ -62,7 +62,7 @@ def test_decided_runs_name_their_outcome():
 def test_negative_tension_and_negative_dv_are_flagged():
     r = simulate(load_config("paper-tapes6"), record=False)
     bad = dataclasses.replace(r.summary, peak_inflation_tension_N=-450.0, straightening_dv_m_s=-18.6)
-    flagged = review(dataclasses.replace(r, summary=bad)).summary.warnings
+    flagged = review(r.replace(summary=bad)).summary.warnings
     assert any("peak_inflation_tension_N" in w and "validity" in w for w in flagged)
     assert any("straightening_dv_m_s" in w and "validity" in w for w in flagged)
     assert review(r).summary.warnings == r.summary.warnings  # a valid run gets nothing new

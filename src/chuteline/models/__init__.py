@@ -105,8 +105,8 @@ def simulate(config: Config, model: str = "reduced", *, record: bool = True) -> 
             f"the run was extended to {t_end:g} s (the config in this summary)",
         )
     if notes:
-        result = dataclasses.replace(
-            result, summary=dataclasses.replace(result.summary, warnings=(*notes, *result.summary.warnings))
+        result = result.replace(
+            summary=dataclasses.replace(result.summary, warnings=(*notes, *result.summary.warnings))
         )
     return review(result)
 

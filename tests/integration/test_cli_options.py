@@ -47,8 +47,8 @@ def test_quiet_prints_no_table_but_keeps_warnings(tmp_path):
 
 
 def test_verbose_logs_timings_before_or_after_the_command(tmp_path):
-    for where in (["-v", "simulate"], ["simulate", "-v"]):
-        r = run(*where, "paper-tapes6", "--out", str(tmp_path / "v"), *FAST)
+    for i, where in enumerate((["-v", "simulate"], ["simulate", "-v"])):
+        r = run(*where, "paper-tapes6", "--out", str(tmp_path / f"v{i}"), *FAST)
         assert r.exit_code == 0, r.output
         assert "INFO chuteline.cli: reduced model:" in r.stderr
     r = run("simulate", "paper-tapes6", "--out", str(tmp_path / "n"), *FAST)

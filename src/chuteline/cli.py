@@ -90,9 +90,7 @@ SetOpt = Annotated[
 ]
 
 
-OverwriteOpt = Annotated[
-    bool, typer.Option("--overwrite", help="replace an earlier output in --out (as a whole)")
-]
+OverwriteOpt = Annotated[bool, typer.Option("--overwrite", help="replace an earlier output in --out (as a whole)")]
 
 
 def _fail(msg: str) -> None:
@@ -174,7 +172,8 @@ def simulate(
         str | None,
         typer.Option(
             "--model",
-            help="reduced or lumped (default: the model a summary.json or cases/<id>.json names, else reduced)",
+            help="reduced, lumped, or auto (the lumped model where the reduced one is outside its domain, "
+            "docs/REDUCED_MODEL.md; default: the model a summary.json or cases/<id>.json names, else reduced)",
         ),
     ] = None,
     set_: SetOpt = None,
@@ -187,7 +186,7 @@ def simulate(
     same model, unless --model or --set say otherwise.
     """
     from chuteline.io import OutputDir, recorded_model, write_result_files
-    from chuteline.models import MODELS
+    from chuteline.models import MODEL_NAMES
     from chuteline.models import simulate as run_model
     from chuteline.prints import summary_table
     from chuteline.results import warn
@@ -197,8 +196,8 @@ def simulate(
         if Path(source).is_dir() and (Path(source) / "summary.json").is_file():
             source = str(Path(source) / "summary.json")  # a run folder replays its run
         model = model or recorded_model(source) or "reduced"
-        if model not in MODELS:
-            raise ChutelineError(f"--model: unknown model {model!r}; choose one of {', '.join(MODELS)}")
+        if model not in MODEL_NAMES:
+            raise ChutelineError(f"--model: unknown model {model!r}; choose one of {', '.join(MODEL_NAMES)}")
         cfg = load_config(source, set_ or [])
         with OutputDir(out, overwrite=overwrite, what="simulate") as tmp:
             with err_console.status(f"{cfg.name}: {model} model"):
@@ -210,7 +209,8 @@ def simulate(
     except ChutelineError as e:
         _fail(str(e))
     warn(result.summary.warnings)
-    print_table(summary_table(result.summary, title=f"{cfg.name} ({model} model)"))
+    chosen = ", chosen by --model auto" if model == "auto" else ""
+    print_table(summary_table(result.summary, title=f"{cfg.name} ({result.summary.model} model{chosen})"))
     console.print(f"wrote {out}/")
 
 

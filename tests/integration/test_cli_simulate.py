@@ -114,3 +114,21 @@ def test_demo(tmp_path):
     for preset in ("paper-notape", "paper-tapes6"):
         d = out / f"{preset}-reduced"
         assert (d / "summary.json").is_file() and (d / "tension.png").is_file()
+
+
+def test_model_auto_picks_and_records_the_model(tmp_path):
+    out = tmp_path / "auto"
+    r = chuteline("simulate", "paper-notape", "--model", "auto", "--out", str(out), "--no-plots")
+    assert r.returncode == 0, r.stderr
+    s = json.loads((out / "summary.json").read_text())
+    assert s["model"] == "lumped" and s["model_choice"]["model"] == "lumped"
+    assert s["model_choice"]["requested"] == "auto" and s["model_choice"]["reasons"]
+    assert s["adequacy"]["use_lumped"] is True
+    assert "outside its domain" not in r.stderr
+    # the reduced model alone warns, on stderr and in summary.json
+    red = tmp_path / "red"
+    r = chuteline("simulate", "paper-notape", "--model", "reduced", "--out", str(red), "--no-plots")
+    assert r.returncode == 0, r.stderr
+    assert "reduced model outside its domain" in r.stderr
+    s = json.loads((red / "summary.json").read_text())
+    assert any("outside its domain" in w for w in s["warnings"]) and s["adequacy"]["impact_ratio"] > 0.1

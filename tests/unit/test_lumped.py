@@ -273,7 +273,7 @@ def test_strong_tape_keeps_its_node_and_stagnates():
 def test_summary_keys_fields_and_units(tapes6_short):
     res = tapes6_short
     red = simulate_reduced(load_config("paper-tapes6", ["solver.t_end_s=1.4"]))
-    assert set(red.summary_dict()) - {"release_loss_J", "stages"} <= set(res.summary_dict())
+    assert set(red.summary_dict()) - {"release_loss_J", "stages", "adequacy"} <= set(res.summary_dict())
     assert set(red.timeseries.data_vars) - {"stage"} <= set(res.timeseries.data_vars)
     f = res.fields
     assert f["tension_N"].dims == ("time", "s_norm")

@@ -1,7 +1,9 @@
 """The models, in a table by name (as scipy's solve_ivp keeps its methods).
 
 ``simulate(config, model="reduced")`` runs one and returns a
-:class:`~chuteline.results.SimulationResult`.
+:class:`~chuteline.results.SimulationResult`. ``model="auto"`` runs the reduced model and,
+where :func:`chuteline.adequacy.assess` refers it to the lumped model, the lumped model; the
+summary's ``model_choice`` records which ran and why.
 """
 
 from __future__ import annotations
@@ -50,8 +52,33 @@ MAX_EXTENSIONS = 4  # a run that still ends before its snatch peak after this ma
 PEAK_SEARCH_S = 2.0  # a snatch peak comes within this time of line stretch (the paper presets: 0.1 s)
 
 
+def simulate_auto(config: Config, *, record: bool = True) -> SimulationResult:
+    """The reduced model where :func:`chuteline.adequacy.assess` trusts it, else the lumped model.
+
+    The returned summary carries ``adequacy`` (the reduced run's) and ``model_choice``:
+    ``{"requested": "auto", "model": <the model that ran>, "reasons": [...]}``.
+    """
+    reduced = simulate(config, "reduced", record=record)
+    adequacy = reduced.summary.extra["adequacy"]
+    result = simulate(config, "lumped", record=record) if adequacy["use_lumped"] else reduced
+    choice = {
+        "requested": "auto",
+        "model": result.summary.model,
+        "reasons": adequacy["reasons"] or ["the reduced model is inside its domain (docs/REDUCED_MODEL.md)"],
+    }
+    s = result.summary
+    warnings = s.warnings
+    if result is not reduced:  # the reduced run's advice has been followed
+        warnings = tuple(w for w in warnings if "use --model lumped" not in w)
+    extra = {**s.extra, "adequacy": adequacy, "model_choice": choice}
+    return result.replace(summary=dataclasses.replace(s, warnings=warnings, extra=extra))
+
+
+MODEL_NAMES = (*MODELS, "auto")
+
+
 def simulate(config: Config, model: str = "reduced", *, record: bool = True) -> SimulationResult:
-    """Run ``model`` (a key of :data:`MODELS`) on ``config``.
+    """Run ``model`` (a key of :data:`MODELS`, or ``"auto"``: :func:`simulate_auto`) on ``config``.
 
     ``record=False`` asks for the summary only: the reduced model then skips its time series
     (several times faster); the lumped model needs its series for the summary and keeps them.
@@ -67,10 +94,12 @@ def simulate(config: Config, model: str = "reduced", *, record: bool = True) -> 
     :func:`~chuteline.results.review` (undecided runs and runs outside the model's validity
     flagged in the warnings).
     """
+    if model == "auto":
+        return simulate_auto(config, record=record)
     try:
         fn = MODELS[model]
     except KeyError:
-        raise ConfigError(f"--model: unknown model {model!r}; choose one of {', '.join(MODELS)}") from None
+        raise ConfigError(f"--model: unknown model {model!r}; choose one of {', '.join(MODEL_NAMES)}") from None
     t_asked = config.solver.t_end_s
     result = _run(fn, config, record)
     for _ in range(MAX_EXTENSIONS):
@@ -111,4 +140,4 @@ def simulate(config: Config, model: str = "reduced", *, record: bool = True) -> 
     return review(result)
 
 
-__all__ = ["MODELS", "simulate", "simulate_reduced"]
+__all__ = ["MODELS", "MODEL_NAMES", "simulate", "simulate_auto", "simulate_reduced"]

@@ -56,6 +56,7 @@ import numpy as np
 import xarray as xr
 from scipy.integrate import solve_ivp
 
+from chuteline.adequacy import advice, assess
 from chuteline.config import Config
 from chuteline.errors import SimulationError
 from chuteline.flight import gravity_along_path_m_s2
@@ -722,5 +723,11 @@ def result_from_run(run: Run, record: bool = True) -> SimulationResult:
         line_strength_margin=margin,
         warnings=tuple(warns),
         extra={"release_loss_J": run.release_loss_J, "stages": len(run.segments)},
+    )
+    adequacy = assess(cfg, summary)
+    summary = replace(
+        summary,
+        warnings=summary.warnings + tuple(advice(adequacy)),
+        extra={**summary.extra, "adequacy": adequacy.to_dict()},
     )
     return SimulationResult(config=cfg, summary=summary, timeseries=ts)

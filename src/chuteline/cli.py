@@ -90,7 +90,9 @@ SetOpt = Annotated[
 ]
 
 
-OverwriteOpt = Annotated[bool, typer.Option("--overwrite", help="replace an earlier output in --out (as a whole)")]
+OverwriteOpt = Annotated[
+    bool, typer.Option("--overwrite", help="replace an earlier output in --out (as a whole)")
+]
 
 
 def _fail(msg: str) -> None:

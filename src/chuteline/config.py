@@ -111,6 +111,22 @@ class Lumped(Params):
         "line's own BA only. A value > 0 smooths the dispersive ringing of a lumped line behind a "
         "sudden wave front at the price of accuracy at the front (docs/LUMPED_MODEL.md section 4)",
     )
+    ringdown_periods: float = Field(
+        2.0,
+        gt=0,
+        le=100,
+        description="length of the snatch's ring-down window after line stretch, in periods "
+        "2 pi sqrt(m_red L / EA) of the bulk spring-mass mode (payload against pilot chute + line): "
+        "the first snatch peak lies within half a period, two periods hold its rebound. The "
+        "summary's energy budget is stated at the window's end (docs/LUMPED_MODEL.md section 6)",
+    )
+    stop_after_ringdown: bool = Field(
+        True,
+        description="end the run at the end of the ring-down window (never before the pilot "
+        "chute's inflation window) instead of at solver.t_end_s; a run whose line does not "
+        "stretch goes on to solver.t_end_s, so a stagnation is still decided. false: always run "
+        "to solver.t_end_s",
+    )
 
 
 class Config(Params):

@@ -472,3 +472,72 @@ def test_stowage_geometry_is_not_a_parameter():
     assert stowed.sum() > 10
     assert np.allclose(f["x_m"].values[-1, stowed], f["x_m"].values[-1, 0])
     assert np.allclose(f["y_m"].values[-1, stowed], f["y_m"].values[-1, 0])
+
+
+# ---------------------------------------------------------------- stop rule (ring-down window)
+
+
+def _same(a, b, path="summary"):
+    """Assert two summary values are identical (floats bit for bit; nan equals nan)."""
+    if isinstance(a, dict):
+        assert a.keys() == b.keys(), f"{path}: keys differ"
+        for k in a:
+            _same(a[k], b[k], f"{path}.{k}")
+    elif isinstance(a, (list, tuple)):
+        assert len(a) == len(b), f"{path}: lengths differ"
+        for i, (x, y) in enumerate(zip(a, b, strict=True)):
+            _same(x, y, f"{path}[{i}]")
+    elif isinstance(a, float) and isinstance(b, float) and math.isnan(a):
+        assert math.isnan(b), f"{path}: nan against {b}"
+    else:
+        assert a == b, f"{path}: {a!r} with the stop rule against {b!r} without"
+
+
+STOP_CASES = {
+    "tapes6": ("paper-tapes6", []),
+    "notape": ("paper-notape", []),
+    "stagnation": ("paper-tapes6", ["tapes.positions_m=[6.9]", "tapes.break_strength_N=1.0e6", "lumped.n_nodes=61"]),
+    "notape-heavy": ("paper-notape", ["payload.mass_kg=200.0", "lumped.n_nodes=61"]),
+}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("case", list(STOP_CASES))
+def test_stop_rule_keeps_every_summary_quantity_and_the_series_up_to_the_stop(case):
+    name, ov = STOP_CASES[case]
+    on = simulate_lumped(load_config(name, ov))
+    off = simulate_lumped(load_config(name, [*ov, "lumped.stop_after_ringdown=false"]))
+    assert load_config(name, ov).lumped.stop_after_ringdown, "the stop rule is on by default"
+    _same(dataclasses.asdict(on.summary), dataclasses.asdict(off.summary))
+    t_on = on.timeseries["time"].values
+    t_off = off.timeseries["time"].values
+    assert t_off[-1] == pytest.approx(load_config(name).solver.t_end_s, abs=load_config(name).solver.output_dt_s)
+    if on.summary.extraction_time_s is None:  # no line stretch: runs to t_end as before
+        assert len(t_on) == len(t_off)
+        assert case == "stagnation" and on.summary.stagnated
+    else:
+        assert t_on[-1] < 0.6 * t_off[-1], "the stop rule ended the run after the ring-down window"
+        w = LM.ringdown_window_s(load_config(name, ov))
+        assert on.summary.extraction_time_s + w <= t_on[-1] < on.summary.extraction_time_s + w + 1e-3
+        assert on.summary.extra["budget_time_s"] == t_on[-1]
+    n = len(t_on)
+    np.testing.assert_array_equal(t_on, t_off[:n])
+    for v in on.timeseries.data_vars:
+        np.testing.assert_array_equal(on.timeseries[v].values, off.timeseries[v].values[:n], err_msg=v)
+    nf = on.fields.sizes["time"]
+    for v in on.fields.data_vars:
+        a, b = on.fields[v].values, off.fields[v].values[:nf]
+        if v == "dT_dt_N_per_s":  # the rate at the last sample needs the next interval
+            a, b = a[:-1], b[:-1]
+        np.testing.assert_array_equal(a, b, err_msg=v)
+
+
+def test_ringdown_window_is_two_bulk_periods():
+    cfg = load_config("paper-tapes6")
+    m_p = cfg.payload.mass_kg + cfg.pack.mass_kg
+    m_d = cfg.pilot_chute.mass_kg + MU * L
+    period = 2 * math.pi * math.sqrt(m_p * m_d / (m_p + m_d) / (EA / L))
+    assert LM.ringdown_window_s(cfg) == pytest.approx(2 * period, rel=1e-12)
+    assert LM.ringdown_window_s(load_config("paper-tapes6", ["lumped.ringdown_periods=0.5"])) == pytest.approx(
+        0.5 * period, rel=1e-12
+    )

@@ -78,7 +78,8 @@ P_TWIN = 23  # end of the inflation window, s
 P_BLOWUP = 24  # energy blow-up factor
 P_SNWIN = 25  # window after stretch for the first snatch peak, s
 P_TAUT0 = 26  # 1: the whole line is out and elastic at t = 0 (verification runs)
-N_PAR = 27
+P_STOP_AFTER = 27  # stop rule: end the run this long after line stretch, s (0: run to the end)
+N_PAR = 28
 
 # time-series columns
 TS_T = 0
@@ -246,6 +247,10 @@ def integrate(
 ):
     """Run the lumped model for ``n_steps`` steps of ``dt``; write the outputs in place.
 
+    With ``p[P_STOP_AFTER]`` > 0 the run ends earlier, at the first time-series sample at or
+    after both t_stretch + P_STOP_AFTER and the end of the inflation window P_TWIN (a line
+    that does not stretch runs all ``n_steps``); ``res[R_NSTEPS]`` is the last step done.
+
     ``m_node``: node masses, kg (node 0's and the stowed ones belong to the body until drawn
     out; they are written at the mouth, where they act); ``hold``: > 0 where a tape holds the
     node (its F_break, N); X, Y, VX, VY: initial states of the free nodes (overwritten with
@@ -286,6 +291,8 @@ def integrate(
     drive = p[P_DRIVE] != 0.0
     twin = p[P_TWIN]
     snwin = p[P_SNWIN]
+    stop_after = p[P_STOP_AFTER]
+    stop_rule = stop_after > 0.0 and p[P_TAUT0] == 0.0
 
     mi = mi0
     bx = X[0]
@@ -604,6 +611,10 @@ def integrate(
             n_acc = 0
             ifd += 1
         if k == n_steps:
+            break
+        # ---- stop rule: the snatch's ring-down window is over (and the inflation window);
+        # only at a time-series sample, so the last sample is the window's end
+        if stop_rule and stretched and k % ts_every == 0 and t >= t_stretch + stop_after and t >= twin:
             break
         # ---- pilot-chute drag on node n-1, payload drag on the body
         ip = n - 1

@@ -121,6 +121,7 @@ class LumpedProblem:
     t_end_s: float
     ts_dt_s: float
     field_dt_s: float
+    ringdown_s: float = math.inf  # the snatch's ring-down window after stretch, s
     alpha_ramp_s: float = ALPHA_RAMP_S
 
     @property
@@ -137,6 +138,25 @@ def default_n_nodes(config: Config) -> int:
     if config.lumped.n_nodes is not None:
         return config.lumped.n_nodes
     return DEFAULT_NODES_TAPES if config.tapes.count else DEFAULT_NODES_NO_TAPES
+
+
+def ringdown_window_s(config: Config) -> float:
+    """The snatch's ring-down window after line stretch, s: ``lumped.ringdown_periods`` x T_bulk.
+
+    T_bulk = 2 pi sqrt(m_red / (EA / L)) is the period of the bulk mode, the payload body
+    (payload + pack) against the pilot chute plus the line, m_red = M_p (M_pc + mu L) /
+    (M_p + M_pc + mu L), joined by the line's spring EA / L (MODEL.md section 2). The snatch of
+    a line with mass is this mode driven by the straightening velocity difference: its first
+    peak comes within half a period (the wave transits L / c ~ 10 ms add ripples on it), and
+    by two periods the rebound and its re-tensioning are over while drag and damping ring the
+    mode down (docs/LUMPED_MODEL.md section 6). The stop rule ends the run at the end of this
+    window; the summary's energy budget is stated there, with or without the rule.
+    """
+    lines = config.lines
+    m_p = config.payload.mass_kg + config.pack.mass_kg
+    m_d = config.pilot_chute.mass_kg + mass_per_length_kg_m(lines) * lines.length_m
+    t_bulk = 2.0 * math.pi * math.sqrt(reduced_mass_kg(m_p, m_d) / (axial_stiffness_N(lines) / lines.length_m))
+    return config.lumped.ringdown_periods * t_bulk
 
 
 def effective_damping_Ns(config: Config, l_seg_m: float) -> float:
@@ -333,6 +353,8 @@ def build_problem(config: Config) -> LumpedProblem:
     m_d = pc.mass_kg + mu * L
     m_p = p[K.P_MBODY]
     p[K.P_SNWIN] = math.pi * math.sqrt(reduced_mass_kg(m_p, m_d) / (EA / L))
+    ringdown = ringdown_window_s(config)
+    p[K.P_STOP_AFTER] = ringdown if config.lumped.stop_after_ringdown else 0.0
 
     return LumpedProblem(
         config=config,
@@ -353,6 +375,7 @@ def build_problem(config: Config) -> LumpedProblem:
         t_end_s=t_end,
         ts_dt_s=config.solver.output_dt_s,
         field_dt_s=config.lumped.output_dt_s,
+        ringdown_s=ringdown,
     )
 
 
@@ -412,7 +435,9 @@ def run_problem(prob: LumpedProblem) -> LumpedRun:
             f"{prob.config.lumped.dt_safety}) or lumped.dt_s, or check the line and pilot-chute "
             "parameters; no result was written"
         )
-    t_field = np.arange(n_fd) * fd_every * dt
+    n_fd_done = min(n_fd, int(res[K.R_NSTEPS]) // fd_every + 1)  # fewer when the stop rule ended it
+    fields = {k: v[:n_fd_done] for k, v in fields.items()}
+    t_field = np.arange(n_fd_done) * fd_every * dt
     return LumpedRun(
         problem=prob, ts=ts, fields=fields, t_field=t_field, t_release=t_release,
         tape_rec=tape_rec[: max(0, int(prob.tape_of_node.max()) + 1)], res=res,
@@ -564,6 +589,23 @@ def _segment_mid_s_norm(prob: LumpedProblem, j: int) -> float:
     return float(0.5 * (prob.s[j] + prob.s[j + 1]))
 
 
+def budget_row(run: LumpedRun) -> np.ndarray:
+    """The time-series row at which the summary states the energy budget.
+
+    The first sample at or after t_stretch + the ring-down window and the inflation window's
+    end (where the stop rule ends a run, :func:`ringdown_window_s`), else the last sample: the
+    same row whether or not the run was stopped there.
+    """
+    ts = run.ts[~np.isnan(run.ts[:, K.TS_T])]
+    t_st = run.res[K.R_TSTRETCH]
+    if math.isfinite(t_st):
+        t = ts[:, K.TS_T]
+        after = np.flatnonzero((t >= t_st + run.problem.ringdown_s) & (t >= run.problem.p[K.P_TWIN]))
+        if after.size:
+            return ts[after[0]]
+    return ts[-1]
+
+
 def _summary(run: LumpedRun, fields: xr.Dataset) -> Summary:
     prob = run.problem
     cfg = prob.config
@@ -634,11 +676,12 @@ def _summary(run: LumpedRun, fields: xr.Dataset) -> Summary:
             "max_tension_s_norm": _segment_mid_s_norm(prob, int(res[K.R_TMAX_J])),
         }
     )
+    last = budget_row(run)
     ts = run.ts[~np.isnan(run.ts[:, K.TS_T])]
-    last = ts[-1]
     e_in = ts[0, K.TS_KE] + ts[0, K.TS_EEL] + last[K.TS_WG] + last[K.TS_WDRIVE]
     e_out = last[K.TS_KE] + last[K.TS_EEL] + last[K.TS_DDAMP] + last[K.TS_DDRAG] + last[K.TS_DFRIC] + last[K.TS_DPICK]
     extra["energy_residual_J"] = float(e_out - e_in)
+    extra["budget_time_s"] = float(last[K.TS_T])
     extra["dissipated_J"] = {
         "damping": float(last[K.TS_DDAMP]),
         "drag": float(last[K.TS_DDRAG]),

@@ -19,11 +19,12 @@ from chuteline.errors import ChutelineError, ConfigError, SimulationError
 
 if TYPE_CHECKING:
     from chuteline.io import load_result
-    from chuteline.models import simulate
+    from chuteline.models import simulate, simulate_many
     from chuteline.results import NoFieldError, SimulationResult, Summary
 
 _LAZY = {
     "simulate": "chuteline.models",
+    "simulate_many": "chuteline.models",
     "load_result": "chuteline.io",
     "SimulationResult": "chuteline.results",
     "Summary": "chuteline.results",
@@ -52,4 +53,5 @@ __all__ = [
     "load_result",
     "preset_names",
     "simulate",
+    "simulate_many",
 ]

@@ -48,7 +48,8 @@ def test_file_without_base_that_gives_every_physical_parameter_loads(tmp_path: P
     kept = [
         line for line in text.splitlines()
         if not line.startswith(("solver", "reduced", "lumped", "  t_end", "  rtol", "  atol", "  output", "  integ",
-                                "  tape_contact", "  release", "  n_nodes", "  dt_", "  numerical", "  g_m_s2"))
+                                "  tape_contact", "  release", "  n_nodes", "  dt_", "  numerical",
+                                "  ringdown", "  stop_after", "  g_m_s2"))
     ]
     f = tmp_path / "complete.yaml"
     f.write_text("\n".join(kept) + "\n")

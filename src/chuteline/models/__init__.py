@@ -140,4 +140,15 @@ def simulate(config: Config, model: str = "reduced", *, record: bool = True) -> 
     return review(result)
 
 
-__all__ = ["MODELS", "MODEL_NAMES", "simulate", "simulate_auto", "simulate_reduced"]
+from chuteline.models.batch import BatchError, RunFailure, simulate_many  # noqa: E402 - uses simulate
+
+__all__ = [
+    "MODELS",
+    "MODEL_NAMES",
+    "BatchError",
+    "RunFailure",
+    "simulate",
+    "simulate_auto",
+    "simulate_many",
+    "simulate_reduced",
+]

@@ -4,7 +4,8 @@ Usage: ``python benchmarks/bench_lumped.py [--repeat R] [--nodes 61 122 244 488]
 
 Each node count is run once to compile (numba, cached on disk) and warm up, then timed R
 times; the table gives the best wall and CPU time of ``simulate_lumped`` (the kernel and
-building the outputs) and of the kernel alone, over the preset's full t_end (3.5 s), on one
+building the outputs) and of the kernel alone, over the preset's full t_end (3.5 s, the stop rule
+``lumped.stop_after_ringdown`` switched off; benchmarks/bench_speed.py times it), on one
 thread. The step follows the stability limit (dt ~ l_seg), so the cost grows as n^2.
 The paper's ODE solution took 154.7 s (its Table 3).
 """
@@ -31,7 +32,7 @@ def main() -> None:
     args = ap.parse_args()
     rows = []
     for n in args.nodes:
-        cfg = load_config(args.preset, [f"lumped.n_nodes={n}"])
+        cfg = load_config(args.preset, [f"lumped.n_nodes={n}", "lumped.stop_after_ringdown=false"])
         LM.simulate_lumped(cfg)  # compile / warm up
         best_w = best_c = best_k = math.inf
         for _ in range(args.repeat):

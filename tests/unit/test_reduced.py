@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from chuteline.config import load_config, preset_names
@@ -251,6 +251,9 @@ def test_tension_never_negative_and_stages(tapes6):
     v0=st.floats(20.0, 80.0),
     angle=st.floats(10.0, 90.0),
 )
+# a pilot-end tension that dips through zero and back within one integrator step
+@example(length=9.9375, n_lines=2, d=0.002953229665141063, cd_t=0.078125, m_pc=5.7890625, cds=0.611328125,
+         fric=360.0, n_tapes=5, fb=2660.0, payload=50.5, v0=55.0, angle=13.5)
 def test_random_valid_parameters(length, n_lines, d, cd_t, m_pc, cds, fric, n_tapes, fb, payload, v0, angle):
     pos = [round(length * k / (n_tapes + 1), 6) for k in range(1, n_tapes + 1)]
     c = _cfg(

@@ -331,6 +331,10 @@ def dense_eval(rc: np.ndarray, t_old: float, h: float, t: float, out: np.ndarray
         out[i] = rc[0, i] + th * (rc[1, i] + th1 * (rc[2, i] + th * (rc[3, i] + th1 * rc[4, i])))
 
 
+#: Sub-intervals of each accepted step on which the event functions are checked for a sign change.
+N_SUB = 4
+
+
 @njit(cache=True)
 def integrate_segment(
     t0: float,
@@ -376,6 +380,9 @@ def integrate_segment(
     g_mid = np.empty(N_EV)
     ymid = np.empty(N_STATE)
     rc = np.empty((5, N_STATE))
+    # event functions at the step's ends and N_SUB - 1 interior points of its dense output, so
+    # that a function that dips through zero and back within one step is still bracketed
+    g_sub = np.empty((N_SUB + 1, N_EV))
     events(t, y, stage, l_held, taut, pc_free, stop, fb, p, g_old)
     rhs(t, y, stage, l_held, taut, pc_free, p, ytmp)
     k[0, :] = ytmp
@@ -434,19 +441,32 @@ def integrate_segment(
             rc[4, i] = h * acc
         t_new = t + h
         events(t_new, ynew, stage, l_held, taut, pc_free, stop, fb, p, g_new)
+        g_sub[0, :] = g_old
+        g_sub[N_SUB, :] = g_new
+        for j in range(1, N_SUB):
+            dense_eval(rc, t, h, t + h * j / N_SUB, ymid)
+            events(t + h * j / N_SUB, ymid, stage, l_held, taut, pc_free, stop, fb, p, g_mid)
+            g_sub[j, :] = g_mid
         # events in this step, earliest terminal first
         t_hit = math.inf
         slot = -1
         for e in range(N_EV):
             if not ev_active[e]:
                 continue
-            up = g_old[e] <= 0.0 and g_new[e] >= 0.0 and g_new[e] != g_old[e]
-            down = g_old[e] >= 0.0 and g_new[e] <= 0.0 and g_new[e] != g_old[e]
-            if not ((ev_dir[e] > 0 and up) or (ev_dir[e] < 0 and down) or (ev_dir[e] == 0 and (up or down))):
+            # the first sub-interval of the step across which g changes sign in the event's direction
+            j_hit = -1
+            for j in range(N_SUB):
+                g0, g1 = g_sub[j, e], g_sub[j + 1, e]
+                up = g0 <= 0.0 and g1 >= 0.0 and g1 != g0
+                down = g0 >= 0.0 and g1 <= 0.0 and g1 != g0
+                if (ev_dir[e] > 0 and up) or (ev_dir[e] < 0 and down) or (ev_dir[e] == 0 and (up or down)):
+                    j_hit = j
+                    break
+            if j_hit < 0:
                 continue
             # Illinois regula falsi on the dense output
-            a_t, b_t = t, t_new
-            ga, gb = g_old[e], g_new[e]
+            a_t, b_t = t + h * j_hit / N_SUB, (t + h * (j_hit + 1) / N_SUB if j_hit + 1 < N_SUB else t_new)
+            ga, gb = g_sub[j_hit, e], g_sub[j_hit + 1, e]
             side = 0
             tr = b_t
             for _it in range(100):

@@ -16,9 +16,9 @@ from chuteline.models import simulate
 
 
 @pytest.fixture(scope="module")
-def lumped_dir(tmp_path_factory):
+def lumped_dir(tmp_path_factory, short_lumped_run):
     out = tmp_path_factory.mktemp("exp") / "run"
-    res = simulate(load_config("paper-tapes6", ["solver.t_end_s=1.3", "lumped.n_nodes=41"]), "lumped")
+    res = short_lumped_run
     res.save(out, plots=False)
     return out, res
 

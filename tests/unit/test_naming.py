@@ -6,8 +6,6 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from chuteline.config import load_config
-from chuteline.models import simulate
 from chuteline.naming import (
     FIELDS_RENAMES,
     SUMMARY_RENAMES,
@@ -38,14 +36,14 @@ def _unit_of(name: str) -> str:
     return "1"
 
 
-@pytest.fixture(scope="module")
-def lumped_short():
-    return simulate(load_config("paper-tapes6", ["solver.t_end_s=1.3", "lumped.n_nodes=41"]), "lumped")
+@pytest.fixture
+def lumped_short(short_lumped_run):
+    return short_lumped_run
 
 
-@pytest.fixture(scope="module")
-def reduced_run():
-    return simulate(load_config("paper-tapes6", ["solver.t_end_s=1.3"]), "reduced")
+@pytest.fixture
+def reduced_run(short_reduced_run):
+    return short_reduced_run
 
 
 @pytest.mark.parametrize("which", ["reduced", "lumped"])

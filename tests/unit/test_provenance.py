@@ -13,13 +13,12 @@ import xarray as xr
 import chuteline
 from chuteline import provenance as P
 from chuteline.config import load_config
-from chuteline.models import simulate
 
 
 @pytest.fixture(scope="module")
-def run_dir(tmp_path_factory):
+def run_dir(tmp_path_factory, short_lumped_run):
     out = tmp_path_factory.mktemp("prov") / "run"
-    simulate(load_config("paper-tapes6", ["solver.t_end_s=1.3", "lumped.n_nodes=41"]), "lumped").save(out, plots=False)
+    short_lumped_run.save(out, plots=False)
     return out
 
 

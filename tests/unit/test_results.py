@@ -12,20 +12,18 @@ import xarray as xr
 from matplotlib.figure import Figure
 
 import chuteline
-from chuteline.config import load_config
 from chuteline.errors import ChutelineError
-from chuteline.models import simulate
 from chuteline.results import NoFieldError, SimulationResult, Summary
 
 
-@pytest.fixture(scope="module")
-def lumped():
-    return simulate(load_config("paper-tapes6", ["solver.t_end_s=1.3", "lumped.n_nodes=41"]), "lumped")
+@pytest.fixture
+def lumped(short_lumped_run):
+    return short_lumped_run
 
 
-@pytest.fixture(scope="module")
-def reduced():
-    return simulate(load_config("paper-tapes6", ["solver.t_end_s=1.3"]), "reduced")
+@pytest.fixture
+def reduced(short_reduced_run):
+    return short_reduced_run
 
 
 @pytest.mark.parametrize("which", ["reduced", "lumped"])

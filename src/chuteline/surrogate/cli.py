@@ -23,6 +23,15 @@ import typer
 from chuteline.errors import ChutelineError, one_line
 from chuteline.prints.console import say
 
+# Arguments and options that several commands share.
+ModelDirArg = Annotated[str, typer.Argument(help="model directory, or the name of a shipped model (cpu)")]
+ConfigOpt = Annotated[str, typer.Option("--config", help="preset name, YAML file or summary.json")]
+SetOpt = Annotated[list[str] | None, typer.Option("--set", help="override a parameter: dotted.path=value")]
+ExtrapolationOpt = Annotated[bool, typer.Option(help="answer outside the trained range (with a warning)")]
+CorrectionOpt = Annotated[
+    bool, typer.Option(help="apply the paper's max() correction of eq. 18 (off: see docs/SURROGATE.md)")
+]
+
 
 def _fail(msg: str) -> None:
     print(f"error: {one_line(msg)}", file=sys.stderr)
@@ -185,17 +194,13 @@ def train_cmd(
 
 
 def query_cmd(
-    model_dir: Annotated[str, typer.Argument(help="model directory, or the name of a shipped model (cpu)")],
-    config: Annotated[str, typer.Option("--config", help="preset name, YAML file or summary.json")],
+    model_dir: ModelDirArg,
+    config: ConfigOpt,
     t: Annotated[list[float], typer.Option("--t", help="time, s (repeatable; paired with --s)")],
     s: Annotated[list[float], typer.Option("--s", help="arc length, 0 payload .. 1 pilot chute (repeatable)")],
-    set_: Annotated[list[str] | None, typer.Option("--set", help="override a parameter: dotted.path=value")] = None,
-    allow_extrapolation: Annotated[
-        bool, typer.Option(help="answer outside the trained range (with a warning)")
-    ] = False,
-    correction: Annotated[
-        bool, typer.Option(help="apply the paper's max() correction of eq. 18 (off: see docs/SURROGATE.md)")
-    ] = False,
+    set_: SetOpt = None,
+    allow_extrapolation: ExtrapolationOpt = False,
+    correction: CorrectionOpt = False,
 ) -> None:
     """Print the surrogate's JSON {alpha, tension_N, v_y_m_s} at (t, s) for a configuration."""
     _need_torch()
@@ -238,20 +243,16 @@ BYTES_PER_FIELD_POINT = 400  # inputs, features, network activations in chunks, 
 
 
 def field_cmd(
-    model_dir: Annotated[str, typer.Argument(help="model directory, or the name of a shipped model (cpu)")],
-    config: Annotated[str, typer.Option("--config", help="preset name, YAML file or summary.json")],
+    model_dir: ModelDirArg,
+    config: ConfigOpt,
     out: Annotated[Path, typer.Option("--out", help="netCDF file to write (dims time, s)")],
-    set_: Annotated[list[str] | None, typer.Option("--set", help="override a parameter: dotted.path=value")] = None,
+    set_: SetOpt = None,
     dt_ms: Annotated[float, typer.Option("--dt-ms", help="time step of the grid, ms (0.01 to 100)")] = 1.0,
     n_s: Annotated[
         int | None, typer.Option("--n-s", help="points along the line, 2 to 10000 (default: the training nodes)")
     ] = None,
-    allow_extrapolation: Annotated[
-        bool, typer.Option(help="answer outside the trained range (with a warning)")
-    ] = False,
-    correction: Annotated[
-        bool, typer.Option(help="apply the paper's max() correction of eq. 18 (off: see docs/SURROGATE.md)")
-    ] = False,
+    allow_extrapolation: ExtrapolationOpt = False,
+    correction: CorrectionOpt = False,
 ) -> None:
     """Write the surrogate's field T, alpha, v_y on a (t, s) grid to netCDF, laid out as a solver's fields.nc."""
     _need_torch()
@@ -297,7 +298,7 @@ def field_cmd(
 
 
 def evaluate_cmd(
-    model_dir: Annotated[str, typer.Argument(help="model directory, or the name of a shipped model (cpu)")],
+    model_dir: ModelDirArg,
     out: Annotated[
         Path | None,
         typer.Option(

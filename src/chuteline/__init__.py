@@ -5,8 +5,8 @@
 >>> result.save("run")                                                             # doctest: +SKIP
 >>> again = chuteline.load_result("run")                                           # doctest: +SKIP
 
-``simulate`` and ``load_result`` are imported when first used, so ``import chuteline`` stays
-light (and never touches matplotlib).
+Every name below is imported when first used, so ``import chuteline`` (and the command line's
+``--help``) loads neither numba, pydantic, xarray, matplotlib, torch nor dask.
 """
 
 from __future__ import annotations
@@ -14,15 +14,18 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Any
 
 from chuteline._version import __version__
-from chuteline.config import Config, load_config, preset_names
 from chuteline.errors import ChutelineError, ConfigError, SimulationError
 
 if TYPE_CHECKING:
+    from chuteline.config import Config, load_config, preset_names
     from chuteline.io import load_result
     from chuteline.models import simulate, simulate_many
     from chuteline.results import NoFieldError, SimulationResult, Summary
 
 _LAZY = {
+    "Config": "chuteline.config",
+    "load_config": "chuteline.config",
+    "preset_names": "chuteline.config",
     "simulate": "chuteline.models",
     "simulate_many": "chuteline.models",
     "load_result": "chuteline.io",

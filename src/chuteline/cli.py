@@ -1,6 +1,8 @@
 """Command-line interface: a thin layer over the Python API.
 
 Every user error prints one line on stderr and exits with code 2; nothing is written.
+Each command imports what it needs when it runs, so ``chuteline --help`` loads neither numba,
+pydantic, xarray, matplotlib, torch nor dask (tests/unit/test_import_laziness.py).
 ``chuteline --version``; every command takes ``-q/--quiet`` (no tables, no progress: only
 warnings, errors and a command's data) and ``-v/--verbose`` (log messages; ``-vv`` debug),
 before or after the command's name (:mod:`chuteline.prints.console`).
@@ -19,7 +21,6 @@ import typer
 from typer.core import TyperGroup
 
 from chuteline._version import __version__
-from chuteline.config import check_source_name, load_config, preset_names, preset_text
 from chuteline.errors import ChutelineError, one_line
 from chuteline.prints import console as out_
 from chuteline.prints.console import print_table
@@ -103,6 +104,8 @@ def _fail(msg: str) -> None:
 @app.command()
 def presets() -> None:
     """List the presets shipped with chuteline."""
+    from chuteline.config import preset_names, preset_text
+
     for name in preset_names():
         first = preset_text(name).splitlines()[0].lstrip("# ").strip()
         console.print(f"[bold]{name}[/bold]  {first.split(':', 1)[-1].strip()}")
@@ -187,6 +190,7 @@ def simulate(
     A run's summary.json (or a study's cases/<id>.json) replays that run: same configuration,
     same model, unless --model or --set say otherwise.
     """
+    from chuteline.config import check_source_name, load_config
     from chuteline.io import OutputDir, recorded_model, write_result_files
     from chuteline.models import MODEL_NAMES
     from chuteline.models import simulate as run_model
@@ -376,8 +380,22 @@ def export(
     console.print(f"wrote {', '.join(str(f) for f in files)}", markup=False, highlight=False)
 
 
+#: Commands that never use dask. The ``chuteline`` command runs them as if dask were not
+#: installed (the core install, without the ``sweep`` extra): xarray otherwise imports
+#: dask.array when it builds a Dataset and distributed when it writes netCDF, only to ask
+#: whether the data are dask arrays, which is about a second of start-up (docs/PERFORMANCE.md).
+NO_DASK_COMMANDS = frozenset({"simulate"})
+
+
+def _command_name(argv: list[str]) -> str | None:
+    """The command's name in ``argv`` (the group's own options take no values)."""
+    return next((a for a in argv if not a.startswith("-")), None)
+
+
 def main() -> None:
     """Entry point of the ``chuteline`` command."""
+    if _command_name(sys.argv[1:]) in NO_DASK_COMMANDS and "dask" not in sys.modules:
+        sys.modules["dask"] = None  # type: ignore[assignment]  # `import dask` raises ImportError
     app()
 
 

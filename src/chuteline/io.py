@@ -342,7 +342,6 @@ def write_result_files(result: SimulationResult, folder: Path, plots: bool = Tru
     The provenance (:func:`chuteline.provenance.provenance`) goes into summary.json and every
     .nc file: the result's own when it was read back from a run folder, else recorded now.
     """
-    from chuteline.plots import plot_result
     from chuteline.provenance import provenance
 
     now = provenance(result.summary.model)
@@ -357,6 +356,8 @@ def write_result_files(result: SimulationResult, folder: Path, plots: bool = Tru
     if result.has_fields:
         write_netcdf(result.fields, folder / "fields.nc", prov, config, history)
     if plots:
+        from chuteline.plots import plot_result  # matplotlib: only when figures are written
+
         plot_result(result, folder)
 
 

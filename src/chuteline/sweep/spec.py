@@ -42,7 +42,6 @@ from typing import Annotated, Any, Literal
 import numpy as np
 import yaml
 from pydantic import BaseModel, Discriminator, Field, Tag, ValidationError, model_validator
-from scipy import stats
 
 from chuteline._base import SpecBase, non_finite
 from chuteline.config import Config, apply_overrides, config_from_dict, load_raw
@@ -93,6 +92,8 @@ class Normal(_Spec):
     std: float = Field(gt=0)
 
     def ppf(self, u: np.ndarray) -> np.ndarray:
+        from scipy import stats  # here, not at import: scipy.stats costs seconds to import
+
         return stats.norm.ppf(u, loc=self.mean, scale=self.std)
 
 
@@ -112,6 +113,8 @@ class TruncNormal(_Spec):
         return self
 
     def ppf(self, u: np.ndarray) -> np.ndarray:
+        from scipy import stats
+
         a, b = (self.low - self.mean) / self.std, (self.high - self.mean) / self.std
         return stats.truncnorm.ppf(u, a, b, loc=self.mean, scale=self.std)
 

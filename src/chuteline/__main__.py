@@ -1,0 +1,5 @@
+"""``python -m chuteline``: the ``chuteline`` command."""
+
+from chuteline.cli import main
+
+main()

@@ -91,9 +91,7 @@ SetOpt = Annotated[
 ]
 
 
-OverwriteOpt = Annotated[
-    bool, typer.Option("--overwrite", help="replace an earlier output in --out (as a whole)")
-]
+OverwriteOpt = Annotated[bool, typer.Option("--overwrite", help="replace an earlier output in --out (as a whole)")]
 
 
 def _fail(msg: str) -> None:
@@ -192,7 +190,7 @@ def simulate(
     """
     from chuteline.config import check_source_name, load_config
     from chuteline.io import OutputDir, recorded_model, write_result_files
-    from chuteline.models import MODEL_NAMES
+    from chuteline.models import check_model_name
     from chuteline.models import simulate as run_model
     from chuteline.prints import summary_table
     from chuteline.results import warn
@@ -202,8 +200,7 @@ def simulate(
         if Path(source).is_dir() and (Path(source) / "summary.json").is_file():
             source = str(Path(source) / "summary.json")  # a run folder replays its run
         model = model or recorded_model(source) or "reduced"
-        if model not in MODEL_NAMES:
-            raise ChutelineError(f"--model: unknown model {model!r}; choose one of {', '.join(MODEL_NAMES)}")
+        check_model_name(model)
         cfg = load_config(source, set_ or [])
         with OutputDir(out, overwrite=overwrite, what="simulate") as tmp:
             with err_console.status(f"{cfg.name}: {model} model"):
@@ -270,15 +267,14 @@ def study(
 ) -> None:
     """Run one of the paper's studies; write table.csv/.parquet, findings.json, cases/ and figures."""
     from chuteline.io import OutputDir
-    from chuteline.models import MODELS
+    from chuteline.models import check_model_name
     from chuteline.prints.study import study_table
     from chuteline.studies import STUDIES, write_study
 
     if name not in STUDIES:
         _fail(f"study: unknown study {name!r}; choose one of {', '.join(STUDIES)}")
-    if model not in MODELS:
-        _fail(f"--model: unknown model {model!r}; choose one of {', '.join(MODELS)}")
     try:
+        check_model_name(model, auto=False)
         with OutputDir(out, overwrite=overwrite, what=f"study {name}") as tmp:
             res = STUDIES[name](base=base, model=model, overrides=set_ or [], console=err_console)
             write_study(res, tmp)
@@ -294,13 +290,12 @@ def report(
     model: Annotated[list[str] | None, typer.Option("--model", help="models to include (default: all)")] = None,
 ) -> None:
     """Write REPRODUCTION.md: the paper's tables and figures beside ours, with figures."""
-    from chuteline.models import MODELS
+    from chuteline.models import check_model_name
     from chuteline.report import build_report
 
-    for m in model or []:
-        if m not in MODELS:
-            _fail(f"--model: unknown model {m!r}; choose one of {', '.join(MODELS)}")
     try:
+        for m in model or []:
+            check_model_name(m, auto=False)
         path = build_report(out, err_console, models=model or None)
     except ChutelineError as e:
         _fail(str(e))

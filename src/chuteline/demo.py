@@ -9,7 +9,7 @@ from rich.table import Table
 
 from chuteline.config import load_config
 from chuteline.io import OutputDir, write_result_files
-from chuteline.models import MODELS, simulate
+from chuteline.models import available_models, simulate
 from chuteline.prints.console import print_table
 from chuteline.results import SimulationResult
 
@@ -45,7 +45,7 @@ def run_demo(out: str | Path, console: Console | None = None, overwrite: bool = 
     with OutputDir(out, overwrite=overwrite, what="demo") as tmp:
         for preset in DEMO_PRESETS:
             cfg = load_config(preset)
-            for model in MODELS:
+            for model in available_models():
                 with console.status(f"{preset}: {model} model"):
                     r = simulate(cfg, model)
                 folder = tmp / f"{preset}-{model}"

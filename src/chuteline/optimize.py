@@ -72,7 +72,7 @@ from chuteline._base import SpecBase
 from chuteline.config import Config, apply_overrides, config_from_dict, load_raw
 from chuteline.errors import ChutelineError, ConfigError
 from chuteline.io import atomic_path
-from chuteline.models import MODELS, simulate
+from chuteline.models import check_model_name, simulate
 from chuteline.results import finite_json
 from chuteline.tapes import evenly_spaced_positions_m
 
@@ -110,8 +110,11 @@ class Robust(_Spec):
 
     @model_validator(mode="after")
     def _check(self) -> Robust:
-        if self.model is not None and self.model not in MODELS:
-            raise ValueError(f"unknown model {self.model!r}; choose one of {', '.join(MODELS)}")
+        if self.model is not None:
+            try:
+                check_model_name(self.model, "model", auto=False)
+            except ConfigError as e:
+                raise ValueError(str(e)) from None
         if self.criterion not in ("estimate", "ci_lower"):
             raise ValueError(f"criterion: unknown {self.criterion!r}; choose estimate or ci_lower")
         if self.tolerances:  # checked here, before any search runs
@@ -169,8 +172,10 @@ class OptimizeSpec(_Spec):
 
     @model_validator(mode="after")
     def _check(self) -> OptimizeSpec:
-        if self.verify_model not in MODELS:
-            raise ValueError(f"verify_model: unknown model {self.verify_model!r}; choose one of {', '.join(MODELS)}")
+        try:
+            check_model_name(self.verify_model, "verify_model", auto=False)
+        except ConfigError as e:
+            raise ValueError(str(e)) from None
         if self.search_model not in SEARCH_MODELS:
             raise ValueError(f"search_model: unknown {self.search_model!r}; choose one of {', '.join(SEARCH_MODELS)}")
         for name in ("strength_N", "fcrit_band", "positions_m"):

@@ -16,7 +16,7 @@ from rich.console import Console
 
 from chuteline.config import load_config
 from chuteline.io import OutputFiles
-from chuteline.models import MODELS, simulate
+from chuteline.models import available_models, get_model, simulate
 from chuteline.studies import STUDIES, StudyResult
 from chuteline.studies.paper import paper_tables
 
@@ -81,7 +81,7 @@ def _fig(res: StudyResult, figdir: Path, stem: str) -> str:
 def build_report(out: str | Path, console: Console | None = None, models: list[str] | None = None) -> Path:
     """Run the studies and write ``out/REPRODUCTION.md`` and ``out/figures/``; returns the file."""
     console = console or Console(stderr=True)
-    models = models or [m for m in ("reduced", "lumped") if m in MODELS]
+    models = models or list(available_models())
     P = paper_tables()
     studies: dict[tuple[str, str], StudyResult] = {}
     with OutputFiles(out) as tmp:
@@ -419,7 +419,7 @@ def _particles(d: _Doc, P: dict, models: list[str], figdir: Path, console: Conso
                 "-",
             ],
         ]
-    field_models = [m for m in models if m != "reduced"]
+    field_models = [m for m in models if get_model(m).capabilities.has_field]
     study = None
     for model in field_models:
         study = STUDIES["particles"](model=model, console=console)

@@ -1,51 +1,80 @@
-"""The models, in a table by name (as scipy's solve_ivp keeps its methods).
+"""The models' public face: the registry of models by name and ``simulate`` (as scipy's solve_ivp keeps its methods).
 
-``simulate(config, model="reduced")`` runs one and returns a
-:class:`~chuteline.results.SimulationResult`. ``model="auto"`` runs the reduced model and,
-where :func:`chuteline.adequacy.assess` refers it to the lumped model, the lumped model; the
-summary's ``model_choice`` records which ran and why.
+A model is an object meeting :class:`Model` (a ``name``, its :class:`Capabilities`,
+``simulate(config, *, record=True)``), put in the table by :func:`register_model`; the reduced
+and lumped models register themselves here. ``simulate(config, model="reduced")`` runs one by
+name and returns a :class:`~chuteline.results.SimulationResult`. ``model="auto"`` runs the
+reduced model and, where :func:`chuteline.adequacy.assess` refers it to the lumped model, the
+lumped model; the summary's ``model_choice`` records which ran and why. How to add a model:
+docs/ARCHITECTURE.md.
 """
 
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Callable
+from collections.abc import Iterator, Mapping
+from typing import Any
 
 from chuteline.config import T_END_LIMIT_S, Config
-from chuteline.errors import ConfigError, SimulationError
-from chuteline.models.reduced import simulate_reduced
+from chuteline.errors import SimulationError
+from chuteline.models._registry import (
+    AUTO,
+    Capabilities,
+    Model,
+    available_models,
+    check_model_name,
+    get_model,
+    register_model,
+    source_files,
+    source_fingerprint,
+    unregister_model,
+)
+from chuteline.models.lumped import LumpedModel, simulate_lumped
+from chuteline.models.reduced import ReducedModel, simulate_reduced
 from chuteline.results import SimulationResult, review, snatch_peak_reached
 
-MODELS: dict[str, Callable[..., SimulationResult]] = {
-    "reduced": simulate_reduced,
-}
-
-try:  # the lumped-mass model registers itself when present
-    from chuteline.models.lumped import simulate_lumped
-
-    MODELS["lumped"] = simulate_lumped
-except ImportError:  # pragma: no cover - during development only
-    pass
+register_model(ReducedModel())
+register_model(LumpedModel())
 
 
-def _run(fn: Callable[..., SimulationResult], config: Config, record: bool) -> SimulationResult:
+class _SimulateTable(Mapping[str, Any]):
+    """A read-only view of the registry: model name -> its ``simulate``."""
+
+    def __getitem__(self, name: str) -> Any:
+        if name not in available_models():
+            raise KeyError(name)
+        return get_model(name).simulate
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(available_models())
+
+    def __len__(self) -> int:
+        return len(available_models())
+
+
+#: the registered models' ``simulate`` by name (a live view of the registry)
+MODELS: Mapping[str, Any] = _SimulateTable()
+
+
+def __getattr__(name: str) -> Any:
+    if name == "MODEL_NAMES":  # the registered names and "auto", as of now
+        return available_models(auto=True)
+    raise AttributeError(f"module 'chuteline.models' has no attribute {name!r}")
+
+
+def _run(model: Model, config: Config, record: bool) -> SimulationResult:
     """One model run; arithmetic that fails on the inputs is a one-line :class:`SimulationError`."""
     from chuteline.resources import check_run
 
     try:
-        check_run(config, model_name(fn), record=record)
-        return fn(config, record=record)
+        check_run(config, model.name, record=record)
+        return model.simulate(config, record=record)
     except (OverflowError, FloatingPointError, ZeroDivisionError, ValueError) as err:
         msg = str(err).splitlines()[0] if str(err) else type(err).__name__
         raise SimulationError(
             f"the model cannot run this configuration: {msg[:200]} ({type(err).__name__}; a parameter is "
             "outside the range the model computes)"
         ) from None
-
-
-def model_name(fn: Callable[..., SimulationResult]) -> str:
-    """The key of ``fn`` in :data:`MODELS` ('' if it is not registered)."""
-    return next((k for k, v in MODELS.items() if v is fn), "")
 
 
 MAX_EXTENSIONS = 4  # a run that still ends before its snatch peak after this many is refused
@@ -74,11 +103,8 @@ def simulate_auto(config: Config, *, record: bool = True) -> SimulationResult:
     return result.replace(summary=dataclasses.replace(s, warnings=warnings, extra=extra))
 
 
-MODEL_NAMES = (*MODELS, "auto")
-
-
 def simulate(config: Config, model: str = "reduced", *, record: bool = True) -> SimulationResult:
-    """Run ``model`` (a key of :data:`MODELS`, or ``"auto"``: :func:`simulate_auto`) on ``config``.
+    """Run ``model`` (a registered model's name, or ``"auto"``: :func:`simulate_auto`) on ``config``.
 
     ``record=False`` asks for the summary only: the reduced model then skips its time series
     (several times faster); the lumped model needs its series for the summary and keeps them.
@@ -94,12 +120,9 @@ def simulate(config: Config, model: str = "reduced", *, record: bool = True) -> 
     :func:`~chuteline.results.review` (undecided runs and runs outside the model's validity
     flagged in the warnings).
     """
-    if model == "auto":
+    if check_model_name(model) == AUTO:
         return simulate_auto(config, record=record)
-    try:
-        fn = MODELS[model]
-    except KeyError:
-        raise ConfigError(f"--model: unknown model {model!r}; choose one of {', '.join(MODEL_NAMES)}") from None
+    fn = get_model(model)
     t_asked = config.solver.t_end_s
     result = _run(fn, config, record)
     for _ in range(MAX_EXTENSIONS):
@@ -143,12 +166,22 @@ def simulate(config: Config, model: str = "reduced", *, record: bool = True) -> 
 from chuteline.models.batch import BatchError, RunFailure, simulate_many  # noqa: E402 - uses simulate
 
 __all__ = [
+    "AUTO",
     "MODELS",
-    "MODEL_NAMES",
     "BatchError",
+    "Capabilities",
+    "Model",
     "RunFailure",
+    "available_models",
+    "check_model_name",
+    "get_model",
+    "register_model",
     "simulate",
     "simulate_auto",
+    "simulate_lumped",
     "simulate_many",
     "simulate_reduced",
+    "source_files",
+    "source_fingerprint",
+    "unregister_model",
 ]

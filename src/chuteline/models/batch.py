@@ -86,9 +86,10 @@ def _run_chunk(
 
 def _warm(model: str) -> None:
     """Worker start-up: import the model so its compiled kernels are loaded before the first task."""
-    from chuteline.models import MODELS
+    from chuteline.models import AUTO, get_model
 
-    MODELS.get(model)
+    if model != AUTO:
+        get_model(model, "model")
 
 
 def _progress(show: bool | None):
@@ -127,7 +128,7 @@ def simulate_many(
     configs
         The configurations (:class:`~chuteline.config.Config`), each one independent run.
     model
-        A key of :data:`chuteline.models.MODELS`, or ``"auto"`` (as in ``simulate``).
+        A registered model's name (:func:`chuteline.models.available_models`), or ``"auto"`` (as in ``simulate``).
     workers
         Worker processes; default every core this process may use. 1 runs in this process
         (no pool): the same results, the baseline for the scaling.
@@ -153,10 +154,9 @@ def simulate_many(
         configuration, in the input order; each result is the one ``simulate`` gives in one
         process, bit for bit.
     """
-    from chuteline.models import MODEL_NAMES
+    from chuteline.models import check_model_name
 
-    if model not in MODEL_NAMES:
-        raise ConfigError(f"model: unknown model {model!r}; choose one of {', '.join(MODEL_NAMES)}")
+    check_model_name(model, "model")
     if on_error not in ("raise", "keep"):
         raise ConfigError(f"on_error: {on_error!r}; allowed 'raise' or 'keep'")
     items = list(enumerate(configs))

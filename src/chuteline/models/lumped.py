@@ -77,6 +77,7 @@ from chuteline.line_bundle import (
     tangential_drag_factor_kg_m2,
 )
 from chuteline.models import _lumped_kernel as K
+from chuteline.models._registry import Capabilities
 from chuteline.naming import ARC_LONG_NAME
 from chuteline.pack import FRICTION_LAW_CODE
 from chuteline.pilot_chute import inflation_time_s, inflation_window_s
@@ -758,3 +759,14 @@ def with_changes(prob: LumpedProblem, **params: float) -> LumpedProblem:
     for k, v in params.items():
         p[getattr(K, "P_" + k)] = v
     return dataclasses.replace(prob, p=p)
+
+
+class LumpedModel:
+    """The lumped-mass line model as a :class:`chuteline.models.Model` (registered as ``"lumped"``)."""
+
+    name = "lumped"
+    capabilities = Capabilities(has_field=True, summary_only=False)
+
+    def simulate(self, config: Config, *, record: bool = True) -> SimulationResult:
+        """:func:`simulate_lumped`."""
+        return simulate_lumped(config, record=record)

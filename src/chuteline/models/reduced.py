@@ -67,6 +67,7 @@ from chuteline.line_bundle import (
     tangential_drag_factor_kg_m2,
 )
 from chuteline.models import _reduced_kernel as K
+from chuteline.models._registry import Capabilities
 from chuteline.pack import FRICTION_LAW_CODE
 from chuteline.pilot_chute import inflation_time_s, inflation_window_s
 from chuteline.results import SimulationResult, Summary, TapeEvent, strength_checks
@@ -731,3 +732,14 @@ def result_from_run(run: Run, record: bool = True) -> SimulationResult:
         extra={**summary.extra, "adequacy": adequacy.to_dict()},
     )
     return SimulationResult(config=cfg, summary=summary, timeseries=ts)
+
+
+class ReducedModel:
+    """The reduced two-body model as a :class:`chuteline.models.Model` (registered as ``"reduced"``)."""
+
+    name = "reduced"
+    capabilities = Capabilities(has_field=False, summary_only=True)
+
+    def simulate(self, config: Config, *, record: bool = True) -> SimulationResult:
+        """:func:`simulate_reduced`."""
+        return simulate_reduced(config, record=record)

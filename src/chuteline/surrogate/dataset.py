@@ -268,14 +268,11 @@ def _tape_configs(base: Config, spec: DataSpec, rng: np.random.Generator) -> lis
 
 
 def solver_fingerprint() -> str:
-    """Hash of the solvers' source files, so that a changed solver invalidates the cache."""
-    from importlib import resources
+    """Hash of the source the solvers run (:func:`chuteline.models.source_fingerprint`), so that a
+    changed solver or any physics module it imports invalidates the cache."""
+    from chuteline.models import source_fingerprint
 
-    h = hashlib.sha1()
-    for name in ("lumped.py", "_lumped_kernel.py", "reduced.py", "_reduced_kernel.py"):
-        f = resources.files("chuteline.models").joinpath(name)
-        h.update(f.read_bytes() if f.is_file() else b"")
-    return h.hexdigest()[:10]
+    return source_fingerprint(("lumped", "reduced"))
 
 
 def config_hash(config: Config, salt: str = "") -> str:

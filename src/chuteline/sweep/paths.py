@@ -129,10 +129,13 @@ def set_paths(raw: dict[str, Any], resolved: dict[str, Any], values: dict[ParamP
 
 def check_model_and_paths(model: str, parameters: Iterable[str], overrides: Iterable[str]) -> None:
     """Raise ValueError (for a pydantic validator) on an unknown model or dotted path of a spec."""
-    from chuteline.models import MODELS
+    from chuteline.errors import ConfigError
+    from chuteline.models import check_model_name
 
-    if model not in MODELS:
-        raise ValueError(f"model: unknown model {model!r}; choose one of {', '.join(MODELS)}")
+    try:
+        check_model_name(model, "model", auto=False)
+    except ConfigError as e:
+        raise ValueError(str(e)) from None
     try:
         for p in parameters:
             parse_path(p, "parameters:")

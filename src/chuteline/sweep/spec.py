@@ -148,7 +148,7 @@ class SweepSpec(_Spec):
 
     base: str = Field(description="preset name or YAML file (relative to the spec file)")
     overrides: dict[str, Any] = Field(default_factory=dict, description="dotted.path: value, fixed for all cases")
-    model: str = Field("reduced", description="a key of chuteline.models.MODELS")
+    model: str = Field("reduced", description="a registered model (chuteline.models.available_models())")
     mode: Literal["grid", "random"] = "grid"
     n_samples: int | None = Field(
         None, ge=1, le=MAX_CASES, description="random draws (per grid point in grid mode); cases in all <= 1e6"

@@ -246,9 +246,13 @@ class _Integrator:
         evs = []
         for i in slots:
 
-            def ev(t: float, y: np.ndarray, i: int = i) -> float:
+            def ev(t: float, y: np.ndarray, i: int = i, d: float = float(direction[i])) -> float:
                 K.events(t, y, mode.stage, mode.l, mode.taut, mode.pc_free, stop, fb, p, g)
-                return float(g[i])
+                # an exact zero counts on the side the event leaves from (+ for a falling event,
+                # - for a rising one), as in the compiled integrator's crossing test (g1 != g0):
+                # a segment that starts on its own event's zero (the pilot chute just met the line
+                # and flies on) then does not stop at once, and a later true crossing is still found
+                return float(g[i]) if g[i] != 0.0 else (-1e-300 if d > 0 else 1e-300)
 
             ev.terminal = bool(terminal[i])  # type: ignore[attr-defined]
             ev.direction = float(direction[i])  # type: ignore[attr-defined]

@@ -24,12 +24,11 @@ referred to the lumped model.
 
 from __future__ import annotations
 
-import math
 from dataclasses import asdict, dataclass
 from typing import Any
 
 from chuteline.config import Config
-from chuteline.line_bundle import axial_stiffness_N, mass_per_length_kg_m
+from chuteline.line_bundle import BundleProperties
 from chuteline.pack import FRICTION_LAW_CODE, friction_scalar_N
 
 #: Largest expected snatch difference (lumped over reduced, relative) the reduced model is
@@ -90,7 +89,7 @@ class Adequacy:
 
 def impedance_N_s_m(config: Config) -> float:
     """Wave impedance of the bundle, Z = sqrt(EA mu), N s/m (textbook string/bar impedance)."""
-    return math.sqrt(axial_stiffness_N(config.lines) * mass_per_length_kg_m(config.lines))
+    return BundleProperties.from_lines(config.lines).impedance_N_s_m
 
 
 def assess(config: Config, summary: Any) -> Adequacy:
@@ -112,7 +111,7 @@ def assess(config: Config, summary: Any) -> Adequacy:
         (the release recoil), or (3) the run stagnated or did not reach the stretch.
     """
     lines = config.lines
-    mu = mass_per_length_kg_m(lines)
+    bundle = BundleProperties.from_lines(lines)
     z = impedance_N_s_m(config)
     reasons = []
     impact = ratio = None
@@ -144,7 +143,7 @@ def assess(config: Config, summary: Any) -> Adequacy:
     elif dv is None:
         reasons.append("no stretch before solver.t_end_s: the outcome of the extraction is undecided")
     return Adequacy(
-        line_mass_ratio=mu * lines.length_m / config.pilot_chute.mass_kg,
+        line_mass_ratio=bundle.line_mass_kg / config.pilot_chute.mass_kg,
         impedance_N_s_m=z,
         impact_tension_N=impact,
         impact_ratio=ratio,

@@ -293,10 +293,10 @@ def config_snatch_peak_N(
     about 1.5 quarter periods of the massless spring plus four wave transits, where the first
     peak lies.
     """
-    from chuteline.line_bundle import axial_stiffness_N, mass_per_length_kg_m
+    from chuteline.line_bundle import BundleProperties
 
-    lines = config.lines
-    EA, mu, L = axial_stiffness_N(lines), mass_per_length_kg_m(lines), lines.length_m
+    bundle = BundleProperties.from_lines(config.lines)
+    EA, mu, L = bundle.axial_stiffness_N, bundle.mass_per_length_kg_m, bundle.length_m
     m0 = config.payload.mass_kg + config.pack.mass_kg
     m1 = config.pilot_chute.mass_kg
     q = 0.5 * config.flight.air_density_kg_m3 * config.pilot_chute.cds_steady_m2 if drogue_airspeed_m_s > 0 else 0.0

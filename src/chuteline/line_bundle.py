@@ -1,6 +1,8 @@
 """The suspension-line bundle: N identical lines handled as one.
 
-All derived properties are bundle totals (MODEL.md section 1)::
+All derived properties are bundle totals (MODEL.md section 1), computed in one place,
+:class:`BundleProperties` (``BundleProperties.from_config(config)``), which the models, the
+summaries, the adequacy rule and the strength checks read::
 
     A_line = pi d^2 / 4                   [m^2]
     mu     = N rho_line A_line            [kg/m]   bundle mass per length
@@ -8,6 +10,8 @@ All derived properties are bundle totals (MODEL.md section 1)::
     BA     = N BA_line                    [N s]    bundle internal damping (MoorDyn convention)
     k      = EA / l,  c = BA / l          for a segment of length l (MODEL.md section 2)
     c_wave = sqrt(EA / mu)                [m/s]    elastic wave speed (textbook)
+    Z      = sqrt(EA mu)                  [N s/m]  wave impedance (textbook string/bar)
+    m_line = mu L                         [kg]     mass of the whole bundle
 
 Diameter choice: the paper gives no diameter; its node mass 1.345e-4 kg at 122 nodes on 24 m
 (0.198 m per segment) and rho = 704.8 kg/m^3 imply d = 1.107 mm (MODEL.md section 2), the
@@ -19,11 +23,17 @@ stiffer than Table 2's).
 
 from __future__ import annotations
 
+import dataclasses
 import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from pydantic import Field
 
 from chuteline._base import Params
+
+if TYPE_CHECKING:
+    from chuteline.config import Config
 
 #: Diameter implied by the paper's node mass (Table 2): m / (rho * l_seg) = pi d^2 / 4.
 PAPER_NODE_MASS_KG = 1.345e-4
@@ -123,3 +133,79 @@ def tangential_drag_factor_kg_m2(lines: LineBundle, rho_kg_m3: float) -> float:
 def normal_drag_factor_kg_m2(lines: LineBundle, rho_kg_m3: float) -> float:
     """Factor f with cross-flow drag D_n = f * l * |v_n| v_n on a length l: 0.5 rho Cd_n N d."""
     return 0.5 * rho_kg_m3 * lines.cd_normal * lines.n_lines * lines.diameter_m
+
+
+@dataclass(frozen=True)
+class BundleProperties:
+    """The derived properties of a line bundle, SI, bundle totals unless named per line.
+
+    Built by :meth:`from_config` (or :meth:`from_lines` without the air's drag factors); the
+    equations are in the module docstring, each value the same number the functions above give.
+
+    Attributes
+    ----------
+    length_m : L, m.
+    n_lines : N.
+    area_per_line_m2 : A_line = pi d^2 / 4, m^2.
+    mass_per_length_kg_m : mu = N rho A_line, kg/m.
+    axial_stiffness_N : EA = N E A_line, N.
+    axial_stiffness_per_line_N : E A_line, N (the strain of one line is T_line / (E A_line)).
+    internal_damping_Ns : BA = N BA_line, N s.
+    impedance_N_s_m : Z = sqrt(EA mu), N s/m.
+    wave_speed_m_s : sqrt(EA / mu), m/s.
+    line_mass_kg : mu L, kg.
+    tangential_drag_factor_kg_m2 : 0.5 rho Cd_t pi N d at the configuration's air density, kg/m^2
+        (None from :meth:`from_lines`).
+    normal_drag_factor_kg_m2 : 0.5 rho Cd_n N d, likewise.
+    """
+
+    length_m: float
+    n_lines: int
+    area_per_line_m2: float
+    mass_per_length_kg_m: float
+    axial_stiffness_N: float
+    axial_stiffness_per_line_N: float
+    internal_damping_Ns: float
+    impedance_N_s_m: float
+    wave_speed_m_s: float
+    line_mass_kg: float
+    tangential_drag_factor_kg_m2: float | None = None
+    normal_drag_factor_kg_m2: float | None = None
+
+    @property
+    def stiffness_N_m(self) -> float:
+        """Spring constant of the whole bundle, EA / L, N/m."""
+        return self.axial_stiffness_N / self.length_m
+
+    @property
+    def damping_Ns_m(self) -> float:
+        """Damping constant of the whole bundle, BA / L, N s/m."""
+        return self.internal_damping_Ns / self.length_m
+
+    @classmethod
+    def from_lines(cls, lines: LineBundle) -> BundleProperties:
+        """The properties of ``lines`` (no drag factors: they need the air's density)."""
+        mu = mass_per_length_kg_m(lines)
+        EA = axial_stiffness_N(lines)
+        return cls(
+            length_m=lines.length_m,
+            n_lines=lines.n_lines,
+            area_per_line_m2=area_per_line_m2(lines),
+            mass_per_length_kg_m=mu,
+            axial_stiffness_N=EA,
+            axial_stiffness_per_line_N=lines.elastic_modulus_Pa * area_per_line_m2(lines),
+            internal_damping_Ns=internal_damping_Ns(lines),
+            impedance_N_s_m=math.sqrt(EA * mu),
+            wave_speed_m_s=math.sqrt(EA / mu),
+            line_mass_kg=mu * lines.length_m,
+        )
+
+    @classmethod
+    def from_config(cls, config: Config) -> BundleProperties:
+        """The properties of ``config.lines``, with the drag factors at ``config.flight``'s air density."""
+        rho = config.flight.air_density_kg_m3
+        return dataclasses.replace(
+            cls.from_lines(config.lines),
+            tangential_drag_factor_kg_m2=tangential_drag_factor_kg_m2(config.lines, rho),
+            normal_drag_factor_kg_m2=normal_drag_factor_kg_m2(config.lines, rho),
+        )

@@ -187,11 +187,11 @@ def strength_checks(config: Config, max_tension_N: float) -> tuple[float, float,
 
     strain = T_line / (E A_line) (linear elastic); margin = rated strength / T_line_max - 1.
     """
-    from chuteline.line_bundle import area_per_line_m2
+    from chuteline.line_bundle import BundleProperties
 
     lines = config.lines
     t_line = max_tension_N / lines.n_lines
-    strain = t_line / (lines.elastic_modulus_Pa * area_per_line_m2(lines))
+    strain = t_line / BundleProperties.from_lines(lines).axial_stiffness_per_line_N
     margin = lines.rated_strength_N / t_line - 1.0 if t_line > 0 else math.inf
     warns = []
     if margin < 0:

@@ -69,13 +69,7 @@ import xarray as xr
 
 from chuteline.config import Config
 from chuteline.errors import ConfigError, SimulationError
-from chuteline.line_bundle import (
-    axial_stiffness_N,
-    internal_damping_Ns,
-    mass_per_length_kg_m,
-    normal_drag_factor_kg_m2,
-    tangential_drag_factor_kg_m2,
-)
+from chuteline.line_bundle import BundleProperties
 from chuteline.models import _lumped_kernel as K
 from chuteline.models._registry import Capabilities
 from chuteline.naming import ARC_LONG_NAME
@@ -153,26 +147,25 @@ def ringdown_window_s(config: Config) -> float:
     mode down (docs/LUMPED_MODEL.md section 6). The stop rule ends the run at the end of this
     window; the summary's energy budget is stated there, with or without the rule.
     """
-    lines = config.lines
+    bundle = BundleProperties.from_lines(config.lines)
     m_p = config.payload.mass_kg + config.pack.mass_kg
-    m_d = config.pilot_chute.mass_kg + mass_per_length_kg_m(lines) * lines.length_m
-    t_bulk = 2.0 * math.pi * math.sqrt(reduced_mass_kg(m_p, m_d) / (axial_stiffness_N(lines) / lines.length_m))
+    m_d = config.pilot_chute.mass_kg + bundle.line_mass_kg
+    t_bulk = 2.0 * math.pi * math.sqrt(reduced_mass_kg(m_p, m_d) / bundle.stiffness_N_m)
     return config.lumped.ringdown_periods * t_bulk
 
 
 def effective_damping_Ns(config: Config, l_seg_m: float) -> float:
     """Bundle damping used by the segments, BA + zeta_num l_seg sqrt(EA mu), N s.
 
-    BA is the line's internal damping (:func:`chuteline.line_bundle.internal_damping_Ns`);
+    BA is the line's internal damping (:class:`chuteline.line_bundle.BundleProperties`);
     zeta_num = ``lumped.numerical_damping_ratio`` adds that damping ratio to the chain's
     highest mode (whose ratio from BA is BA / (l_seg sqrt(EA mu))), l_seg the nominal segment
     L / (n - 1). The addition vanishes as l_seg -> 0, so the continuum limit is unchanged. The
     default zeta_num is 0: the line's own damping only; numerical damping is an explicit option
     (docs/LUMPED_MODEL.md section 4 shows what it changes).
     """
-    lines = config.lines
-    z = math.sqrt(axial_stiffness_N(lines) * mass_per_length_kg_m(lines))
-    return internal_damping_Ns(lines) + config.lumped.numerical_damping_ratio * l_seg_m * z
+    bundle = BundleProperties.from_lines(config.lines)
+    return bundle.internal_damping_Ns + config.lumped.numerical_damping_ratio * l_seg_m * bundle.impedance_N_s_m
 
 
 def stability_limit_s(m_node: np.ndarray, l0: np.ndarray, EA_N: float, BA_Ns: float) -> float:
@@ -268,8 +261,9 @@ def build_problem(config: Config) -> LumpedProblem:
     if n < 10:
         raise ConfigError(f"lumped.n_nodes = {n}: allowed >= 10")
     L = lines.length_m
-    mu = mass_per_length_kg_m(lines)
-    EA = axial_stiffness_N(lines)
+    bundle = BundleProperties.from_config(config)
+    mu = bundle.mass_per_length_kg_m
+    EA = bundle.axial_stiffness_N
     s, tape_node = node_grid(config, n)
     l0 = np.diff(s) * L
     BA = effective_damping_Ns(config, L / (n - 1))
@@ -334,8 +328,8 @@ def build_problem(config: Config) -> LumpedProblem:
     p[K.P_RHO] = fl.air_density_kg_m3
     p[K.P_EA] = EA
     p[K.P_BA] = BA
-    p[K.P_FT] = tangential_drag_factor_kg_m2(lines, fl.air_density_kg_m3)
-    p[K.P_FN] = normal_drag_factor_kg_m2(lines, fl.air_density_kg_m3)
+    p[K.P_FT] = bundle.tangential_drag_factor_kg_m2
+    p[K.P_FN] = bundle.normal_drag_factor_kg_m2
     p[K.P_MBODY] = config.payload.mass_kg + pack.mass_kg
     p[K.P_CDSPAY] = config.payload.cds_m2
     p[K.P_CDS0] = pc.cds_steady_m2
@@ -635,8 +629,9 @@ def _summary(run: LumpedRun, fields: xr.Dataset) -> Summary:
         stag_time = nan_to_none(r[K.TP_STOP]) or nan_to_none(r[K.TP_REACH])
     t_st = nan_to_none(res[K.R_TSTRETCH])
     dv = nan_to_none(res[K.R_DV])
-    mu = mass_per_length_kg_m(lines)
-    EA, BA, L = axial_stiffness_N(lines), internal_damping_Ns(lines), lines.length_m
+    bundle = BundleProperties.from_lines(lines)
+    mu = bundle.mass_per_length_kg_m
+    EA, BA, L = bundle.axial_stiffness_N, bundle.internal_damping_Ns, lines.length_m
     warns: list[str] = []
     snatch = snatch_t = s_pay = s_top = closed = eq9 = None
     extra: dict = {}

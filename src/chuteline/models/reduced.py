@@ -60,12 +60,7 @@ from chuteline.adequacy import advice, assess
 from chuteline.config import Config
 from chuteline.errors import SimulationError
 from chuteline.flight import gravity_along_path_m_s2
-from chuteline.line_bundle import (
-    axial_stiffness_N,
-    internal_damping_Ns,
-    mass_per_length_kg_m,
-    tangential_drag_factor_kg_m2,
-)
+from chuteline.line_bundle import BundleProperties
 from chuteline.models import _reduced_kernel as K
 from chuteline.models._registry import Capabilities
 from chuteline.pack import FRICTION_LAW_CODE
@@ -82,12 +77,13 @@ _MAX_DENSE = 200_000
 def parameter_vector(config: Config) -> np.ndarray:
     """The plain float parameters of the compiled kernel (SI, bundle totals)."""
     lines, pc = config.lines, config.pilot_chute
+    bundle = BundleProperties.from_config(config)
     p = np.zeros(K.N_PAR)
     p[K.P_G] = gravity_along_path_m_s2(config.flight)
     p[K.P_RHO] = config.flight.air_density_kg_m3
-    p[K.P_MU] = mass_per_length_kg_m(lines)
-    p[K.P_EA] = axial_stiffness_N(lines)
-    p[K.P_BA] = internal_damping_Ns(lines)
+    p[K.P_MU] = bundle.mass_per_length_kg_m
+    p[K.P_EA] = bundle.axial_stiffness_N
+    p[K.P_BA] = bundle.internal_damping_Ns
     p[K.P_L] = lines.length_m
     p[K.P_MPC] = pc.mass_kg
     p[K.P_MBODY] = config.payload.mass_kg + config.pack.mass_kg
@@ -97,7 +93,7 @@ def parameter_vector(config: Config) -> np.ndarray:
     p[K.P_RAMP] = pc.ramp_s
     p[K.P_SIGMA] = pc.sigma_s
     p[K.P_TF] = inflation_time_s(pc, config.flight.v0_m_s)
-    p[K.P_FT] = tangential_drag_factor_kg_m2(lines, config.flight.air_density_kg_m3)
+    p[K.P_FT] = bundle.tangential_drag_factor_kg_m2
     p[K.P_FRIC] = config.pack.friction_N
     p[K.P_FRICLAW] = FRICTION_LAW_CODE[config.pack.friction_law]
     return p

@@ -161,15 +161,14 @@ def _box_average(t: np.ndarray, y: np.ndarray, centres: np.ndarray, width: float
     return np.where(span > 0, avg, np.interp(centres, t, y))
 
 
-def _reduced_trace(run: Any, t_hi: float, dt: float) -> tuple[np.ndarray, np.ndarray]:
-    """Pilot-end tension of a reduced run on a fine grid holding both sides of every stage switch."""
-    from chuteline.models.reduced import sample_run
-
+def _dense_trace(dense: Any, t_hi: float, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """Pilot-end tension of a dense-output run on a fine grid holding both sides of every switch."""
     grid = np.arange(0.0, t_hi + dt, dt)
-    grid = grid[grid <= run.t_final]
-    switches = np.array([s.t1 for s in run.segments if 0.0 < s.t1 < grid[-1]])
+    grid = grid[grid <= dense.t_final_s]
+    sw = dense.switch_times_s
+    switches = sw[(sw > 0.0) & (sw < grid[-1])]
     grid = np.unique(np.concatenate([grid, switches, switches - 1e-9]))
-    return grid, sample_run(run, grid)["tension_pilot_end_N"]
+    return grid, dense.sample(grid)["tension_pilot_end_N"]
 
 
 @dataclasses.dataclass
@@ -192,15 +191,18 @@ class Evaluation:
 def evaluate(config: Config, model: str, trace_until_s: float | None = None, dt_s: float = 1e-4) -> Evaluation:
     """Run ``model``; with ``trace_until_s``, also return the pilot-end tension up to that time.
 
-    The reduced model is sampled on a grid of step ``dt_s`` plus both sides of each stage
-    switch; other models give their own time series (``record``), at their output step.
+    A model with dense output (the reduced model, :class:`chuteline.models.Capabilities`) is
+    sampled on a grid of step ``dt_s`` plus both sides of each stage switch; other models give
+    their own time series (``record``), at their output step.
     """
-    if model == "reduced":
-        from chuteline.models.reduced import integrate, result_from_run
+    from chuteline.models import get_model
+
+    m = get_model(model, "model")
+    if m.capabilities.dense_output:
         from chuteline.results import review, snatch_peak_reached
 
-        run = integrate(config)
-        result = review(result_from_run(run, record=False))
+        dense = m.simulate_dense(config)  # type: ignore[attr-defined]
+        result = review(dense.result)
         if not snatch_peak_reached(result.summary, config.solver.t_end_s):
             raise ChutelineError(
                 f"solver.t_end_s = {config.solver.t_end_s:g} s ends before the snatch peak of a model run "
@@ -211,7 +213,7 @@ def evaluate(config: Config, model: str, trace_until_s: float | None = None, dt_
         summary = result.summary_dict()
         if trace_until_s is None:
             return Evaluation(summary)
-        t, T = _reduced_trace(run, trace_until_s, dt_s)
+        t, T = _dense_trace(dense, trace_until_s, dt_s)
         return Evaluation(summary, t, T)
     from chuteline.models import simulate
 

@@ -47,7 +47,9 @@ class SnatchToy:
         snatch = dv * math.sqrt(k * m_eff)
         t_pk = t_st + 0.5 * math.pi * math.sqrt(m_eff / k)
         t_line, strain, margin, warns = strength_checks(config, snatch)
-        tapes = tuple(TapeEvent(p, f) for p, f in zip(config.tapes.positions_m, config.tapes.break_strength_N))
+        tapes = tuple(
+            TapeEvent(p, f) for p, f in zip(config.tapes.positions_m, config.tapes.break_strength_N, strict=True)
+        )
         summary = Summary(
             model=self.name,
             extraction_time_s=t_st,
@@ -161,6 +163,17 @@ def test_a_third_model_runs_a_study_and_a_sweep(toy):
     rows = run_batch(load_raw(spec.base), spec.model, cases)
     assert [r["status"] for r in rows] == ["ok", "ok"], rows
     assert rows[0]["extraction_time_s"] < rows[1]["extraction_time_s"]  # more friction, slower pay-out
+
+
+def test_calibration_reads_a_third_models_trace_from_its_series(toy):
+    from chuteline.calibration import evaluate
+
+    cfg = load_config("paper-notape")
+    ev = evaluate(cfg, TOY, trace_until_s=1.5)
+    assert ev.summary["model"] == TOY
+    assert ev.tension_N is not None and ev.tension_N.max() == pytest.approx(ev.summary["snatch_load_N"], rel=1e-3)
+    dense = evaluate(cfg, "reduced", trace_until_s=1.5)  # the reduced model's dense output
+    assert dense.t is not None and np.min(np.diff(dense.t)) < 1e-6  # both sides of its stage switches
 
 
 def test_a_removed_model_is_unknown_again(toy):

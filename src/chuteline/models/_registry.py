@@ -48,10 +48,16 @@ class Capabilities:
     summary_only
         ``record=False`` skips its time series and is faster; False: the model always keeps
         its series (its summary is read from them), whatever ``record`` says.
+    dense_output
+        The model also has ``simulate_dense(config)``, returning an object with ``result`` (the
+        summary-only result), ``sample(times) -> dict`` of its time series at any times,
+        ``switch_times_s`` (where its state may jump) and ``t_final_s``: calibration samples a
+        measured trace's times from it instead of the written series.
     """
 
     has_field: bool = False
     summary_only: bool = False
+    dense_output: bool = False
 
 
 @runtime_checkable

@@ -734,12 +734,39 @@ def result_from_run(run: Run, record: bool = True) -> SimulationResult:
     return SimulationResult(config=cfg, summary=summary, timeseries=ts)
 
 
+@dataclass(frozen=True)
+class DenseRun:
+    """A reduced run's summary-only result with its dense output, sampled at any times."""
+
+    result: SimulationResult
+    run: Run
+
+    @property
+    def t_final_s(self) -> float:
+        """Where the integration ended, s."""
+        return self.run.t_final
+
+    @property
+    def switch_times_s(self) -> np.ndarray:
+        """The end of every stage (a stage switch, where the state may jump), s."""
+        return np.array([s.t1 for s in self.run.segments])
+
+    def sample(self, times_s: np.ndarray) -> dict[str, np.ndarray]:
+        """The time series of :func:`sample_run` at sorted times (s)."""
+        return sample_run(self.run, np.asarray(times_s, dtype=float))
+
+
 class ReducedModel:
     """The reduced two-body model as a :class:`chuteline.models.Model` (registered as ``"reduced"``)."""
 
     name = "reduced"
-    capabilities = Capabilities(has_field=False, summary_only=True)
+    capabilities = Capabilities(has_field=False, summary_only=True, dense_output=True)
 
     def simulate(self, config: Config, *, record: bool = True) -> SimulationResult:
         """:func:`simulate_reduced`."""
         return simulate_reduced(config, record=record)
+
+    def simulate_dense(self, config: Config) -> DenseRun:
+        """The run and its summary-only result (:class:`DenseRun`)."""
+        run = integrate(config)
+        return DenseRun(result_from_run(run, record=False), run)

@@ -165,6 +165,13 @@ def test_a_third_model_runs_a_study_and_a_sweep(toy):
     assert rows[0]["extraction_time_s"] < rows[1]["extraction_time_s"]  # more friction, slower pay-out
 
 
+def test_the_particle_study_asks_for_a_field_model(toy):
+    from chuteline.studies import STUDIES
+
+    with pytest.raises(ConfigError, match=f"--model {TOY} gives no field; choose one of lumped$"):
+        STUDIES["particles"](base="paper-tapes6", model=TOY, overrides=[], console=None)
+
+
 def test_calibration_reads_a_third_models_trace_from_its_series(toy):
     from chuteline.calibration import evaluate
 

@@ -105,7 +105,12 @@ def run(
     overrides: list[str] | None = None,
     console: Console | None = None,
 ) -> StudyResult:
-    """Run ``base`` without and with its tapes on a field model."""
+    """Run ``base`` without and with its tapes on a field model (``Capabilities.has_field``)."""
+    from chuteline.models import available_models, get_model
+
+    if not get_model(model).capabilities.has_field:
+        fields = ", ".join(available_models(has_field=True))
+        raise ConfigError(f"study particles: --model {model} gives no field; choose one of {fields}")
     cases = make_cases(
         base,
         overrides or [],
@@ -118,7 +123,7 @@ def run(
         cases = cases[:1]
     results = run_cases(cases, model, console, title=f"particles ({model})")
     if not all(r.has_fields for r in results):
-        raise ConfigError(f"study particles: --model {model} gives no field; use --model lumped")
+        raise ConfigError(f"study particles: model {model!r} returned a result without a field")
     rows = [row for c, r in zip(cases, results, strict=True) for row in node_rows(c, r)]
     findings = {c.case_id: loading_findings(r) for c, r in zip(cases, results, strict=True)}
     for c, r in zip(cases, results, strict=True):

@@ -168,7 +168,7 @@ def test_a_third_model_runs_a_study_and_a_sweep(toy):
 def test_the_particle_study_asks_for_a_field_model(toy):
     from chuteline.studies import STUDIES
 
-    with pytest.raises(ConfigError, match=f"--model {TOY} gives no field; choose one of lumped$"):
+    with pytest.raises(ConfigError, match=f"--model {TOY} gives no field; use --model lumped$"):
         STUDIES["particles"](base="paper-tapes6", model=TOY, overrides=[], console=None)
 
 

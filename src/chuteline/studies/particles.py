@@ -109,8 +109,8 @@ def run(
     from chuteline.models import available_models, get_model
 
     if not get_model(model).capabilities.has_field:
-        fields = ", ".join(available_models(has_field=True))
-        raise ConfigError(f"study particles: --model {model} gives no field; choose one of {fields}")
+        fields = " or ".join(f"--model {m}" for m in available_models(has_field=True))
+        raise ConfigError(f"study particles: --model {model} gives no field; use {fields}")
     cases = make_cases(
         base,
         overrides or [],

@@ -23,7 +23,7 @@ stiffer than Table 2's).
 
 from __future__ import annotations
 
-import dataclasses
+import functools
 import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -185,8 +185,20 @@ class BundleProperties:
     @classmethod
     def from_lines(cls, lines: LineBundle) -> BundleProperties:
         """The properties of ``lines`` (no drag factors: they need the air's density)."""
+        return _properties(lines, None)
+
+    @classmethod
+    def from_config(cls, config: Config) -> BundleProperties:
+        """The properties of ``config.lines``, with the drag factors at ``config.flight``'s air density."""
+        return _properties(config.lines, config.flight.air_density_kg_m3)
+
+    @classmethod
+    def build(cls, lines: LineBundle, air_density_kg_m3: float | None) -> BundleProperties:
+        """Compute the properties (uncached; :meth:`from_lines` and :meth:`from_config` keep the
+        last ones built, as a bundle's parameters are immutable)."""
         mu = mass_per_length_kg_m(lines)
         EA = axial_stiffness_N(lines)
+        rho = air_density_kg_m3
         return cls(
             length_m=lines.length_m,
             n_lines=lines.n_lines,
@@ -198,14 +210,12 @@ class BundleProperties:
             impedance_N_s_m=math.sqrt(EA * mu),
             wave_speed_m_s=math.sqrt(EA / mu),
             line_mass_kg=mu * lines.length_m,
+            tangential_drag_factor_kg_m2=None if rho is None else tangential_drag_factor_kg_m2(lines, rho),
+            normal_drag_factor_kg_m2=None if rho is None else normal_drag_factor_kg_m2(lines, rho),
         )
 
-    @classmethod
-    def from_config(cls, config: Config) -> BundleProperties:
-        """The properties of ``config.lines``, with the drag factors at ``config.flight``'s air density."""
-        rho = config.flight.air_density_kg_m3
-        return dataclasses.replace(
-            cls.from_lines(config.lines),
-            tangential_drag_factor_kg_m2=tangential_drag_factor_kg_m2(config.lines, rho),
-            normal_drag_factor_kg_m2=normal_drag_factor_kg_m2(config.lines, rho),
-        )
+
+@functools.lru_cache(maxsize=256)
+def _properties(lines: LineBundle, air_density_kg_m3: float | None) -> BundleProperties:
+    """:meth:`BundleProperties.build`, kept for the last bundles asked for (a run asks several times)."""
+    return BundleProperties.build(lines, air_density_kg_m3)

@@ -9,7 +9,7 @@ import pytest
 
 from chuteline.adequacy import impedance_N_s_m
 from chuteline.config import load_config
-from chuteline.line_bundle import BundleProperties
+from chuteline.line_bundle import BundleProperties, _properties
 from chuteline.models import _reduced_kernel as RK
 from chuteline.models.lumped import build_problem, effective_damping_Ns, ringdown_window_s
 from chuteline.models.reduced import parameter_vector
@@ -35,7 +35,21 @@ def test_values_of_the_paper_bundle():
     assert BundleProperties.from_lines(load_config("paper-notape").lines).tangential_drag_factor_kg_m2 is None
 
 
-def test_every_consumer_reads_the_one_object(monkeypatch):
+def test_equal_bundles_share_their_properties_and_others_do_not():
+    a = load_config("paper-notape")
+    b = load_config("paper-notape", ["lines.elastic_modulus_Pa=5e9"])
+    assert BundleProperties.from_config(a) is BundleProperties.from_config(load_config("paper-notape"))
+    assert BundleProperties.from_config(b).axial_stiffness_N == pytest.approx(
+        1.25 * BundleProperties.from_config(a).axial_stiffness_N
+    )
+    thin = load_config("paper-notape", ["flight.air_density_kg_m3=0.5"])
+    assert (
+        BundleProperties.from_config(thin).normal_drag_factor_kg_m2
+        < BundleProperties.from_config(a).normal_drag_factor_kg_m2
+    )
+
+
+def test_every_consumer_reads_the_one_object(monkeypatch, request):
     """Doubling EA in BundleProperties alone moves the reduced and lumped kernels' EA, the lumped
     ring-down window, the adequacy rule's impedance and the strength check's strain."""
     cfg = load_config("paper-tapes6")
@@ -49,10 +63,10 @@ def test_every_consumer_reads_the_one_object(monkeypatch):
             cfg.model_copy(update={"lumped": cfg.lumped.model_copy(update={"numerical_damping_ratio": 0.5})}), 0.2
         ),
     )
-    real = BundleProperties.from_lines.__func__
+    real = BundleProperties.build.__func__
 
-    def stiffer(cls, lines):
-        b = real(cls, lines)
+    def stiffer(cls, lines, rho):
+        b = real(cls, lines, rho)
         return dataclasses.replace(
             b,
             axial_stiffness_N=2 * b.axial_stiffness_N,
@@ -60,7 +74,9 @@ def test_every_consumer_reads_the_one_object(monkeypatch):
             impedance_N_s_m=math.sqrt(2) * b.impedance_N_s_m,
         )
 
-    monkeypatch.setattr(BundleProperties, "from_lines", classmethod(stiffer))
+    monkeypatch.setattr(BundleProperties, "build", classmethod(stiffer))
+    _properties.cache_clear()
+    request.addfinalizer(_properties.cache_clear)
     after = (
         parameter_vector(cfg)[RK.P_EA],
         build_problem(cfg).dt_limit_s,

@@ -30,16 +30,25 @@ class Tapes(Params):
         (),
         description="break strength of each tape (whole bundle), N; a single number applies to all",
     )
+    stretch_at_break_m: tuple[float, ...] = Field(
+        (),
+        description=(
+            "stretch of each tape at its break strength, m (>= 0; a single number applies to all; "
+            "empty or 0: rigid tapes). An elastic tape is a spring k_t = F_break / stretch in series "
+            "with the line; textile ties of ~50 mm that stretch 10-30 % before they break: 0.005-0.02 m"
+        ),
+    )
 
     @model_validator(mode="before")
     @classmethod
     def _broadcast(cls, data: Any) -> Any:
         if isinstance(data, dict):
             pos = data.get("positions_m", ())
-            fb = data.get("break_strength_N", ())
-            if isinstance(fb, (int, float)) and not isinstance(fb, bool):
-                n = len(pos) if isinstance(pos, (list, tuple)) else 0
-                data = {**data, "break_strength_N": [float(fb)] * n}
+            n = len(pos) if isinstance(pos, (list, tuple)) else 0
+            for key in ("break_strength_N", "stretch_at_break_m"):
+                v = data.get(key, ())
+                if isinstance(v, (int, float)) and not isinstance(v, bool):
+                    data = {**data, key: [float(v)] * n}
         return data
 
     @field_validator("positions_m")
@@ -60,6 +69,13 @@ class Tapes(Params):
             raise ValueError("break strengths must be > 0 N")
         return v
 
+    @field_validator("stretch_at_break_m")
+    @classmethod
+    def _non_negative(cls, v: tuple[float, ...]) -> tuple[float, ...]:
+        if any(not (d >= 0.0 and d <= 1.0) for d in v):
+            raise ValueError("tape stretch at break must be >= 0 m (0: rigid) and at most 1 m")
+        return v
+
     @model_validator(mode="after")
     def _same_length(self) -> Tapes:
         if len(self.break_strength_N) != len(self.positions_m):
@@ -67,7 +83,16 @@ class Tapes(Params):
                 f"break_strength_N has {len(self.break_strength_N)} values for "
                 f"{len(self.positions_m)} positions (give one number or one per tape)"
             )
+        if self.stretch_at_break_m and len(self.stretch_at_break_m) != len(self.positions_m):
+            raise ValueError(
+                f"stretch_at_break_m has {len(self.stretch_at_break_m)} values for "
+                f"{len(self.positions_m)} positions (give one number, one per tape, or none for rigid tapes)"
+            )
         return self
+
+    def stretch_m(self, i: int) -> float:
+        """Stretch of tape ``i`` at its break strength, m (0: rigid; also when none is given)."""
+        return self.stretch_at_break_m[i] if self.stretch_at_break_m else 0.0
 
     @property
     def count(self) -> int:
@@ -92,3 +117,18 @@ def tape_breaks(tension_N: float, break_strength_N: float) -> bool:
 def evenly_spaced_positions_m(n_tapes: int, length_m: float) -> list[float]:
     """Positions k L / (N + 1), k = 1..N (the paper's 'evenly spaced', as G1), m."""
     return [k * length_m / (n_tapes + 1) for k in range(1, n_tapes + 1)]
+
+
+def tape_stiffness_N_m(break_strength_N: float, stretch_at_break_m: float) -> float:
+    """Stiffness of an elastic tape, k_t = F_break / stretch_at_break, N/m (0 for a rigid tape).
+
+    A tape is a linear, massless, tension-only spring that breaks at F_break, where it has
+    stretched ``stretch_at_break_m``; ``stretch_at_break_m = 0`` is the rigid tape, returned as
+    0 (the kernels' marker for "no tape spring").
+    """
+    return float(break_strength_N) / float(stretch_at_break_m) if stretch_at_break_m > 0.0 else 0.0
+
+
+def tape_compliance_m_N(break_strength_N: float, stretch_at_break_m: float) -> float:
+    """Compliance of an elastic tape, 1 / k_t = stretch_at_break / F_break, m/N (0: rigid)."""
+    return float(stretch_at_break_m) / float(break_strength_N)

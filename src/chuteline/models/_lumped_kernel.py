@@ -18,7 +18,11 @@ momentum flux of the reduced model, MODEL.md section 4; its energy loss is the p
 At c = l0 + F / k the drawn segment carries exactly F elastically; then node mi-1 is spawned
 at M with the accreted mass and node mi's velocity (momentum, position and tension all
 continuous), unless a tape holds it: then the junction is elastic until T >= F_break, and the
-tape breaks. Node 0 never leaves: its junction turning elastic is line stretch.
+tape breaks. Node 0 never leaves: its junction turning elastic is line stretch. An elastic tape
+(``hold_k`` = k_t > 0, N/m) is a massless spring in series with the junction segment: its
+stretch d follows k_t d = k_j (c - l0 - d) + c_j (dc/dt - dd/dt) by backward Euler, the
+junction's tension is k_t d, and at the break node mi-1 is released d from the mouth and
+0.5 k_t d^2 is booked as lost (``TS_DTAPE``).
 
 One step of symplectic (semi-implicit) Euler, kick then drift, dt fixed:
 
@@ -109,7 +113,8 @@ TS_IMPY = 23
 TS_WSPR = 24  # work of the springs on the nodes (for the integrator's energy error), J
 TS_MI = 25  # index of the node in the mouth
 TS_DPICK = 26  # dissipated by the pickup of line at the mouth (inelastic accretion), J
-N_TS = 27
+TS_DTAPE = 27  # lost at tape breaks: the elastic tapes' stored energy 0.5 k_t delta^2, J
+N_TS = 28
 
 # scalar results
 R_STATUS = 0  # 0 ok, 1 NaN, 2 energy blow-up
@@ -218,6 +223,7 @@ def integrate(
     m_node,
     l0,
     hold,
+    hold_k,
     tape_of_node,
     X,
     Y,
@@ -253,7 +259,8 @@ def integrate(
 
     ``m_node``: node masses, kg (node 0's and the stowed ones belong to the body until drawn
     out; they are written at the mouth, where they act); ``hold``: > 0 where a tape holds the
-    node (its F_break, N); X, Y, VX, VY: initial states of the free nodes (overwritten with
+    node (its F_break, N); ``hold_k``: the stiffness k_t of that tape, N/m (0: a rigid tape,
+    the junction is the line segment alone); X, Y, VX, VY: initial states of the free nodes (overwritten with
     the final ones). ``t_release`` gets each node's spawn time
     (nan while stowed, -1 if free at t = 0; node 0: line stretch). ``res[R_STATUS]`` is 0 on
     success, 1 on NaN, 2 on energy blow-up.
@@ -318,6 +325,10 @@ def integrate(
     stretched = False
     cmax = 0.0  # longest chord drawn of the junction so far, m
     c_prev = 0.0
+    d_tape = 0.0  # stretch of the holding elastic tape, m
+    d_rate = 0.0  # its rate over the last step, m/s
+    t_junc = 0.0  # the held junction's tension with an elastic tape, N
+    k_tape = 0.0  # stiffness of the holding tape, N/m (0: rigid, or none holding)
     f_applied = 0.0  # friction force applied at the last step, N
     t_stretch = math.nan
     dv_stretch = math.nan
@@ -344,6 +355,7 @@ def integrate(
     ddrag = 0.0
     dfric = 0.0
     dpick = 0.0
+    dtape = 0.0
     wdrive = 0.0
     wspr = 0.0
     impx = 0.0
@@ -413,10 +425,31 @@ def integrate(
                         held = True
                         reached_any = True
                         tape_rec[tp, TP_REACH] = t
+                        k_tape = hold_k[j]
+                        d_tape = 0.0
+                        d_rate = 0.0
             if held and tp >= 0:
                 # the held junction (from the step of contact on: a tape weaker than the
                 # contact load breaks on contact)
-                tj, _, _, _, _ = _tension(dxj, dyj, VX[mi] - bvx, VY[mi] - bvy, l0[j], ea, ba, inv_l0[j])
+                if k_tape > 0.0:
+                    # the line segment (Kelvin-Voigt) in series with the massless tape spring:
+                    # k_t d = k_j (c - l0 - d) + c_j (dc/dt - dd/dt), d stepped backward Euler
+                    # (tension-only: d >= 0; the chord is taken after a set-back onto c_hold)
+                    cj = ba * inv_l0[j]
+                    cn = math.sqrt(dxj * dxj + dyj * dyj)
+                    e_j = cn - l0[j]
+                    d_new = 0.0
+                    if e_j > 0.0:
+                        cdot = ((VX[mi] - bvx) * dxj + (VY[mi] - bvy) * dyj) / cn
+                        d_new = (kk[j] * e_j + cj * cdot + cj * d_tape / dt) / (k_tape + kk[j] + cj / dt)
+                        if d_new < 0.0:
+                            d_new = 0.0
+                    d_rate = (d_new - d_tape) / dt
+                    d_tape = d_new
+                    tj = k_tape * d_new
+                    t_junc = tj
+                else:
+                    tj, _, _, _, _ = _tension(dxj, dyj, VX[mi] - bvx, VY[mi] - bvy, l0[j], ea, ba, inv_l0[j])
                 # the tape's load: the junction's tension, up to F_break (there it breaks; the
                 # step-level excess belongs to the line, which the tape no longer holds)
                 tl = tj if tj < hold[j] else hold[j]
@@ -424,7 +457,20 @@ def integrate(
                     tape_rec[tp, TP_PEAK] = tl
                 if tj >= hold[j]:
                     tape_rec[tp, TP_BREAK] = t
-                    mi = _spawn(j, bx, by, t, bx, by, bvx, bvy, X, Y, VX, VY, M, IM, m_node, t_release)
+                    if k_tape > 0.0:
+                        # the line's point where the tape held it is d from the mouth: node j is
+                        # released there (the line segment keeps its stretch and tension); the
+                        # tape's stored energy is lost with it
+                        dtape += 0.5 * k_tape * d_tape * d_tape
+                        q = d_tape / math.sqrt(dxj * dxj + dyj * dyj)
+                        mi = _spawn(
+                            j, bx + q * dxj, by + q * dyj, t, bx, by, bvx, bvy, X, Y, VX, VY, M, IM, m_node, t_release
+                        )
+                        k_tape = 0.0
+                        d_tape = 0.0
+                        d_rate = 0.0
+                    else:
+                        mi = _spawn(j, bx, by, t, bx, by, bvx, bvy, X, Y, VX, VY, M, IM, m_node, t_release)
                     cmax = 0.0
                     held = False
                     c = 0.0
@@ -463,6 +509,12 @@ def integrate(
                     tstep = f_applied
                     jstep = j
                 continue
+            if k_tape > 0.0 and not free_lo:
+                # the junction held by an elastic tape: the series tension; the line
+                # segment's own stretch is the chord less the tape's stretch
+                tj = t_junc
+                sj = ln - l0[j] - d_tape
+                e_el += 0.5 * k_tape * d_tape * d_tape
             EL[j] = True
             TS[j] = tj
             STR[j] = sj
@@ -554,6 +606,7 @@ def integrate(
             row[TS_DDRAG] = ddrag
             row[TS_DFRIC] = dfric
             row[TS_DPICK] = dpick
+            row[TS_DTAPE] = dtape
             row[TS_WDRIVE] = wdrive
             row[TS_PMX] = pmx
             row[TS_PMY] = pmy
@@ -715,8 +768,13 @@ def integrate(
             if EL[j] and tj > 0.0:
                 rate_m = (VXM[j + 1] - VXM[j]) * UX[j] + (VYM[j + 1] - VYM[j]) * UY[j]
                 tel = kk[j] * STR[j]
-                ddamp += dt * (tj - tel) * rate_m
-                wspr -= dt * tel * rate_m
+                if k_tape > 0.0 and j == mi - 1 and not stretched:
+                    # elastic tape: the line segment's stretch rate is the chord's less the tape's
+                    ddamp += dt * (tj - tel) * (rate_m - d_rate)
+                    wspr -= dt * (tel * (rate_m - d_rate) + tj * d_rate)
+                else:
+                    ddamp += dt * (tj - tel) * rate_m
+                    wspr -= dt * tel * rate_m
         impx += dt * (sdx + m_body * gx) + jx
         impy += dt * (sdy + m_body * gy) + jy
         bx += dt * bvx

@@ -88,8 +88,28 @@ def extracted(y: np.ndarray, stage: int, l: float) -> float:
 
 
 @njit(cache=True)
+def spring_N_m(l: float, c_tape: float, p: np.ndarray) -> float:
+    """Stiffness of the held line, N/m: K = EA / l, or with an elastic tape 1 / (l / EA + c_tape).
+
+    ``c_tape`` is the holding tape's compliance 1 / k_t = stretch_at_break / F_break, m/N
+    (0: a rigid tape, or none); the line of length l and the tape are springs in series.
+    """
+    if c_tape > 0.0:
+        return 1.0 / (l / p[P_EA] + c_tape)
+    return p[P_EA] / l
+
+
+@njit(cache=True)
 def forces(
-    t: float, y: np.ndarray, stage: int, l_held: float, taut: bool, pc_free: bool, p: np.ndarray, f: np.ndarray
+    t: float,
+    y: np.ndarray,
+    stage: int,
+    l_held: float,
+    c_tape: float,
+    taut: bool,
+    pc_free: bool,
+    p: np.ndarray,
+    f: np.ndarray,
 ) -> None:
     """Accelerations and line forces of the two bodies in one stage (MODEL.md section 4).
 
@@ -102,7 +122,8 @@ def forces(
     - A:     m_d a_d = m_d g' - D_pc - D_line + F_fric + mu v_rel^2,  m_p a_p = m_p g' - D_pay - F_fric
     - stick: common acceleration; T_c = m_d a - (m_d g' - D_pc - D_line) is the pull needed
     - slack: no line force
-    - B, S:  T = max(0, K (sep - l) + c v_rel) for sep > l (K = EA / l, c = BA / l)
+    - B, S:  T = max(0, K (sep - l) + c v_rel) for sep > l (K = EA / l, c = BA / l; in B with
+      an elastic tape of compliance ``c_tape`` = 1 / k_t, m/N, 1 / K = l / EA + 1 / k_t)
 
     with D_pc = 0.5 rho |v_d| v_d CdS(t) (eq. 6), D_line = f_t l |v_d| v_d (tangential law,
     MODEL.md section 2), D_pay = 0.5 rho |v_p| v_p CdS_pay. The pilot-chute-end tension is
@@ -146,7 +167,7 @@ def forces(
         a_p = free_p / m_p
     else:
         if taut and sep >= l:  # at contact (sep = l) the damper term jumps to c v_rel
-            tb = p[P_EA] / l * (sep - l) + p[P_BA] / l * v_rel
+            tb = spring_N_m(l, c_tape, p) * (sep - l) + p[P_BA] / l * v_rel
             if tb < 0.0:
                 tb = 0.0
         a_d = (free_d + tb) / m_d
@@ -173,11 +194,19 @@ def forces(
 
 @njit(cache=True)
 def rhs(
-    t: float, y: np.ndarray, stage: int, l_held: float, taut: bool, pc_free: bool, p: np.ndarray, dy: np.ndarray
+    t: float,
+    y: np.ndarray,
+    stage: int,
+    l_held: float,
+    c_tape: float,
+    taut: bool,
+    pc_free: bool,
+    p: np.ndarray,
+    dy: np.ndarray,
 ) -> None:
     """dy/dt of the state, including the energy and impulse budgets (J/s, N)."""
     f = np.empty(N_FORCES)
-    forces(t, y, stage, l_held, taut, pc_free, p, f)
+    forces(t, y, stage, l_held, c_tape, taut, pc_free, p, f)
     v_p = y[VP]
     v_d = y[VD]
     sep = y[XP] - y[XD]
@@ -203,7 +232,7 @@ def rhs(
     dy[DP] = 0.5 * p[P_MU] * v_rel * v_rel * v_rel if stage == A else 0.0
     if (stage == B or stage == S) and taut and sep > l:
         # damper dissipation = power into the line - d/dt(elastic energy); >= 0 also when clamped
-        dy[DD] = f[F_TB] * v_rel - p[P_EA] / l * (sep - l) * v_rel
+        dy[DD] = f[F_TB] * v_rel - spring_N_m(l, c_tape, p) * (sep - l) * v_rel
     else:
         dy[DD] = 0.0
     dy[IE] = (m_p + m_d + m_c) * p[P_G] - d_pc - d_line - d_pay
@@ -215,6 +244,7 @@ def events(
     y: np.ndarray,
     stage: int,
     l_held: float,
+    c_tape: float,
     taut: bool,
     pc_free: bool,
     stop: float,
@@ -224,7 +254,7 @@ def events(
 ) -> None:
     """Event functions of a stage, in fixed slots (see :func:`event_spec`)."""
     f = np.empty(N_FORCES)
-    forces(t, y, stage, l_held, taut, pc_free, p, f)
+    forces(t, y, stage, l_held, c_tape, taut, pc_free, p, f)
     sep = y[XP] - y[XD]
     v_rel = y[VP] - y[VD]
     for i in range(N_EV):
@@ -241,7 +271,7 @@ def events(
         g[0] = sep - l_held
         if taut:
             g[1] = f[F_TB] - fb
-            g[2] = p[P_EA] / l_held * v_rel + p[P_BA] / l_held * (f[F_AP] - f[F_AD])
+            g[2] = spring_N_m(l_held, c_tape, p) * v_rel + p[P_BA] / l_held * (f[F_AP] - f[F_AD])
         g[3] = v_rel
     # slot 4: the pilot-chute end goes slack (T_top = 0) or the slack there closes (x_c = x_d)
     # (inactive, +1, while the line is too short to fly on its own)
@@ -342,6 +372,7 @@ def integrate_segment(
     y0: np.ndarray,
     stage: int,
     l_held: float,
+    c_tape: float,
     taut: bool,
     pc_free: bool,
     stop: float,
@@ -383,8 +414,8 @@ def integrate_segment(
     # event functions at the step's ends and N_SUB - 1 interior points of its dense output, so
     # that a function that dips through zero and back within one step is still bracketed
     g_sub = np.empty((N_SUB + 1, N_EV))
-    events(t, y, stage, l_held, taut, pc_free, stop, fb, p, g_old)
-    rhs(t, y, stage, l_held, taut, pc_free, p, ytmp)
+    events(t, y, stage, l_held, c_tape, taut, pc_free, stop, fb, p, g_old)
+    rhs(t, y, stage, l_held, c_tape, taut, pc_free, p, ytmp)
     k[0, :] = ytmp
     # initial step (Hairer's simple estimate)
     sc0 = 0.0
@@ -413,7 +444,7 @@ def integrate_segment(
                 for j in range(s):
                     acc += h * _A[s, j] * k[j, i]
                 ytmp[i] = acc
-            rhs(t + _C[s] * h, ytmp, stage, l_held, taut, pc_free, p, k[s])
+            rhs(t + _C[s] * h, ytmp, stage, l_held, c_tape, taut, pc_free, p, k[s])
         for i in range(N_STATE):
             ynew[i] = ytmp[i]  # stage 7 argument is the 5th-order solution (FSAL)
         err = 0.0
@@ -440,12 +471,12 @@ def integrate_segment(
                 acc += _D[j] * k[j, i]
             rc[4, i] = h * acc
         t_new = t + h
-        events(t_new, ynew, stage, l_held, taut, pc_free, stop, fb, p, g_new)
+        events(t_new, ynew, stage, l_held, c_tape, taut, pc_free, stop, fb, p, g_new)
         g_sub[0, :] = g_old
         g_sub[N_SUB, :] = g_new
         for j in range(1, N_SUB):
             dense_eval(rc, t, h, t + h * j / N_SUB, ymid)
-            events(t + h * j / N_SUB, ymid, stage, l_held, taut, pc_free, stop, fb, p, g_mid)
+            events(t + h * j / N_SUB, ymid, stage, l_held, c_tape, taut, pc_free, stop, fb, p, g_mid)
             g_sub[j, :] = g_mid
         # events in this step, earliest terminal first
         t_hit = math.inf
@@ -479,7 +510,7 @@ def integrate_segment(
                 if _it >= 20 or not (a_t < tr < b_t):
                     tr = 0.5 * (a_t + b_t)
                 dense_eval(rc, t, h, tr, ymid)
-                events(tr, ymid, stage, l_held, taut, pc_free, stop, fb, p, g_mid)
+                events(tr, ymid, stage, l_held, c_tape, taut, pc_free, stop, fb, p, g_mid)
                 gm = g_mid[e]
                 if gm == 0.0 or b_t - a_t < 1e-13:
                     break
@@ -557,6 +588,7 @@ def forces_batch(
     ys: np.ndarray,
     stage: int,
     l_held: float,
+    c_tape: float,
     taut: bool,
     pc_free: bool,
     p: np.ndarray,
@@ -565,7 +597,7 @@ def forces_batch(
     """:func:`forces` at many (t, y) of one stage; out[q] holds the forces layout plus CdS and l."""
     f = np.empty(N_FORCES)
     for q in range(times.shape[0]):
-        forces(times[q], ys[q], stage, l_held, taut, pc_free, p, f)
+        forces(times[q], ys[q], stage, l_held, c_tape, taut, pc_free, p, f)
         out[q, :N_FORCES] = f
         out[q, N_FORCES] = cds(times[q], p)
         out[q, N_FORCES + 1] = extracted(ys[q], stage, l_held)

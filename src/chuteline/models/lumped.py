@@ -46,6 +46,14 @@ Release (the node at the mouth against its holding force)
     it is set back onto the junction at c_hold (its velocity kept: an arrival delayed by less
     than one step), so the segment starts at exactly F with its rest length l0. No force is ever scaled without
     its reaction, so momentum is conserved to round-off.
+Elastic tapes (``tapes.stretch_at_break_m`` = delta_break > 0; docs/LUMPED_MODEL.md section 2)
+    The tape is a massless, tension-only spring k_t = F_break / delta_break [N/m] in series
+    with the held junction (k_j = EA / l0, c_j = BA / l0); its stretch d [m] satisfies
+    T = k_t d = k_j (c - l0 - d) + c_j (dc/dt - dd/dt), stepped by backward Euler
+    (unconditionally stable; the series spring exactly when BA = 0), and T acts on node mi
+    and the body. At T >= F_break node mi-1 is spawned d from M along the junction (the line
+    keeps its stretch and tension) and the tape's energy 0.5 k_t d^2 is lost (``tape_break_J``).
+    A series spring is softer than the segment alone, so the stability limit is unchanged.
 
 Integrator (:mod:`chuteline.models._lumped_kernel`): symplectic Euler (kick-drift, the
 velocity-dependent forces from the previous half step, the friction implicit), fixed step.
@@ -77,7 +85,7 @@ from chuteline.pack import FRICTION_LAW_CODE
 from chuteline.pilot_chute import inflation_time_s, inflation_window_s
 from chuteline.results import SimulationResult, Summary, TapeEvent, strength_checks
 from chuteline.snatch import damping_ratio, paper_eq9_snatch_N, peak_total_force_N, reduced_mass_kg
-from chuteline.tapes import tape_s_norm
+from chuteline.tapes import tape_s_norm, tape_stiffness_N_m
 
 #: Ramp of the deployment factor alpha after a node's release, s (output only; no force
 #: depends on alpha).
@@ -104,6 +112,7 @@ class LumpedProblem:
     m_node: np.ndarray  # node masses, kg (node 0's is part of the body)
     l0: np.ndarray  # segment rest lengths, m
     hold: np.ndarray  # F_break of a tape at the node, N (0: plain line, held by the friction)
+    hold_k: np.ndarray  # stiffness k_t = F_break / stretch of that tape, N/m (0: rigid tape)
     tape_of_node: np.ndarray  # tape index at each node, -1 if none
     x0: np.ndarray  # initial node states, m and m/s
     y0: np.ndarray
@@ -292,6 +301,7 @@ def build_problem(config: Config) -> LumpedProblem:
         raise ConfigError(f"flight.initial_extracted_length_m = {l_init} m leaves no line in the pack: allowed < {L} m")
 
     hold = np.zeros(n)
+    hold_k = np.zeros(n)
     tape_of_node = np.full(n, -1, dtype=np.int64)
     for i, j in enumerate(tape_node):
         if free0[j]:
@@ -300,6 +310,7 @@ def build_problem(config: Config) -> LumpedProblem:
                 "extracted at t = 0 (flight.initial_extracted_length_m)"
             )
         hold[j] = config.tapes.break_strength_N[i]
+        hold_k[j] = tape_stiffness_N_m(config.tapes.break_strength_N[i], config.tapes.stretch_m(i))
         tape_of_node[j] = i
 
     v0 = fl.v0_m_s
@@ -358,6 +369,7 @@ def build_problem(config: Config) -> LumpedProblem:
         m_node=m_node,
         l0=l0,
         hold=hold,
+        hold_k=hold_k,
         tape_of_node=tape_of_node,
         x0=x0,
         y0=y0,
@@ -414,7 +426,7 @@ def run_problem(prob: LumpedProblem) -> LumpedRun:
     VX, VY = prob.vx0.astype(float).copy(), prob.vy0.astype(float).copy()
     t0 = _time.perf_counter()
     K.integrate(
-        prob.p, prob.m_node, prob.l0, prob.hold, prob.tape_of_node,
+        prob.p, prob.m_node, prob.l0, prob.hold, prob.hold_k, prob.tape_of_node,
         X, Y, VX, VY, prob.mi0, float(prob.body_v0[0]), float(prob.body_v0[1]), dt, n_steps,
         ts_every, fd_every, ts, fields["x"], fields["y"], fields["vx"], fields["vy"], fields["T"],
         fields["Tmean"], fields["Tseg"], fields["elastic"], fields["alpha"], t_release, prob.alpha_ramp_s,
@@ -500,6 +512,7 @@ def timeseries_dataset(run: LumpedRun) -> xr.Dataset:
         "external_impulse_y_N_s": (K.TS_IMPY, "N s", "impulse of the external forces since t = 0, y"),
         "work_springs_J": (K.TS_WSPR, "J", "work of the springs on the nodes since t = 0"),
         "pickup_J": (K.TS_DPICK, "J", "dissipated by the pickup of line at the mouth (inelastic accretion)"),
+        "tape_break_J": (K.TS_DTAPE, "J", "lost at tape breaks: the elastic tapes' stored energy"),
         "mouth_node": (K.TS_MI, "1", "index of the lowest free node (the node in the mouth)"),
     }
     for k, (col, unit, name) in extra.items():
@@ -676,6 +689,7 @@ def _summary(run: LumpedRun, fields: xr.Dataset) -> Summary:
     ts = run.ts[~np.isnan(run.ts[:, K.TS_T])]
     e_in = ts[0, K.TS_KE] + ts[0, K.TS_EEL] + last[K.TS_WG] + last[K.TS_WDRIVE]
     e_out = last[K.TS_KE] + last[K.TS_EEL] + last[K.TS_DDAMP] + last[K.TS_DDRAG] + last[K.TS_DFRIC] + last[K.TS_DPICK]
+    e_out += last[K.TS_DTAPE]
     extra["energy_residual_J"] = float(e_out - e_in)
     extra["budget_time_s"] = float(last[K.TS_T])
     extra["dissipated_J"] = {
@@ -684,6 +698,8 @@ def _summary(run: LumpedRun, fields: xr.Dataset) -> Summary:
         "friction": float(last[K.TS_DFRIC]),
         "pickup": float(last[K.TS_DPICK]),
     }
+    if prob.hold_k.any():  # elastic tapes: their stored energy, lost at the breaks
+        extra["dissipated_J"]["tape_break"] = float(last[K.TS_DTAPE])
     return Summary(
         model="lumped",
         extraction_time_s=None if stagnated else t_st,

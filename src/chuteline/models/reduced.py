@@ -67,7 +67,7 @@ from chuteline.pack import FRICTION_LAW_CODE
 from chuteline.pilot_chute import inflation_time_s, inflation_window_s
 from chuteline.results import SimulationResult, Summary, TapeEvent, strength_checks
 from chuteline.snatch import damping_ratio, paper_eq9_snatch_N, peak_total_force_N, reduced_mass_kg
-from chuteline.tapes import tape_breaks
+from chuteline.tapes import tape_breaks, tape_compliance_m_N
 
 STAGES = ("stick", "A", "slack", "B", "S")
 _MAX_SEGMENTS = 20000
@@ -109,6 +109,7 @@ class Mode:
     taut: bool = True
     offset_N: float = 0.0  # 'wave' contact: tape load above the spring-damper's (F + sqrt(EA mu) v_rel at contact)
     pc_free: bool = False  # the line is slack at the pilot chute, which flies on its own
+    c_tape: float = 0.0  # compliance 1 / k_t of the holding tape, m/N (0: rigid, or none)
 
     @property
     def name(self) -> str:
@@ -150,7 +151,7 @@ class Run:
 
     def forces(self, mode: Mode, t: float, y: np.ndarray) -> np.ndarray:
         f = np.empty(K.N_FORCES)
-        K.forces(t, y, mode.stage, mode.l, mode.taut, mode.pc_free, self.p, f)
+        K.forces(t, y, mode.stage, mode.l, mode.c_tape, mode.taut, mode.pc_free, self.p, f)
         return f
 
     def sample(self, times: np.ndarray) -> tuple[np.ndarray, list[int]]:
@@ -191,6 +192,7 @@ class _Integrator:
                 y0,
                 mode.stage,
                 mode.l,
+                mode.c_tape,
                 mode.taut,
                 mode.pc_free,
                 stop,
@@ -235,7 +237,7 @@ class _Integrator:
         g = np.empty(K.N_EV)
 
         def fun(t: float, y: np.ndarray) -> np.ndarray:
-            K.rhs(t, y, mode.stage, mode.l, mode.taut, mode.pc_free, p, dy)
+            K.rhs(t, y, mode.stage, mode.l, mode.c_tape, mode.taut, mode.pc_free, p, dy)
             return dy.copy()
 
         slots = [i for i in range(K.N_EV) if active[i]]
@@ -243,7 +245,7 @@ class _Integrator:
         for i in slots:
 
             def ev(t: float, y: np.ndarray, i: int = i, d: float = float(direction[i])) -> float:
-                K.events(t, y, mode.stage, mode.l, mode.taut, mode.pc_free, stop, fb, p, g)
+                K.events(t, y, mode.stage, mode.l, mode.c_tape, mode.taut, mode.pc_free, stop, fb, p, g)
                 # an exact zero counts on the side the event leaves from (+ for a falling event,
                 # - for a rising one), as in the compiled integrator's crossing test (g1 != g0):
                 # a segment that starts on its own event's zero (the pilot chute just met the line
@@ -305,8 +307,11 @@ def integrate(config: Config) -> Run:
     tape_next = 0
     free = False  # the pilot chute has left the line (slack at the pilot-chute end)
 
+    compliance = [tape_compliance_m_N(tapes.break_strength_N[i], tapes.stretch_m(i)) for i in range(tapes.count)]
+
     def M(stage: int, l: float, tape: int | None = None, taut: bool = True) -> Mode:
-        return Mode(stage, l, tape, taut, pc_free=free)
+        c_tape = compliance[tape] if (stage == K.B and tape is not None) else 0.0
+        return Mode(stage, l, tape, taut, pc_free=free, c_tape=c_tape)
 
     def m_d(l: float) -> float:
         """Mass of the drogue side: the extracted line, with the pilot chute while attached, kg."""
@@ -361,12 +366,18 @@ def integrate(config: Config) -> Run:
         run.tapes[i]["t_break"] = t
         t_now = run.forces(M(K.B, l_i, i), t, y)[K.F_TB] + offset
         run.tapes[i]["peak"] = max(run.tapes[i]["peak"] or 0.0, float(t_now))
-        e_el = 0.5 * (EA / l_i) * max(0.0, sep - l_i) ** 2
+        # elastic energy of the line (l_i) and of the tape in series: 0.5 K (sep - l_i)^2; the
+        # tape's share T^2 / (2 k_t) is lost with it, only the line's is released
+        k_held = K.spring_N_m(l_i, compliance[i], p)
+        e_el = 0.5 * k_held * max(0.0, sep - l_i) ** 2
+        e_tape = e_el * k_held * compliance[i]
+        e_el -= e_tape
         tape_next = i + 1
         stop = next_stop()
         l_new = min(max(sep, l_i), stop)
         y = transfer(y, l_i, l_new, t)
-        e_el_new = 0.5 * (EA / l_new) * max(0.0, sep - l_new) ** 2 if l_new >= stop else 0.0
+        c_next = compliance[tape_next] if tape_next < tapes.count else 0.0
+        e_el_new = 0.5 * K.spring_N_m(l_new, c_next, p) * max(0.0, sep - l_new) ** 2 if l_new >= stop else 0.0
         e_out = e_el - e_el_new
         if elastic_release and e_out > 0:
             # the stored energy less the friction work of paying the stretch out returns to the
@@ -380,7 +391,7 @@ def integrate(config: Config) -> Run:
             y[K.VP] += jimp / mp
             y[K.VD] -= jimp / md
             e_out -= e_keep
-        run.releases.append((t, e_out))
+        run.releases.append((t, e_out + e_tape))
         if l_new >= stop:
             return enter_held(stop, t, y), y
         if y[K.VP] - y[K.VD] > 0:
@@ -543,7 +554,15 @@ def sample_run(run: Run, times: np.ndarray) -> dict[str, np.ndarray]:
         mode = run.segments[j].mode
         sub = np.empty((len(sel), K.N_FORCES + 2))
         K.forces_batch(
-            times[sel], np.ascontiguousarray(ys[sel]), mode.stage, mode.l, mode.taut, mode.pc_free, run.p, sub
+            times[sel],
+            np.ascontiguousarray(ys[sel]),
+            mode.stage,
+            mode.l,
+            mode.c_tape,
+            mode.taut,
+            mode.pc_free,
+            run.p,
+            sub,
         )
         aux[sel] = sub
         stage[sel] = mode.stage
@@ -626,7 +645,7 @@ def energy_budget(run: Run, t: float) -> dict[str, float]:
     release = sum(e for te, e in run.releases if te <= t)
     return {
         "kinetic_J": float(0.5 * mp * y[K.VP] ** 2 + 0.5 * ml * y[K.VD] ** 2 + 0.5 * mc * y[K.VC] ** 2),
-        "elastic_J": float(0.5 * p[K.P_EA] / l * (sep - l) ** 2) if taut else 0.0,
+        "elastic_J": float(0.5 * K.spring_N_m(l, mode.c_tape, p) * (sep - l) ** 2) if taut else 0.0,
         "friction_J": float(y[K.DF]),
         "pickup_J": float(y[K.DP]),
         "damping_J": float(y[K.DD]),

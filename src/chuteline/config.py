@@ -414,8 +414,8 @@ DEFAULTS_BASE = "defaults"
 BUILT_IN = "built-in default"
 #: sections that describe the physical system: a file without ``base`` must give their keys
 PHYSICAL_SECTIONS = ("payload", "pilot_chute", "lines", "pack", "tapes", "flight")
-#: physical keys a file without ``base`` may leave out: constants of nature, neutral zeros and
-#: "no tapes"
+#: physical keys a file without ``base`` may leave out: constants of nature, neutral zeros,
+#: "no tapes" and rigid tapes
 GENERIC_KEYS = frozenset(
     {
         "flight.g_m_s2",
@@ -425,6 +425,7 @@ GENERIC_KEYS = frozenset(
         "pack.friction_law",
         "tapes.positions_m",
         "tapes.break_strength_N",
+        "tapes.stretch_at_break_m",
     }
 )
 

@@ -77,6 +77,7 @@ def taut_line_problem(
         m_node=m_node,
         l0=l0,
         hold=np.zeros(n),
+        hold_k=np.zeros(n),
         tape_of_node=np.full(n, -1, dtype=np.int64),
         x0=np.zeros(n),
         y0=y,

@@ -8,6 +8,9 @@ Conventions (MODEL.md section 1):
 - Break strengths are whole-bundle forces, N. A tape breaks when the bundle tension at it
   reaches its strength: ``T >= F_break`` (:func:`tape_breaks`). On contact the damper term
   jumps to c v_rel, so a tape already overloaded when it is reached breaks at once.
+- A tape is rigid unless ``stretch_at_break_m`` gives its stretch delta_break at F_break: then
+  it is a spring k_t = F_break / delta_break in series with the held line
+  (:func:`tape_stiffness_N_m`), whose stored energy is lost at the break.
 """
 
 from __future__ import annotations
@@ -120,15 +123,41 @@ def evenly_spaced_positions_m(n_tapes: int, length_m: float) -> list[float]:
 
 
 def tape_stiffness_N_m(break_strength_N: float, stretch_at_break_m: float) -> float:
-    """Stiffness of an elastic tape, k_t = F_break / stretch_at_break, N/m (0 for a rigid tape).
+    """Stiffness of an elastic tape, k_t = F_break / delta_break, N/m.
 
     A tape is a linear, massless, tension-only spring that breaks at F_break, where it has
-    stretched ``stretch_at_break_m``; ``stretch_at_break_m = 0`` is the rigid tape, returned as
-    0 (the kernels' marker for "no tape spring").
+    stretched delta_break (MODEL.md section 1). In series with the held line of stiffness
+    EA / l it makes the holding spring 1 / K = l / EA + 1 / k_t, and the energy it holds at its
+    break, 0.5 F_break^2 / k_t = 0.5 F_break delta_break, J, is lost with it.
+
+    Parameters
+    ----------
+    break_strength_N
+        F_break, the tape's break strength (whole bundle), N, > 0.
+    stretch_at_break_m
+        delta_break, the tape's stretch at F_break, m, >= 0 (0: a rigid tape).
+
+    Returns
+    -------
+    float
+        k_t in N/m; 0 for a rigid tape (the kernels' marker for "no tape spring").
     """
     return float(break_strength_N) / float(stretch_at_break_m) if stretch_at_break_m > 0.0 else 0.0
 
 
 def tape_compliance_m_N(break_strength_N: float, stretch_at_break_m: float) -> float:
-    """Compliance of an elastic tape, 1 / k_t = stretch_at_break / F_break, m/N (0: rigid)."""
+    """Compliance of an elastic tape, 1 / k_t = delta_break / F_break, m/N (0: a rigid tape).
+
+    Parameters
+    ----------
+    break_strength_N
+        F_break, N, > 0.
+    stretch_at_break_m
+        delta_break, m, >= 0.
+
+    Returns
+    -------
+    float
+        1 / k_t in m/N, added to the line's l / EA in the reduced model's substage B.
+    """
     return float(stretch_at_break_m) / float(break_strength_N)

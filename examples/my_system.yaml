@@ -42,6 +42,7 @@ pack:
 tapes:
   positions_m: [1.8, 3.6, 5.4, 7.2]   # from the pilot-chute (canopy) end: evenly spaced, k L / 5
   break_strength_N: 400.0             # each tie, as a whole-bundle force
+  stretch_at_break_m: 0.0             # rigid ties (a textile tie stretches 5-20 mm before it breaks)
 flight:
   v0_m_s: 60.0
   flight_path_angle_deg: 45.0   # below the horizontal

@@ -1,6 +1,8 @@
 """A real Dask scheduler and two workers on loopback; a sweep through ``--scheduler``.
 
-One worker is killed (SIGKILL, no nanny to restart it) after some cases are done: the sweep
+The scheduler and the workers are separate processes started with the ``dask`` command, as a
+user would start them on several machines. A sweep run through them gives the same numbers as
+the same sweep run locally. One worker is killed (SIGKILL, no nanny to restart it) after some cases are done: the sweep
 must still finish every case on the other worker. A rerun of the same command resumes and
 runs nothing. Every wait is bounded; every process is ended by its id.
 """
@@ -150,6 +152,43 @@ def test_sweep_survives_a_killed_worker_and_resumes(cluster, tmp_path):
     assert again.returncode == 0, again.stderr[-3000:]
     assert f"{N_CASES} reused from earlier runs, 0 run" in again.stdout
     pd.testing.assert_frame_equal(pd.read_parquet(out / "results.parquet"), df)
+
+
+N_SAME = 200
+SPEC_SAME = f"""\
+base: paper-tapes6
+mode: random
+n_samples: {N_SAME}
+seed: 11
+parameters:
+  pack.friction_N: {{dist: uniform, low: 300.0, high: 450.0}}
+  pilot_chute.mass_kg: {{dist: truncnormal, mean: 2.0, std: 0.15, low: 1.7, high: 2.3}}
+  tapes.break_strength_N: {{values: [1000, 1500, 2000]}}
+"""
+
+
+@pytest.mark.slow
+def test_sweep_on_separate_processes_equals_the_local_run(cluster, tmp_path):
+    """The same spec through ``--scheduler`` (2 worker processes) and locally: equal tables, row by row."""
+    from chuteline.sweep.runner import run_sweep
+
+    addr, workers = cluster
+    spec = tmp_path / "spec.yaml"
+    spec.write_text(SPEC_SAME)
+    remote = subprocess.run(_sweep_cmd(spec, tmp_path / "remote", addr)[:-2], capture_output=True, text=True,
+                            timeout=300)  # fmt: skip
+    assert remote.returncode == 0, remote.stderr[-3000:]
+    local = run_sweep(spec, tmp_path / "local", n_workers=1, processes=False)  # in this process
+    assert local.complete and local.n_run == N_SAME
+
+    a = pd.read_parquet(tmp_path / "remote" / "results.parquet")
+    b = pd.read_parquet(tmp_path / "local" / "results.parquet")
+    assert len(a) == N_SAME and sorted(a["worker"].unique()) == sorted(w[1] for w in workers)  # both worked
+    assert (a["status"] == "ok").mean() > 0.9  # the numbers compared below are mostly real runs
+    where = ["wall_s", "worker"]  # how long each case took and where it ran: the only differences
+    pd.testing.assert_frame_equal(a.drop(columns=where), b.drop(columns=where))
+    for name in ("percentiles.csv", "stats.json", "response.csv"):
+        assert (tmp_path / "remote" / name).read_text() == (tmp_path / "local" / name).read_text(), name
 
 
 def test_unreachable_scheduler_is_a_one_line_error(tmp_path):

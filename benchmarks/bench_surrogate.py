@@ -20,7 +20,13 @@ Measures, on this machine's CPU, with ``torch.inference_mode`` and float32 conti
 
 Each time is the best of 7 (``--repeats``) repeated runs after a warm-up (other jobs on a
 shared machine only add time); per-query time = batch time / batch. Prints a markdown table
-(model, path, dtype, batch, threads, us/query, queries/s) and the load average.
+(model, path, dtype, batch, threads, us/query, queries/s, x floor) and the load average.
+
+The floor: the floating-point operations of one query of the ``cpu`` model's fast path,
+counted from its weight matrices (2 per multiply-add; the sines, exponentials and layer norms
+are left out, so the floor is low), over the CPU's FP32 peak at the threads used: FMA units x
+SIMD lanes x 2 x clock. The units per core are assumed from /proc/cpuinfo (family, flags:
+:func:`fp32_flops_per_cycle` says what it assumed); the clock is the one /proc/cpuinfo states.
 """
 
 from __future__ import annotations
@@ -36,6 +42,51 @@ import torch
 
 #: repeats per timing (``--repeats``)
 REPEATS = 7
+
+
+def cpu_info() -> dict[str, str]:
+    """The first processor's fields of /proc/cpuinfo (empty off Linux)."""
+    info: dict[str, str] = {}
+    try:
+        with open("/proc/cpuinfo") as fh:
+            for line in fh:
+                if not line.strip():
+                    break
+                key, _, value = line.partition(":")
+                info[key.strip()] = value.strip()
+    except OSError:
+        pass
+    return info
+
+
+def fp32_flops_per_cycle(info: dict[str, str]) -> tuple[int, str]:
+    """FP32 operations per cycle and core at peak (FMA units x lanes x 2), and what was assumed.
+
+    AMD family 23 models below 0x30 (Zen, Zen+) run 256-bit AVX2 as two 128-bit halves on
+    two FMA pipes: 2 x 4 lanes x 2 = 16. Other AVX2 + FMA cores (Intel since Haswell, Zen 2
+    and later): two 256-bit FMA units, 32. AVX-512: two 512-bit FMA units assumed, 64 (some
+    Xeons have one: half). Without FMA: one add and one multiply per cycle at the widest width.
+    """
+    flags = set(info.get("flags", "").split())
+    vendor, family = info.get("vendor_id", ""), int(info.get("cpu family", "0") or 0)
+    model = int(info.get("model", "0") or 0)
+    if "avx512f" in flags:
+        return 64, "AVX-512, two 512-bit FMA units assumed (2 x 16 lanes x 2)"
+    if {"avx2", "fma"} <= flags:
+        if vendor == "AuthenticAMD" and family == 23 and model < 0x30:
+            return 16, "AMD Zen/Zen+ (family 23, model < 0x30): two 128-bit FMA pipes (2 x 4 lanes x 2)"
+        return 32, "AVX2 + FMA, two 256-bit FMA units assumed (2 x 8 lanes x 2)"
+    if "avx" in flags:
+        return 16, "AVX without FMA: one 256-bit add and one multiply per cycle (2 x 8)"
+    return 8, "SSE: one 128-bit add and one multiply per cycle (2 x 4)"
+
+
+def query_flops(fast) -> int:
+    """FLOPs of one query of a BoundNet from its matrices: 2 per multiply-add (elementwise work left out)."""
+    macs = fast.B.numel() + fast.W_proj.numel() + sum(w[0].numel() for w in fast.blocks) + fast.W_head.numel()
+    if fast.bottleneck is not None:
+        macs += fast.bottleneck[0].numel()
+    return 2 * macs
 
 
 def _timeit(fn, min_time: float = 0.5, repeats: int | None = None) -> float:
@@ -66,8 +117,14 @@ def _fmt_rate(per_query_s: float) -> str:
     return f"{1 / per_query_s:,.0f}"
 
 
+#: the cpu model's floor in seconds per query at each thread count (set in main)
+FLOOR_S: dict[tuple[str, int], float] = {}
+
+
 def _row(rows, model, path, dtype, batch, threads, dt):
-    rows.append((model, path, dtype, batch, threads, f"{dt / batch * 1e6:.3f}", _fmt_rate(dt / batch)))
+    floor = FLOOR_S.get((model, threads))
+    vs = f"{dt / batch / floor:.1f}" if floor else ""
+    rows.append((model, path, dtype, batch, threads, f"{dt / batch * 1e6:.3f}", _fmt_rate(dt / batch), vs))
 
 
 def bench_network(name, net, context, batches, threads, compile_, rows, notes):
@@ -153,7 +210,7 @@ def main() -> None:
 
     rows: list[tuple] = []
     notes: list[str] = []
-    batches = [1, 16384] if a.quick else [1, 1024, 16384, 65536]
+    batches = [1, 16384] if a.quick else [1, 1024, 4096, 16384, 65536]
     cfg6 = load_config("paper-tapes6")
 
     sur = None
@@ -172,6 +229,15 @@ def main() -> None:
         ctx = torch.zeros(cpu_net.spec.n_context)
         cpu_label = "cpu (untrained)"
     pa = build(arch_preset("paper-a")).eval()
+    from chuteline.surrogate.network import BoundNet
+
+    info = cpu_info()
+    per_cycle, assumed = fp32_flops_per_cycle(info)
+    clock_hz = float(info.get("cpu MHz", "0") or 0) * 1e6
+    flops = query_flops(BoundNet(cpu_net, ctx))
+    for threads in a.threads:
+        if clock_hz:
+            FLOOR_S[(cpu_label, threads)] = flops / (per_cycle * clock_hz * threads)
     for threads in a.threads:
         torch.set_num_threads(threads)
         bench_network(cpu_label, cpu_net, ctx, batches, threads, a.compile, rows, notes)
@@ -204,13 +270,20 @@ def main() -> None:
         dt = _timeit(lambda pts=pts: rgi(pts))
         _row(rows, "RegularGridInterpolator (linear)", "stored lumped field", "fp64", b, 1, dt)
 
+    load = os.getloadavg()
     print(
-        f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, torch "
-        f"{torch.__version__}, best of {REPEATS} repeats; load average {os.getloadavg()[0]:.2f} "
-        "(other jobs on the machine only add time)"
+        f"machine: {info.get('model name') or platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
+        f"torch {torch.__version__}, best of {REPEATS} repeats; load average (1, 5, 15 min) "
+        f"{load[0]:.2f} {load[1]:.2f} {load[2]:.2f} (other jobs on the machine only add time)"
+    )
+    print(
+        f"floor of the {cpu_label} fast path: {flops:,} FLOP per query (matrices only) at the FP32 peak, "
+        f"{per_cycle} FLOP/cycle/core ({assumed}) x {clock_hz / 1e9:.2f} GHz (/proc/cpuinfo) = "
+        f"{per_cycle * clock_hz / 1e9:.1f} GFLOP/s per core: "
+        + ", ".join(f"{FLOOR_S[(cpu_label, t)] * 1e6:.2f} us/query on {t} thread(s)" for t in a.threads if FLOOR_S)
     )
     print()
-    head = ("model", "path", "dtype", "batch", "threads", "us/query", "queries/s")
+    head = ("model", "path", "dtype", "batch", "threads", "us/query", "queries/s", "x floor")
     print("| " + " | ".join(head) + " |")
     print("|" + "---|" * len(head))
     for r in rows:

@@ -18,7 +18,12 @@ Every worker is warmed up first (imports, numba's disk cache: "start" s). "run" 
 from the first submission to the last result (Dask scheduling, the runs, one JSON shard per
 case); "total" is the whole ``run_sweep`` (also the cases, the connection, results.parquet,
 statistics and figures). "per worker" is cases/s (run) over the worker count, and "vs serial"
-that figure over the serial loop's cases/s. Peak RSS is ``getrusage(...).ru_maxrss``: of the
+that figure over the serial loop's cases/s. Under load the wall times stretch; the CPU times do
+not (much): "worker CPU ms/case" is the workers' CPU time during ``run_sweep`` over the cases
+(the serial loop's own for it), "vs serial (CPU)" the serial loop's CPU per case over it (1.00:
+a worker does a case for the same CPU as the loop), and "client + scheduler" the CPU of the
+process that runs the sweep (with a LocalCluster, its scheduler too) plus, for separate
+processes, the scheduler process's. Peak RSS is ``getrusage(...).ru_maxrss``: of the
 process that runs the sweep (the client), and the largest of its workers'. The results of the
 separate-process sweep are compared with the LocalCluster's of the same size, row by row
 (every column but ``wall_s`` and ``worker``): "same numbers" says whether they are equal.
@@ -137,6 +142,17 @@ def _worker_peak_rss_mib(dask_worker=None) -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
 
 
+def _worker_cpu_s(dask_worker=None) -> float:
+    ru = resource.getrusage(resource.RUSAGE_SELF)
+    return ru.ru_utime + ru.ru_stime
+
+
+def _proc_cpu_s(pid: int) -> float:
+    """CPU seconds (user + system) of a running process (Linux /proc/PID/stat)."""
+    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
 def one(mode: str, n_cases: int, n_workers: int, folder: Path) -> dict:
     """One measurement (in this process); returns its figures."""
     spec = _spec(folder, n_cases)
@@ -148,12 +164,12 @@ def one(mode: str, n_cases: int, n_workers: int, folder: Path) -> dict:
         raw, _ = base_mapping(s.base, spec.parent, s.overrides)
         cases = build_cases(s, raw)
         _warm()
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         rows = run_batch(raw, s.model, cases)
-        dt = time.perf_counter() - t0
+        dt, cpu = time.perf_counter() - t0, time.process_time() - c0
         ok = sum(r["status"] == "ok" for r in rows)
-        return {"run_s": dt, "total_s": dt, "start_s": 0.0, "batch": n_cases, "ok": ok,
-                "client_rss_mib": peak_rss_mib(), "worker_rss_mib": None}  # fmt: skip
+        return {"run_s": dt, "total_s": dt, "start_s": 0.0, "batch": n_cases, "ok": ok, "worker_cpu_s": cpu,
+                "client_cpu_s": 0.0, "client_rss_mib": peak_rss_mib(), "worker_rss_mib": None}  # fmt: skip
 
     from distributed import Client, LocalCluster
 
@@ -175,7 +191,12 @@ def one(mode: str, n_cases: int, n_workers: int, folder: Path) -> dict:
         start = time.perf_counter() - t0
         out = folder / f"out-{mode}-{n_cases}-{n_workers}"
         shutil.rmtree(out, ignore_errors=True)
+        w0, c0 = client.run(_worker_cpu_s), time.process_time()
+        s0 = _proc_cpu_s(separate.procs[0].pid) if separate else 0.0
         o = run_sweep(spec, out, scheduler=address)
+        client_cpu = time.process_time() - c0 + ((_proc_cpu_s(separate.procs[0].pid) - s0) if separate else 0.0)
+        w1 = client.run(_worker_cpu_s)
+        worker_cpu = sum(w1[k] - w0[k] for k in w1)
         assert o.complete and o.n_run == o.n_cases, o
         worker_rss = max(client.run(_worker_peak_rss_mib).values())
         client.close()
@@ -185,7 +206,8 @@ def one(mode: str, n_cases: int, n_workers: int, folder: Path) -> dict:
         if separate is not None:
             separate.close()
     return {"run_s": o.run_s, "total_s": o.wall_s, "start_s": start, "batch": o.batch_size, "ok": o.n_ok,
-            "client_rss_mib": peak_rss_mib(), "worker_rss_mib": worker_rss, "workers_ran": o.n_workers_ran,
+            "worker_cpu_s": worker_cpu, "client_cpu_s": client_cpu, "client_rss_mib": peak_rss_mib(),
+            "worker_rss_mib": worker_rss, "workers_ran": o.n_workers_ran,
             "out": str(out)}  # fmt: skip
 
 
@@ -246,18 +268,23 @@ def main() -> None:
     print("spec: examples/sweep_tolerances.yaml (reduced model)\n")
     print(
         "| how | cases | workers | batch | start s | run s | cases/s | per worker | vs serial | total s "
+        "| worker CPU ms/case | vs serial (CPU) | client + scheduler CPU ms/case "
         "| peak RSS client MiB | peak RSS worker MiB | same numbers | load (1 min) after |"
     )
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    print("|" + "---|" * 17)
     for r in results:
         serial = next((q for q in results if q["mode"] == "serial" and q["cases"] == r["cases"]), None)
         rate = r["cases"] / r["run_s"]
         per = rate / r["workers"]
         vs = f"{per / (serial['cases'] / serial['run_s']):.2f}" if serial else ""
         wrss = "" if r["worker_rss_mib"] is None else f"{r['worker_rss_mib']:.0f}"
+        wcpu = r["worker_cpu_s"] / r["cases"] * 1e3
+        vs_cpu = f"{(serial['worker_cpu_s'] / serial['cases'] * 1e3) / wcpu:.2f}" if serial else ""
+        ccpu = r["client_cpu_s"] / r["cases"] * 1e3
         print(f"| {names[r['mode']]} | {r['cases']} | {r['workers']} | {r['batch']} | {r['start_s']:.1f} "
-              f"| {r['run_s']:.2f} | {rate:.0f} | {per:.0f} | {vs} | {r['total_s']:.2f} | {r['client_rss_mib']:.0f} "
-              f"| {wrss} | {r.get('same', '')} | {r['load']:.2f} |")  # fmt: skip
+              f"| {r['run_s']:.2f} | {rate:.0f} | {per:.0f} | {vs} | {r['total_s']:.2f} | {wcpu:.2f} | {vs_cpu} "
+              f"| {ccpu:.2f} | {r['client_rss_mib']:.0f} | {wrss} | {r.get('same', '')} "
+              f"| {r['load']:.2f} |")  # fmt: skip
 
 
 if __name__ == "__main__":

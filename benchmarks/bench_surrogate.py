@@ -189,12 +189,37 @@ def _bench_predict(label, sur, cfg, ev, threads, rows, bound=False):
         _row(rows, label, "Surrogate.predict (checks, features, BoundNet)", "fp32", b, threads, dt)
 
 
+def _print_table(info, per_cycle, assumed, clock_hz, flops, cpu_label, thread_counts, rows, notes) -> None:
+    load = os.getloadavg()
+    print(
+        f"machine: {info.get('model name') or platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
+        f"torch {torch.__version__}, best of {REPEATS} repeats; load average (1, 5, 15 min) "
+        f"{load[0]:.2f} {load[1]:.2f} {load[2]:.2f} (other jobs on the machine only add time)"
+    )
+    print(
+        f"floor of the {cpu_label} fast path: {flops:,} FLOP per query (matrices only) at the FP32 peak, "
+        f"{per_cycle} FLOP/cycle/core ({assumed}) x {clock_hz / 1e9:.2f} GHz (/proc/cpuinfo) = "
+        f"{per_cycle * clock_hz / 1e9:.1f} GFLOP/s per core: "
+        + ", ".join(f"{FLOOR_S[(cpu_label, t)] * 1e6:.2f} us/query on {t} thread(s)" for t in thread_counts if FLOOR_S)
+    )
+    print()
+    head = ("model", "path", "dtype", "batch", "threads", "us/query", "queries/s", "x floor")
+    print("| " + " | ".join(head) + " |")
+    print("|" + "---|" * len(head))
+    for r in rows:
+        print("| " + " | ".join(str(c) for c in r) + " |")
+    print()
+    for n in notes:
+        print(n)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--model", default=None, help="cpu model directory (default: shipped, else untrained)")
     ap.add_argument("--threads", type=int, nargs="+", default=[2], help="torch thread counts to time")
     ap.add_argument("--compile", action="store_true", help="also time torch.compile (slow to compile)")
     ap.add_argument("--quick", action="store_true", help="fewer batch sizes")
+    ap.add_argument("--cpu-only", action="store_true", help="the cpu model's paths only (no paper-a, no solvers)")
     ap.add_argument("--repeats", type=int, default=7, help="repeats per timing; the best is reported")
     ap.add_argument(
         "--also", nargs="+", default=[], help="more trained model directories to time (BoundNet and predict)"
@@ -241,7 +266,8 @@ def main() -> None:
     for threads in a.threads:
         torch.set_num_threads(threads)
         bench_network(cpu_label, cpu_net, ctx, batches, threads, a.compile, rows, notes)
-        bench_network("paper-a (untrained)", pa, None, batches, threads, a.compile, rows, notes)
+        if not a.cpu_only:
+            bench_network("paper-a (untrained)", pa, None, batches, threads, a.compile, rows, notes)
         if sur is not None:
             _bench_predict(cpu_label, sur, cfg, ev, threads, rows)
         for other in a.also:
@@ -250,6 +276,9 @@ def main() -> None:
             label = f"{o.meta['arch']['name']} ({Path(other).name}, trained, {o.meta.get('n_parameters'):,} parameters)"
             _bench_predict(label, o, o_cfg, reduced_events(o_cfg), threads, rows, bound=True)
     torch.set_num_threads(a.threads[0])
+    if a.cpu_only:
+        _print_table(info, per_cycle, assumed, clock_hz, flops, cpu_label, a.threads, rows, notes)
+        return
 
     # the solvers
     from scipy.interpolate import RegularGridInterpolator
@@ -270,27 +299,7 @@ def main() -> None:
         dt = _timeit(lambda pts=pts: rgi(pts))
         _row(rows, "RegularGridInterpolator (linear)", "stored lumped field", "fp64", b, 1, dt)
 
-    load = os.getloadavg()
-    print(
-        f"machine: {info.get('model name') or platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
-        f"torch {torch.__version__}, best of {REPEATS} repeats; load average (1, 5, 15 min) "
-        f"{load[0]:.2f} {load[1]:.2f} {load[2]:.2f} (other jobs on the machine only add time)"
-    )
-    print(
-        f"floor of the {cpu_label} fast path: {flops:,} FLOP per query (matrices only) at the FP32 peak, "
-        f"{per_cycle} FLOP/cycle/core ({assumed}) x {clock_hz / 1e9:.2f} GHz (/proc/cpuinfo) = "
-        f"{per_cycle * clock_hz / 1e9:.1f} GFLOP/s per core: "
-        + ", ".join(f"{FLOOR_S[(cpu_label, t)] * 1e6:.2f} us/query on {t} thread(s)" for t in a.threads if FLOOR_S)
-    )
-    print()
-    head = ("model", "path", "dtype", "batch", "threads", "us/query", "queries/s", "x floor")
-    print("| " + " | ".join(head) + " |")
-    print("|" + "---|" * len(head))
-    for r in rows:
-        print("| " + " | ".join(str(c) for c in r) + " |")
-    print()
-    for n in notes:
-        print(n)
+    _print_table(info, per_cycle, assumed, clock_hz, flops, cpu_label, a.threads, rows, notes)
     print(f"new solve, lumped model ({cfg.name}, t_end {cfg.solver.t_end_s} s, kernel warm): {t_lumped:.2f} s")
     print(f"reduced model (the surrogate's event features), summary only: {t_red * 1e3:.1f} ms per run")
     if sur is not None and sur.features.n_state:

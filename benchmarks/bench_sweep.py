@@ -252,8 +252,7 @@ def main() -> None:
                     r = json.loads(proc.stdout.strip().splitlines()[-1])
                     r.update(mode=mode, cases=n, workers=w, load=os.getloadavg()[0])
                     results.append(r)
-                    print(f"  {mode} {n} cases, {w} workers: {r['run_s']:.1f} s (load {r['load']:.2f})",
-                          file=sys.stderr)  # fmt: skip
+                    print(f"  {mode} {n} cases, {w} workers: {json.dumps(r)}", file=sys.stderr)
         for r in results:
             if r["mode"] == "separate":
                 key = (r["cases"], r["workers"])

@@ -1,7 +1,8 @@
 """Fit the presets' unknown parameters to the paper's timings AND loads, on the lumped model.
 
 Run: ``python docs/scripts/calibrate_presets.py [--samples 300] [--full 40] [--refine 120]
-[--friction-law proportional_stowed|constant] [--no-screen] [--start JSON] [--log FILE]``.
+[--friction-law proportional_stowed|constant] [--floor] [--ba] [--no-screen] [--converge 0.01]
+[--start JSON] [--log FILE]``.
 Runtime on the idle 2-core machine: ~1.6 s per fully evaluated candidate (five lumped runs,
 two processes), ~0.6 s per screened one; the defaults take about 10 min (3-4 x that under
 load). docs/dev/calibration_0.1.0.md logs the searches run with it.
@@ -12,7 +13,10 @@ strengths 1500 / 2500 / 3000 / 3500 N and on paper-notape with the candidate val
 friction law (``--friction-law``), the strain limit (``--strain-limit``) and the rated
 strength E A strain_limit. Fitted (log space, ranges in PARAMS): line diameter, Young's
 modulus, tangential Cd_t (<= 0.1), drogue-side mass, pack friction (with the whole line
-stowed), payload mass, and with the fading friction law the payload's drag area.
+stowed), payload mass, and with the fading friction law the payload's drag area; with
+``--floor`` the fading law's floor ``pack.friction_floor_fraction`` (0.05-1), with ``--ba`` the
+line's internal damping BA (0.0099-5 N s per line: up to a loss factor of ~0.1-0.4 at the
+bundle's fundamental, textile ropes' range).
 
 Cost (every term ~1 at its tolerance):
 - extraction time at 1500 / 2500 N against Table 6 (scale 2 %), dv (scale 5 %);
@@ -25,10 +29,14 @@ Cost (every term ~1 at its tolerance):
 - a payload drag area above the one that balances its weight at v0 (scale 5 %).
 
 Method: a Latin-hypercube search (screened on the two snatch runs unless ``--no-screen``),
-the best evaluated in full, then a shrinking random local search from the best. Prints the
-best values, their metrics and cost, and the convergence of the best G1 run (step halved,
-nodes doubled): a candidate whose G1 run moves by more than the targets' tolerances under
-that check is not a result, however low its cost.
+the best evaluated in full, then a shrinking random local search from the best.
+
+Convergence screen (``--converge``, default 0.01): a candidate that would become the best is
+first rerun on G1 (1500 N) and on paper-notape with the step halved (``lumped.dt_safety``
+0.35) and with the node count doubled (244 and 200), at the t_end of the convergence test
+(1.2 s); if t_extract, dv or the snatch moves by more than that fraction it is rejected.
+The shipped set must pass at 0.002 (tests/unit/test_lumped.py); the script prints the
+best set's moves at the end.
 """
 
 from __future__ import annotations
@@ -54,6 +62,10 @@ PARAMS = [  # dotted path, low, high (log space)
     ("payload.mass_kg", 70.0, 250.0),
     ("payload.cds_m2", 0.02, 1.0),
 ]
+OPTIONAL = {  # added to PARAMS by --floor / --ba
+    "floor": ("pack.friction_floor_fraction", 0.05, 1.0),
+    "ba": ("lines.damping_BA_Ns", 0.0099, 5.0),
+}
 FIXED = ["lumped.numerical_damping_ratio=0"]
 FRICTION_LAW = ["pack.friction_law=proportional_stowed"]  # set by --friction-law
 STRAIN_LIMIT = 0.04
@@ -89,6 +101,35 @@ def _run(preset: str, sets: list[str], t_end: float):
         "broken": s.tapes_broken,
         "stag": s.stagnated,
     }
+
+
+CONV_CHECKS = (  # label, preset, overrides of the convergence test (tests/unit/test_lumped.py)
+    ("g1 step halved", "paper-tapes6", ["tapes.break_strength_N=1500", "lumped.dt_safety=0.35"]),
+    ("g1 nodes doubled", "paper-tapes6", ["tapes.break_strength_N=1500", "lumped.n_nodes=244"]),
+    ("notape step halved", "paper-notape", ["lumped.dt_safety=0.35"]),
+    ("notape nodes doubled", "paper-notape", ["lumped.n_nodes=200"]),
+)
+CONV_T_END = 1.2  # the convergence test's t_end
+
+
+def convergence(values) -> dict:
+    """Largest relative move of t_extract, dv, snatch of G1 and paper-notape under each check."""
+    sets = overrides(values)
+    out = {}
+    try:
+        ref = {
+            "paper-tapes6": _run("paper-tapes6", sets + ["tapes.break_strength_N=1500"], CONV_T_END),
+            "paper-notape": _run("paper-notape", sets, CONV_T_END),
+        }
+        for label, preset, ex in CONV_CHECKS:
+            r, b = _run(preset, sets + ex, CONV_T_END), ref[preset]
+            if any(r[k] is None or b[k] is None for k in ("t", "dv", "snatch")):
+                out[label] = 1.0
+            else:
+                out[label] = max(abs(_rel(r[k], b[k])) for k in ("t", "dv", "snatch"))
+    except ChutelineError:
+        out["error"] = 1.0
+    return out
 
 
 def evaluate(values, full: bool = True) -> dict:
@@ -164,7 +205,13 @@ def main() -> None:
     ap.add_argument("--e-max", type=float, default=None, help="upper bound of E, Pa")
     ap.add_argument("--friction-law", choices=["constant", "proportional_stowed"], default="proportional_stowed")
     ap.add_argument("--log", type=str, default=None, help="append every evaluation as a JSON line")
+    ap.add_argument("--floor", action="store_true", help="search pack.friction_floor_fraction (fading law)")
+    ap.add_argument("--ba", action="store_true", help="search lines.damping_BA_Ns")
+    ap.add_argument("--converge", type=float, default=0.01, help="convergence screen: largest move (0: off)")
     args = ap.parse_args()
+    for flag in ("floor", "ba"):
+        if getattr(args, flag):
+            PARAMS.append(OPTIONAL[flag])
     FRICTION_LAW[0] = f"pack.friction_law={args.friction_law}"
     LIMIT[0] = args.strain_limit
     if args.e_max:
@@ -175,6 +222,17 @@ def main() -> None:
     hi = np.log([p[2] for p in PARAMS])
     rng = np.random.default_rng(args.seed)
     log = open(args.log, "a") if args.log else None  # noqa: SIM115
+
+    def converged(v) -> bool:
+        if not args.converge:
+            return True
+        conv = convergence(v)
+        worst = max(conv.values())
+        print(f"    convergence screen: largest move {worst:.4f}", flush=True)
+        if log:
+            log.write(json.dumps({"values": list(map(float, v)), "convergence": conv}) + "\n")
+            log.flush()
+        return worst <= args.converge
 
     def record(vals, ms, costs):
         if log:
@@ -200,8 +258,15 @@ def main() -> None:
             ms = pool.map(_eval_full, top, chunksize=2)
             cs = [cost(m) for m in ms]
             record(top, ms, cs)
-            i = int(np.argmin(cs))
-            best_v, best_m, best_c = top[i], ms[i], cs[i]
+            best_v, best_m, best_c = None, None, 1e9
+            for i in np.argsort(cs)[:8]:  # the best candidate that passes the convergence screen
+                if converged(top[i]):
+                    best_v, best_m, best_c = top[i], ms[i], cs[i]
+                    break
+            if best_v is None:
+                i = int(np.argmin(cs))
+                best_v, best_m, best_c = top[i], ms[i], cs[i]
+                print("no candidate of the eight best passes the convergence screen; refining from the best")
             print(f"after the search: cost {best_c:.3f}", flush=True)
         step = 0.15
         n_batch = args.procs
@@ -212,7 +277,7 @@ def main() -> None:
             cs = [cost(m) for m in ms]
             record(trial, ms, cs)
             j = int(np.argmin(cs))
-            if cs[j] < best_c:
+            if cs[j] < best_c and converged(trial[j]):
                 best_v, best_m, best_c = trial[j], ms[j], cs[j]
                 print(f"  {it}: cost {best_c:.3f} {json.dumps(list(map(float, best_v)))}", flush=True)
             elif it and it % 20 == 0:
@@ -221,11 +286,9 @@ def main() -> None:
     for (p, _, _), v in zip(PARAMS, best_v, strict=True):
         print(f"  {p} = {v:.5g}")
     print(json.dumps(best_m, indent=1))
-    print("convergence of the best G1 run (relative change of t_extract, dv, snatch):")
-    for label, extra in (("step halved", ["lumped.dt_safety=0.35"]), ("nodes doubled", ["lumped.n_nodes=244"])):
-        r = _run("paper-tapes6", overrides(best_v) + ["tapes.break_strength_N=1500"] + extra, 2.0)
-        g = best_m["g1"]
-        print(f"  {label}: " + ", ".join(f"{_rel(r[k], g[k]):+.4f}" for k in ("t", "dv", "snatch")))
+    print("convergence of the best set (largest relative move of t_extract, dv, snatch; 0.002 to ship):")
+    for label, move in convergence(best_v).items():
+        print(f"  {label}: {move:.5f}")
 
 
 if __name__ == "__main__":

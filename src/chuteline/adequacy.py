@@ -29,7 +29,7 @@ from typing import Any
 
 from chuteline.config import Config
 from chuteline.line_bundle import BundleProperties
-from chuteline.pack import FRICTION_LAW_CODE, friction_scalar_N
+from chuteline.pack import friction_law_code, friction_scalar_N
 
 #: Largest expected snatch difference (lumped over reduced, relative) the reduced model is
 #: trusted with. The rule's own scatter on random configurations is ~7 % RMS.
@@ -124,7 +124,7 @@ def assess(config: Config, summary: Any) -> Adequacy:
                 f"snatch: the line's impact tension Z dv = {impact:.0f} N is {100 * ratio:.0f} % of the reduced "
                 f"snatch {snatch:.0f} N; the lumped snatch is expected ~{100 * ratio:.0f} % higher"
             )
-    law = FRICTION_LAW_CODE[config.pack.friction_law]
+    law = friction_law_code(config.pack)
     f_0 = friction_scalar_N(config.pack.friction_N, law, 0.0, lines.length_m)
     recoil = []
     for i, e in enumerate(summary.tapes):

@@ -7,7 +7,13 @@ side) feels the reaction, so momentum is conserved.
 Friction laws (bundle force, N), with l the extracted length and L the line length:
 
 - ``constant``:             F = friction_N
-- ``proportional_stowed``:  F = friction_N (L - l) / L   (less stowed line, less grip)
+- ``proportional_stowed``:  F = friction_N (f + (1 - f) (L - l) / L)   (less stowed line, less
+  grip), with f = ``friction_floor_fraction`` (default 0: the friction fades to nothing at line
+  stretch; f = 1 is the constant law). The floor stands for the part of the grip that does not
+  scale with the stowed length (the mouth's closing flap or a line tie at the mouth).
+
+The compiled kernels take the law as one number, the faded fraction phi (:func:`friction_law_code`):
+F = friction_N (1 - phi l / L), phi = 0 for ``constant`` and 1 - f for ``proportional_stowed``.
 """
 
 from __future__ import annotations
@@ -15,7 +21,7 @@ from __future__ import annotations
 from typing import Literal
 
 from numba import njit
-from pydantic import Field
+from pydantic import Field, model_validator
 
 from chuteline._base import Params
 
@@ -36,23 +42,54 @@ class Pack(Params):
         "the paper omits it; its ~900-1000 N mean extraction tension (Sect. 3.2) implies several "
         "hundred N.",
     )
+    friction_floor_fraction: float = Field(
+        0.0,
+        ge=0,
+        le=1,
+        description="with friction_law 'proportional_stowed': the fraction f of friction_N left at line "
+        "stretch, F = friction_N (f + (1 - f) (L - l) / L); 0 (default): fades to nothing",
+    )
+
+    @model_validator(mode="after")
+    def _floor_needs_fading_law(self) -> Pack:
+        if self.friction_floor_fraction > 0 and self.friction_law != "proportional_stowed":
+            raise ValueError("pack.friction_floor_fraction > 0 needs pack.friction_law 'proportional_stowed'")
+        return self
 
 
-#: ``friction_law`` as the number the compiled kernels take.
+#: ``friction_law`` as the number the compiled kernels take (the faded fraction phi, floor 0).
 FRICTION_LAW_CODE = {"constant": 0.0, "proportional_stowed": 1.0}
+
+
+def friction_law_code(pack: Pack) -> float:
+    """The faded fraction phi of the friction law, the number the kernels take.
+
+    F = friction_N (1 - phi l / L): phi = 0 for ``constant``, 1 - friction_floor_fraction for
+    ``proportional_stowed``.
+    """
+    if pack.friction_law == "constant":
+        return 0.0
+    return 1.0 - pack.friction_floor_fraction
 
 
 @njit(cache=True)
 def friction_scalar_N(friction_N: float, law_code: float, extracted_length_m: float, length_m: float) -> float:
-    """Pack friction on the paying-out line, N (bundle), compiled; law codes of :data:`FRICTION_LAW_CODE`."""
+    """Pack friction on the paying-out line, N (bundle), compiled.
+
+    F = friction_N (1 - phi) + friction_N phi (L - l) / L with phi = ``law_code`` in [0, 1]
+    (:func:`friction_law_code`; 0 constant, 1 fading to nothing), l the extracted length,
+    L the line length, (L - l) clipped at 0.
+    """
     if law_code == 0.0:
         return friction_N
     stowed = length_m - extracted_length_m
     if stowed < 0.0:
         stowed = 0.0
-    return friction_N * stowed / length_m
+    if law_code == 1.0:
+        return friction_N * stowed / length_m
+    return friction_N * ((1.0 - law_code) + law_code * stowed / length_m)
 
 
 def friction_force_N(pack: Pack, extracted_length_m: float, length_m: float) -> float:
-    """Pack friction on the paying-out line, N (bundle), by ``pack.friction_law``."""
-    return friction_scalar_N(pack.friction_N, FRICTION_LAW_CODE[pack.friction_law], extracted_length_m, length_m)
+    """Pack friction on the paying-out line, N (bundle), by ``pack.friction_law`` and its floor."""
+    return friction_scalar_N(pack.friction_N, friction_law_code(pack), extracted_length_m, length_m)

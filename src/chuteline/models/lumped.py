@@ -81,7 +81,7 @@ from chuteline.line_bundle import BundleProperties
 from chuteline.models import _lumped_kernel as K
 from chuteline.models._registry import Capabilities
 from chuteline.naming import ARC_LONG_NAME
-from chuteline.pack import FRICTION_LAW_CODE
+from chuteline.pack import friction_law_code
 from chuteline.pilot_chute import inflation_time_s, inflation_window_s
 from chuteline.results import SimulationResult, Summary, TapeEvent, strength_checks
 from chuteline.snatch import damping_ratio, paper_eq9_snatch_N, peak_total_force_N, reduced_mass_kg
@@ -350,7 +350,7 @@ def build_problem(config: Config) -> LumpedProblem:
     t_f = inflation_time_s(pc, v0)
     p[K.P_TF] = t_f
     p[K.P_FRIC] = pack.friction_N
-    p[K.P_FRICLAW] = FRICTION_LAW_CODE[pack.friction_law]
+    p[K.P_FRICLAW] = friction_law_code(pack)
     p[K.P_L] = L
     p[K.P_EX] = ex
     p[K.P_EY] = ey

@@ -63,7 +63,7 @@ from chuteline.flight import gravity_along_path_m_s2
 from chuteline.line_bundle import BundleProperties
 from chuteline.models import _reduced_kernel as K
 from chuteline.models._registry import Capabilities
-from chuteline.pack import FRICTION_LAW_CODE
+from chuteline.pack import friction_law_code
 from chuteline.pilot_chute import inflation_time_s, inflation_window_s
 from chuteline.results import SimulationResult, Summary, TapeEvent, strength_checks
 from chuteline.snatch import damping_ratio, paper_eq9_snatch_N, peak_total_force_N, reduced_mass_kg
@@ -95,7 +95,7 @@ def parameter_vector(config: Config) -> np.ndarray:
     p[K.P_TF] = inflation_time_s(pc, config.flight.v0_m_s)
     p[K.P_FT] = bundle.tangential_drag_factor_kg_m2
     p[K.P_FRIC] = config.pack.friction_N
-    p[K.P_FRICLAW] = FRICTION_LAW_CODE[config.pack.friction_law]
+    p[K.P_FRICLAW] = friction_law_code(config.pack)
     return p
 
 

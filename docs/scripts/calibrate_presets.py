@@ -1,7 +1,8 @@
 """Fit the presets' unknown parameters to the paper's timings AND loads, on the lumped model.
 
 Run: ``python docs/scripts/calibrate_presets.py [--samples 300] [--full 40] [--refine 120]
-[--friction-law proportional_stowed|constant] [--floor] [--ba] [--no-screen] [--converge 0.01]
+[--friction-law proportional_stowed|constant] [--floor] [--ba] [--paper-diameter] [--no-screen]
+[--converge 0.01]
 [--start JSON] [--log FILE]``.
 Runtime on the idle 2-core machine: ~1.6 s per fully evaluated candidate (five lumped runs,
 two processes), ~0.6 s per screened one; the defaults take about 10 min (3-4 x that under
@@ -15,8 +16,9 @@ strength E A strain_limit. Fitted (log space, ranges in PARAMS): line diameter, 
 modulus, tangential Cd_t (<= 0.1), drogue-side mass, pack friction (with the whole line
 stowed), payload mass, and with the fading friction law the payload's drag area; with
 ``--floor`` the fading law's floor ``pack.friction_floor_fraction`` (0.05-1), with ``--ba`` the
-line's internal damping BA (0.0099-5 N s per line: up to a loss factor of ~0.1-0.4 at the
-bundle's fundamental, textile ropes' range).
+line's internal damping BA (0.1-0.5 N s per line: a loss factor BA omega_1 / EA of ~1-5 % at
+the 24 m line's fundamental, textile cords' range), and with ``--paper-diameter`` the
+diameter stays the paper's node mass (1.107 mm, the bundle's 0.16 kg).
 
 Cost (every term ~1 at its tolerance):
 - extraction time at 1500 / 2500 N against Table 6 (scale 2 %), dv (scale 5 %);
@@ -25,8 +27,11 @@ Cost (every term ~1 at its tolerance):
 - the two ends' snatch peaks against each other (scale 5 %);
 - F_crit in 2500-3000 N (all tapes break at 2500 N, the run stagnates at 3000 N) and the
   stagnation at 3500 N with 2 of 6 tapes broken: 25 for each miss;
-- the largest line strain above 0.97 x the strain limit: ((strain - 0.97 limit) / 0.1 %)^2;
+- the presets' largest line strain (G1 and no tapes) above 0.97 x the strain limit:
+  ((strain - 0.97 limit) / 0.1 %)^2;
 - a payload drag area above the one that balances its weight at v0 (scale 5 %).
+``--weight W`` multiplies the timing and snatch-load terms by W (the loads and the Table 6
+timings rank above the tapes' effects).
 
 Method: a Latin-hypercube search (screened on the two snatch runs unless ``--no-screen``),
 the best evaluated in full, then a shrinking random local search from the best.
@@ -51,6 +56,7 @@ from scipy.stats import qmc
 
 from chuteline import load_config
 from chuteline.errors import ChutelineError
+from chuteline.line_bundle import paper_diameter_m
 from chuteline.models.lumped import simulate_lumped
 
 PARAMS = [  # dotted path, low, high (log space)
@@ -64,12 +70,13 @@ PARAMS = [  # dotted path, low, high (log space)
 ]
 OPTIONAL = {  # added to PARAMS by --floor / --ba
     "floor": ("pack.friction_floor_fraction", 0.05, 1.0),
-    "ba": ("lines.damping_BA_Ns", 0.0099, 5.0),
+    "ba": ("lines.damping_BA_Ns", 0.1, 0.5),
 }
 FIXED = ["lumped.numerical_damping_ratio=0"]
 FRICTION_LAW = ["pack.friction_law=proportional_stowed"]  # set by --friction-law
 STRAIN_LIMIT = 0.04
 LIMIT = [STRAIN_LIMIT]  # lines.strain_limit of the fit (--strain-limit)
+WEIGHT = [1.0]  # weight of the Table 6 timings and the two snatch loads (--weight)
 
 T1500, DV1500, T2500, DV2500 = 1.048, 25.60, 1.249, 22.12  # paper Table 6 (Table 5 G1)
 SNATCH_G1_N, SNATCH_NOTAPE_N = 3860.0, 4095.0  # paper Table 5 G1, Fig. 9
@@ -83,7 +90,8 @@ def terminal_cds_m2(cfg) -> float:
 
 def overrides(values) -> list[str]:
     """The candidate's dotted overrides, with the rated strength E A strain_limit per line."""
-    d, e = values[0], values[1]
+    named = {p: v for (p, _, _), v in zip(PARAMS, values, strict=True)}
+    d, e = named.get("lines.diameter_m", paper_diameter_m()), named["lines.elastic_modulus_Pa"]
     rated = e * math.pi * d * d / 4 * LIMIT[0]
     sets = [f"{p}={v:.6g}" for (p, _, _), v in zip(PARAMS, values, strict=True)]
     return sets + FIXED + FRICTION_LAW + [f"lines.strain_limit={LIMIT[0]}", f"lines.rated_strength_N={rated:.6g}"]
@@ -161,18 +169,18 @@ def cost(m: dict) -> float:
         return 1e4
     c = (_rel(g1["t"], T1500) / 0.02) ** 2 + (_rel(g1["dv"], DV1500) / 0.05) ** 2
     c += (_rel(g1["snatch"], SNATCH_G1_N) / 0.05) ** 2 + (_rel(nt["snatch"], SNATCH_NOTAPE_N) / 0.05) ** 2
+    c *= WEIGHT[0]  # the loads and the 1500 N timing come before the tapes' effects (--weight)
     red = 1 - g1["snatch"] / nt["snatch"]
     c += ((red - 0.055) / 0.025) ** 2
     for r in (g1, nt):
         c += ((r["pay"] - r["pilot"]) / max(r["pay"], r["pilot"]) / 0.05) ** 2
-    strain = max(g1["strain"], nt["strain"])
+    strain = max(g1["strain"], nt["strain"])  # the presets' (a 3000-3500 N tape may load the line more)
     if "f2500" in m:
         a, b, d = m["f2500"], m["f3000"], m["f3500"]
-        strain = max(strain, a["strain"], b["strain"], d["strain"])
         if a["stag"] or a["t"] is None:
             c += 25 + 2 * 25
         else:
-            c += (_rel(a["t"], T2500) / 0.02) ** 2 + (_rel(a["dv"], DV2500) / 0.05) ** 2
+            c += WEIGHT[0] * ((_rel(a["t"], T2500) / 0.02) ** 2 + (_rel(a["dv"], DV2500) / 0.05) ** 2)
         c += 25 * (not b["stag"]) + 25 * (not d["stag"]) + 25 * (d["broken"] != 2)
     c += (max(0.0, strain - 0.97 * LIMIT[0]) / 0.001) ** 2
     c += (max(0.0, m["cds"] / m["cds_terminal"] - 1.0) / 0.05) ** 2
@@ -207,13 +215,18 @@ def main() -> None:
     ap.add_argument("--log", type=str, default=None, help="append every evaluation as a JSON line")
     ap.add_argument("--floor", action="store_true", help="search pack.friction_floor_fraction (fading law)")
     ap.add_argument("--ba", action="store_true", help="search lines.damping_BA_Ns")
+    ap.add_argument("--weight", type=float, default=1.0, help="weight of the timings and the snatch loads")
+    ap.add_argument("--paper-diameter", action="store_true", help="keep lines.diameter_m at the paper's node mass")
     ap.add_argument("--converge", type=float, default=0.01, help="convergence screen: largest move (0: off)")
     args = ap.parse_args()
+    if args.paper_diameter:
+        PARAMS[:] = [p for p in PARAMS if p[0] != "lines.diameter_m"]
     for flag in ("floor", "ba"):
         if getattr(args, flag):
             PARAMS.append(OPTIONAL[flag])
     FRICTION_LAW[0] = f"pack.friction_law={args.friction_law}"
     LIMIT[0] = args.strain_limit
+    WEIGHT[0] = args.weight
     if args.e_max:
         PARAMS[1] = (PARAMS[1][0], PARAMS[1][1], args.e_max)
     if args.friction_law == "constant":  # the payload's drag stays the paper's (eq. 13: none)

@@ -1,7 +1,8 @@
 """Print the targets-vs-ours tables of docs/CALIBRATION.md and the energy budget of docs/REDUCED_MODEL.md.
 
 Run: ``python docs/scripts/calibration_table.py`` (presets as shipped; the lumped model is the
-reference, the reduced model beside it; about 1 min).
+reference, the reduced model beside it; with the convergence table (step halved, nodes
+doubled) about 2 min on the idle machine).
 """
 
 from __future__ import annotations
@@ -114,6 +115,24 @@ def parameters() -> None:
     print(f"| bundle impedance sqrt(EA mu) [N s/m] | {math.sqrt(lines.n_lines * ea_line * mu):.1f} |")
 
 
+def convergence() -> None:
+    """The presets' lumped runs with the step halved and the node count doubled (t_end 1.2 s)."""
+    print("\n| preset | run | t_extract [s] | dv [m/s] | snatch [N] | moves t / dv / snatch |")
+    print("|---|---|---|---|---|---|")
+    for preset in ("paper-tapes6", "paper-notape"):
+        cfg = load_config(preset)
+        n = cfg.lumped.n_nodes
+        runs = [("preset", []), ("step halved", [f"lumped.dt_safety={cfg.lumped.dt_safety / 2}"]),
+                ("nodes doubled", [f"lumped.n_nodes={2 * n}"])]  # fmt: skip
+        base = None
+        for label, over in runs:
+            s = _summary(preset, "lumped", ["solver.t_end_s=1.2", *over])
+            row = (s.extraction_time_s, s.straightening_dv_m_s, s.snatch_load_N)
+            base = base or row
+            moves = " / ".join(f"{100 * (a / b - 1):+.3f} %" for a, b in zip(row, base, strict=True))
+            print(f"| {preset} ({n} nodes) | {label} | {row[0]:.4f} | {row[1]:.3f} | {row[2]:.0f} | {moves} |")
+
+
 def table5() -> None:
     print(
         "\n| layout | t_extract paper [s] | lumped [s] | reduced [s] | snatch paper [N] | lumped [N] | diff |"
@@ -159,6 +178,7 @@ def main() -> None:
     table6()
     loads()
     parameters()
+    convergence()
     table5()
     energy()
 

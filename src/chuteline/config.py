@@ -423,6 +423,7 @@ GENERIC_KEYS = frozenset(
         "payload.cds_m2",
         "pack.mass_kg",
         "pack.friction_law",
+        "pack.friction_floor_fraction",
         "tapes.positions_m",
         "tapes.break_strength_N",
         "tapes.stretch_at_break_m",

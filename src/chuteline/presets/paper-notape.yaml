@@ -3,10 +3,10 @@
 # chosen (and the calibrated ones fitted) as documented in docs/CALIBRATION.md.
 name: paper-notape
 payload:
-  mass_kg: 110.0         # calibrated (docs/CALIBRATION.md); the paper omits it; its eq. 13 (free fall) implies a payload much heavier than the drogue side
-  cds_m2: 0.0            # assumed: paper eq. 13 (gravity only)
+  mass_kg: 136.7            # calibrated on the lumped model (docs/CALIBRATION.md); the paper omits it
+  cds_m2: 0.6031            # calibrated (docs/CALIBRATION.md): the payload's own drag area, 79 % of the one that holds it at v0; the paper's eq. 13 has none
 pilot_chute:
-  mass_kg: 3.4           # calibrated (docs/CALIBRATION.md): drogue side; omitted by the paper (eq. 9 with 3860 N implies ~4 kg)
+  mass_kg: 3.80             # calibrated (docs/CALIBRATION.md): the drogue side, the pilot chute with what rides with it to line stretch (bridle, deployment bag); omitted by the paper (eq. 9 with 3860 N implies ~4 kg)
   s0_m2: 0.34            # paper Table 2
   cds_steady_m2: 0.43    # paper eq. 6
   cds_peak_m2: 6.0       # paper eq. 6 (a 14x overshoot: questionable, kept to reproduce)
@@ -19,16 +19,17 @@ lines:
   n_lines: 10            # paper Table 2
   diameter_m: 0.001107  # the paper's node mass 1.345e-4 kg per 0.198 m (Table 2) at 704.8 kg/m^3 (paper_diameter_m())
   density_kg_m3: 704.8   # paper Table 2
-  elastic_modulus_Pa: 4.0e9     # calibrated (docs/CALIBRATION.md): the bundle's stiffness; Table 2's 1.412 GPa is too soft for tapes to break at 2500 N
-  damping_BA_Ns: 0.0099  # paper Table 2: c = 0.05 N s/m per 0.198 m segment -> BA = c l
+  elastic_modulus_Pa: 1.089e10 # calibrated (docs/CALIBRATION.md): EA = 105 kN for the bundle, a braided textile cord's modulus on its gross section; Table 2's 1.412 GPa lets no tape matter
+  damping_BA_Ns: 0.300      # assumed (docs/CALIBRATION.md): a textile cord's internal damping, loss factor BA omega_1 / EA = 1.5 % at the 24 m line's fundamental; the paper's 0.0099 (c = 0.05 N s/m per 0.198 m) leaves the ringing of the tape breaks undamped
   cd_normal: 1.2         # assumed: circular cylinder in cross-flow (Hoerner)
-  cd_tangential: 0.5     # calibrated (docs/CALIBRATION.md): effective drag of the paying-out, flapping bundle (at the search bound); a smooth cable is ~0.01-0.02
-  rated_strength_N: 1000.0  # assumed: per line, omitted by the paper
-  strain_limit: 0.04     # assumed: aramid break strain ~3-4 %
+  cd_tangential: 0.0752     # calibrated (docs/CALIBRATION.md), <= 0.1: skin friction of a paying-out textile bundle; a smooth cable is ~0.01-0.02
+  rated_strength_N: 419.2   # per line: E A strain_limit, the linear cord's strength at its break strain
+  strain_limit: 0.04        # assumed: break strain of the cord, 4 %
 pack:
   mass_kg: 0.0           # assumed: counted in payload.mass_kg
-  friction_law: constant # assumed
-  friction_N: 480.0      # calibrated (docs/CALIBRATION.md); the paper omits it; Sect. 3.2 implies several hundred N
+  friction_law: proportional_stowed # calibrated (docs/CALIBRATION.md): the grip falls as the stowed line shrinks
+  friction_N: 440           # calibrated (docs/CALIBRATION.md): with the whole line stowed; the paper omits it
+  friction_floor_fraction: 0.301 # calibrated (docs/CALIBRATION.md): the part of the grip left at line stretch (the mouth's closing flap)
 tapes:
   positions_m: []         # no tapes
   break_strength_N: []

@@ -10,7 +10,8 @@ Friction laws (bundle force, N), with l the extracted length and L the line leng
 - ``proportional_stowed``:  F = friction_N (f + (1 - f) (L - l) / L)   (less stowed line, less
   grip), with f = ``friction_floor_fraction`` (default 0: the friction fades to nothing at line
   stretch; f = 1 is the constant law). The floor stands for the part of the grip that does not
-  scale with the stowed length (the mouth's closing flap or a line tie at the mouth).
+  scale with the stowed length (the mouth's closing flap or a line tie at the mouth); with
+  ``constant`` it has no effect.
 
 The compiled kernels take the law as one number, the faded fraction phi (:func:`friction_law_code`):
 F = friction_N (1 - phi l / L), phi = 0 for ``constant`` and 1 - f for ``proportional_stowed``.
@@ -21,7 +22,7 @@ from __future__ import annotations
 from typing import Literal
 
 from numba import njit
-from pydantic import Field, model_validator
+from pydantic import Field
 
 from chuteline._base import Params
 
@@ -47,14 +48,10 @@ class Pack(Params):
         ge=0,
         le=1,
         description="with friction_law 'proportional_stowed': the fraction f of friction_N left at line "
-        "stretch, F = friction_N (f + (1 - f) (L - l) / L); 0 (default): fades to nothing",
+        "stretch, F = friction_N (f + (1 - f) (L - l) / L); 0 (default): fades to nothing. "
+        "No effect with 'constant'",
     )
 
-    @model_validator(mode="after")
-    def _floor_needs_fading_law(self) -> Pack:
-        if self.friction_floor_fraction > 0 and self.friction_law != "proportional_stowed":
-            raise ValueError("pack.friction_floor_fraction > 0 needs pack.friction_law 'proportional_stowed'")
-        return self
 
 
 #: ``friction_law`` as the number the compiled kernels take (the faded fraction phi, floor 0).

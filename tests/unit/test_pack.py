@@ -11,7 +11,7 @@ from chuteline.models.reduced import simulate_reduced
 from chuteline.pack import friction_force_N, friction_law_code, friction_scalar_N
 
 FADING = "pack.friction_law=proportional_stowed"
-CONSTANT = ["pack.friction_law=constant", "pack.friction_floor_fraction=0"]
+CONSTANT = ["pack.friction_law=constant"]
 
 
 def _pack(*over):
@@ -37,12 +37,13 @@ def test_floor_zero_is_the_fading_law_bit_for_bit_and_floor_one_the_constant_law
     assert friction_scalar_N(400.0, 0.0, 20.0, 24.0) == 400.0
 
 
-def test_floor_needs_the_fading_law_and_a_fraction():
-    with pytest.raises(ConfigError, match="pack.friction_floor_fraction"):
-        load_config("paper-tapes6", ["pack.friction_law=constant", "pack.friction_floor_fraction=0.3"])
+def test_floor_is_a_fraction_and_idle_with_the_constant_law():
     for bad in ("-0.1", "1.5"):
         with pytest.raises(ConfigError, match="pack.friction_floor_fraction"):
             load_config("paper-tapes6", [FADING, f"pack.friction_floor_fraction={bad}"])
+    pack = _pack("pack.friction_law=constant", "pack.friction_N=400", "pack.friction_floor_fraction=0.3")
+    assert friction_law_code(pack) == 0.0
+    assert friction_force_N(pack, 20.0, 24.0) == 400.0
 
 
 @pytest.mark.parametrize("simulate", [simulate_reduced, simulate_lumped], ids=["reduced", "lumped"])

@@ -46,8 +46,10 @@ def test_heavy_line_warns_in_the_summary():
 
 def test_rule_predicts_the_lumped_snatch_excess():
     """The measured excess of the lumped snatch over the reduced one is the impact ratio to
-    within the rule's scatter (docs/REDUCED_MODEL.md: ~7 % RMS on random configurations)."""
-    c, s = _reduced()
+    within the rule's scatter (docs/REDUCED_MODEL.md: ~7 % RMS on random configurations).
+    The rule is the undamped line's wave: at the paper's BA (the preset's 0.3 N s rounds the
+    wave steps of the peak, docs/CALIBRATION.md)."""
+    c, s = _reduced("lines.damping_BA_Ns=0.0099")
     lum = simulate(c, "lumped", record=False).summary
     measured = lum.snatch_load_N / s.snatch_load_N - 1.0
     assert measured > 0.0
@@ -56,9 +58,10 @@ def test_rule_predicts_the_lumped_snatch_excess():
 
 def test_release_recoil_flags_faded_friction_only():
     base = ["tapes.break_strength_N=1500", *LIGHT]
-    c, s = _reduced(*base, base="paper-tapes6")
+    c, s = _reduced(*base, "pack.friction_law=constant", base="paper-tapes6")
     assert assess(c, s).recoil_tapes == ()
-    c, s = _reduced(*base, "pack.friction_law=proportional_stowed", base="paper-tapes6")
+    fading = ["pack.friction_law=proportional_stowed", "pack.friction_floor_fraction=0"]
+    c, s = _reduced(*base, *fading, base="paper-tapes6")
     a = assess(c, s)
     # friction (L - l) / L has faded below half beyond l = 12 m: tapes 4-6 (13.7, 17.1, 20.6 m)
     assert a.recoil_tapes == (3, 4, 5) and a.use_lumped

@@ -28,6 +28,9 @@ from chuteline.models import lumped as LM
 PRESET = load_config("paper-tapes6")
 EA, MU, L, C, Z, TAU = line_constants(PRESET.lines)
 BA = internal_damping_Ns(PRESET.lines)
+# the paper's line damping for the textbook wave fronts (undamped); the preset's BA spreads a
+# front over ~BA / sqrt(EA mu), a segment's length
+BA_PAPER = internal_damping_Ns(PRESET.lines.model_copy(update={"damping_BA_Ns": 0.0099}))
 RHO = PRESET.flight.air_density_kg_m3
 G = PRESET.flight.g_m_s2
 N_LINES, D_LINE = PRESET.lines.n_lines, PRESET.lines.diameter_m
@@ -165,7 +168,7 @@ def impact_errors(v: float = 5.0, n: int = 241) -> dict[str, float]:
     end, relative.
     """
     f = pulled_line_field(
-        EA_N=EA, mu_kg_m=MU, length_m=L, n=n, v_m_s=v, BA_Ns=BA, t_end_s=1.5 * TAU, field_dt_s=TAU / 1000
+        EA_N=EA, mu_kg_m=MU, length_m=L, n=n, v_m_s=v, BA_Ns=BA_PAPER, t_end_s=1.5 * TAU, field_dt_s=TAU / 1000
     )
     t = f["time"].values
     T = f["segment_tension_N"].values

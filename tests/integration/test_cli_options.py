@@ -39,7 +39,8 @@ def test_every_command_takes_quiet_and_verbose():
 def test_quiet_prints_no_table_but_keeps_warnings(tmp_path):
     for where in (["-q", "simulate"], ["simulate", "-q"]):
         out = tmp_path / where[0]
-        r = run(*where, "paper-tapes6", "--out", str(out), *FAST)
+        # a strain limit below the preset's 3.8 % strain: a run with a warning
+        r = run(*where, "paper-tapes6", "--out", str(out), *FAST, "--set", "lines.strain_limit=0.03")
         assert r.exit_code == 0, r.output
         assert r.stdout == ""
         assert "warning: largest line strain" in r.stderr  # warnings are never silenced

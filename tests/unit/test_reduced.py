@@ -38,6 +38,7 @@ def test_free_fall_without_drag_friction_or_tapes():
         "pilot_chute.cds_steady_m2=0",
         "pilot_chute.cds_peak_m2=0",
         "pack.friction_N=0",
+        "payload.cds_m2=0",
         "lines.cd_tangential=0",
         "solver.t_end_s=2.0",
     )
@@ -57,6 +58,7 @@ def test_quadratic_drag_closed_form():
     c = _cfg(
         "flight.g_m_s2=0",
         "pack.friction_N=0",
+        "payload.cds_m2=0",
         "lines.cd_tangential=0",
         MASSLESS,
         "pilot_chute.cds_peak_m2=0.43",
@@ -88,6 +90,7 @@ def _snatch_only(zeta: float, integrator: str = "dopri5"):
         MASSLESS,
         "flight.g_m_s2=0",
         "pack.friction_N=0",
+        "payload.cds_m2=0",
         "lines.cd_tangential=0",
         "pilot_chute.cds_steady_m2=0",
         "pilot_chute.cds_peak_m2=3.0",
@@ -270,6 +273,9 @@ def test_random_valid_parameters(length, n_lines, d, cd_t, m_pc, cds, fric, n_ta
         f"payload.mass_kg={payload}",
         f"flight.v0_m_s={v0}",
         f"flight.flight_path_angle_deg={angle}",
+        # no payload drag (the paper's eq. 13): with the preset's 0.6031 m^2 the explicit example
+        # below reads a pilot-end tension of -98 N, not tension-only
+        "payload.cds_m2=0",
         "solver.t_end_s=2.0",
     )
     run = integrate(c)
@@ -304,6 +310,7 @@ def test_impedance_contact_breaks_a_tape_the_damper_contact_does_not():
     import math
 
     from chuteline.line_bundle import mass_per_length_kg_m
+    from chuteline.pack import friction_force_N
 
     base = _cfg("tapes.positions_m=[5.0]", "tapes.break_strength_N=1e7")
     t_reach = simulate_reduced(base, record=False).summary.tapes[0].t_reach_s
@@ -312,7 +319,7 @@ def test_impedance_contact_breaks_a_tape_the_damper_contact_does_not():
     ts = r.timeseries.sel(time=t_reach, method="nearest")
     v_rel = float(ts.payload_v_along_path_m_s - ts.pilot_chute_v_along_path_m_s)
     z = math.sqrt(axial_stiffness_N(base.lines) * mass_per_length_kg_m(base.lines))
-    contact = base.pack.friction_N + z * v_rel
+    contact = friction_force_N(base.pack, 5.0, base.lines.length_m) + z * v_rel  # the grip at the tape
     fb = 0.97 * contact  # above the damper's jump c v_rel (< 1 N), below the impact load
     for mode, at_once in (("impedance", True), ("damper", False)):
         c = _cfg("tapes.positions_m=[5.0]", f"tapes.break_strength_N={fb}", f"reduced.tape_contact={mode}")

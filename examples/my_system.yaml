@@ -39,6 +39,7 @@ pack:
   mass_kg: 0.0             # counted in payload.mass_kg
   friction_law: constant
   friction_N: 80.0         # pull needed to draw the bundle out of the container, measured on the bench
+  friction_floor_fraction: 0.0  # no effect with the constant law
 tapes:
   positions_m: [1.8, 3.6, 5.4, 7.2]   # from the pilot-chute (canopy) end: evenly spaced, k L / 5
   break_strength_N: 400.0             # each tie, as a whole-bundle force

@@ -20,7 +20,8 @@ from .conftest import refused
         ("reduced", ["solver.output_dt_s=1e-12"], "GiB"),
         ("lumped", ["lumped.dt_s=1e-12"], "time steps"),
         ("lumped", ["lumped.n_nodes=5000", "solver.t_end_s=100"], "time steps"),
-        ("lumped", ["lumped.output_dt_s=1e-7", "lumped.n_nodes=2000"], "GiB"),
+        # 1000 nodes: at the preset's damping-limited step 2000 would exceed the step count first
+        ("lumped", ["lumped.output_dt_s=1e-7", "lumped.n_nodes=1000"], "GiB"),
     ],
 )
 def test_runs_beyond_the_machine_are_refused_before_they_start(work, model, sets, word):

@@ -82,6 +82,8 @@ def test_a_run_whose_line_never_loads_again_says_so():
     sets = [
         "payload.mass_kg=275.8", "pilot_chute.mass_kg=0.6442", "pack.friction_N=217.8", "flight.v0_m_s=59.89",
         "lines.elastic_modulus_Pa=1.514e+09", "solver.t_end_s=1.704", "tapes.break_strength_N=823.9",
+        # on the soft bundle's line drag, damping and friction law, without payload drag
+        "lines.cd_tangential=0.5", "lines.damping_BA_Ns=0.0099", "pack.friction_law=constant", "payload.cds_m2=0",
     ]  # fmt: skip
     s = simulate(load_config("paper-tapes6", sets), "reduced", record=False).summary
     assert s.outcome == "extracted" and s.snatch_time_s == s.extraction_time_s

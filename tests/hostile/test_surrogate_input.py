@@ -78,8 +78,14 @@ def test_query_refuses_non_finite_points_and_bad_model_names(work, model_copy):
     refused(work, "query", str(model_copy), "--config", "paper-tapes6", "--t", "0.5", "--s", "0.5", match="JSON")
 
 
-def test_query_answers_strict_json(work):
-    r = cli("query", "cpu", "--config", "paper-tapes6", "--t", "1.1", "--s", "0.5")
+def test_query_answers_strict_json(work, tmp_path):
+    import yaml
+
+    from chuteline.surrogate import Surrogate
+
+    base = tmp_path / "base.yaml"  # the model's own base: the presets may be recalibrated since
+    base.write_text(yaml.safe_dump(Surrogate.pretrained("cpu").base))
+    r = cli("query", "cpu", "--config", str(base), "--t", "1.1", "--s", "0.5")
     assert r.exit_code == 0, r.stderr
     json.loads(r.stdout, parse_constant=lambda c: pytest.fail(f"{c} printed"))
 

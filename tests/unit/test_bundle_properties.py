@@ -15,10 +15,14 @@ from chuteline.models.lumped import build_problem, effective_damping_Ns, ringdow
 from chuteline.models.reduced import parameter_vector
 from chuteline.results import strength_checks
 
+# the bundle the hand values below are for (the presets' own E, BA and Cd_t are calibrated)
+PAPER_BUNDLE = ("elastic_modulus_Pa=4.0e9", "damping_BA_Ns=0.0099", "cd_tangential=0.5")
+
 
 def test_values_of_the_paper_bundle():
     """10 lines of 1.107 mm at 704.8 kg/m^3 and 4 GPa, 24 m, BA 0.0099 N s per line, air 1.156 kg/m^3."""
-    b = BundleProperties.from_config(load_config("paper-notape"))
+    cfg = load_config("paper-notape", [f"lines.{k}" for k in PAPER_BUNDLE])
+    b = BundleProperties.from_config(cfg)
     area = math.pi * 1.107e-3**2 / 4  # one line, m^2
     assert b.area_per_line_m2 == pytest.approx(area, rel=1e-12)
     assert b.mass_per_length_kg_m == pytest.approx(10 * 704.8 * area, rel=1e-12)  # ~6.78 g/m
@@ -32,7 +36,7 @@ def test_values_of_the_paper_bundle():
     assert b.stiffness_N_m == pytest.approx(b.axial_stiffness_N / 24.0, rel=1e-12)
     assert b.tangential_drag_factor_kg_m2 == pytest.approx(0.5 * 1.156 * 0.5 * math.pi * 10 * 1.107e-3, rel=1e-12)
     assert b.normal_drag_factor_kg_m2 == pytest.approx(0.5 * 1.156 * 1.2 * 10 * 1.107e-3, rel=1e-12)
-    assert BundleProperties.from_lines(load_config("paper-notape").lines).tangential_drag_factor_kg_m2 is None
+    assert BundleProperties.from_lines(cfg.lines).tangential_drag_factor_kg_m2 is None
 
 
 def test_equal_bundles_share_their_properties_and_others_do_not():
@@ -40,7 +44,7 @@ def test_equal_bundles_share_their_properties_and_others_do_not():
     b = load_config("paper-notape", ["lines.elastic_modulus_Pa=5e9"])
     assert BundleProperties.from_config(a) is BundleProperties.from_config(load_config("paper-notape"))
     assert BundleProperties.from_config(b).axial_stiffness_N == pytest.approx(
-        1.25 * BundleProperties.from_config(a).axial_stiffness_N
+        5e9 / a.lines.elastic_modulus_Pa * BundleProperties.from_config(a).axial_stiffness_N
     )
     thin = load_config("paper-notape", ["flight.air_density_kg_m3=0.5"])
     assert (

@@ -47,14 +47,14 @@ def test_zero_stretch_is_bit_identical_and_a_tiny_one_tends_to_rigid():
         rigid.straightening_dv_m_s,
         rigid.snatch_load_N,
     )
-    # k_t = F_break / 1 um = 1.5e9 N/m against the segment's EA / l0 = 1.9e5 N/m: the tension
-    # differs from the rigid tape's by O(k_j / k_t) ~ 1e-4, and every tape breaks at the same step
+    # k_t = F_break / 1 um = 1.5e9 N/m against the segment's EA / l0 = 5.3e5 N/m: the tension
+    # differs from the rigid tape's by O(k_j / k_t) ~ 4e-4, and every tape breaks at the same step
     tiny = simulate_lumped(load_config("paper-tapes6", [*base, "tapes.stretch_at_break_m=1e-6"]), record=False)
     s = tiny.summary
     assert [e.t_break_s for e in s.tapes] == [e.t_break_s for e in rigid.tapes]
     assert s.extraction_time_s == pytest.approx(rigid.extraction_time_s, rel=1e-5)
     assert s.straightening_dv_m_s == pytest.approx(rigid.straightening_dv_m_s, rel=1e-5)
-    assert s.snatch_load_N == pytest.approx(rigid.snatch_load_N, rel=1e-5)
+    assert s.snatch_load_N == pytest.approx(rigid.snatch_load_N, rel=1e-4)
 
     rr = simulate_reduced(load_config("paper-tapes6"), record=False).summary
     rt = simulate_reduced(load_config("paper-tapes6", ["tapes.stretch_at_break_m=1e-6"]), record=False).summary

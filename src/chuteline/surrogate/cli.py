@@ -108,6 +108,15 @@ def train_cmd(
     features: Annotated[
         str | None, typer.Option(help="tape features: design, events, events+stretch or events+state (paper-a: none)")
     ] = None,
+    events_from: Annotated[
+        str | None,
+        typer.Option(
+            "--events-from",
+            help="event times of the features (events+state only for the last two): reduced (the reduced "
+            "model's; default), event-model (the lumped model's, predicted from the reduced run) or lumped "
+            "(the solver's own: the model can be evaluated, not queried on a new layout)",
+        ),
+    ] = None,
     physics: Annotated[str, typer.Option(help="physics residual: none, momentum or monotone")] = "none",
     physics_weight: Annotated[float, typer.Option(help="weight of the physics residual")] = 1.0,
     n_configs: Annotated[int | None, typer.Option(help="number of solver configurations (tape models)")] = None,
@@ -177,6 +186,7 @@ def train_cmd(
                 out,
                 data=data,
                 features=features,
+                events_from=events_from,
                 train_spec=tspec,
                 loss=LossSpec(physics=physics, w_physics=physics_weight),
                 resume=resume,

@@ -59,7 +59,6 @@ from chuteline.surrogate.features import (
     FeatureSpec,
     TapeEvents,
     events_from_summary,
-    reduced_state,
     state_features,
     tape_features,
 )
@@ -531,12 +530,19 @@ def build_points(
     v_scale: float,
     n_per_config: int | None = None,
     all_points: bool = False,
+    event_model: Any = None,
+    tick: Callable[[], None] | None = None,
 ) -> PointSet:
     """The point set of one split.
 
     ``all_points`` takes every allowed grid point (validation, test, and the single-config
     case); otherwise ``n_per_config`` (default ``spec.points_per_config``) sampled points.
+    ``event_model`` (an :class:`~chuteline.surrogate.events.EventModel`) gives the event times
+    when ``features.events_from`` is ``event-model``, as in a query. ``tick`` is called after
+    each configuration (a progress bar).
     """
+    from chuteline.surrogate.events import source_state
+
     by_index = {r.index: r for r in records}
     idx = split[which]
     rng = np.random.default_rng(spec.seed + {"train": 1, "val": 2, "test": 3}[which])
@@ -545,7 +551,11 @@ def build_points(
     for row, i in enumerate(idx):
         rec = by_index[i]
         # with per-point state inputs the context's events come from the same reduced run, as in a query
-        state = reduced_state(rec.config, features.t_max_s) if features.n_state else None
+        state = (
+            source_state(rec.config, features.t_max_s, features.events_from, event_model, rec.events)
+            if features.n_state
+            else None
+        )
         f, _ = tape_features(rec.config, features, state.events if state is not None else rec.reduced)
         ctx_rows.append(f)
         allowed = grid_split_masks(rec, spec.point_split, spec.seed)[which] if spec.single_config else None
@@ -560,6 +570,8 @@ def build_points(
         X.append(x)
         C.append(np.full(len(it), row, dtype=np.int64))
         Y.append(targets(rec, it, js, T_scale, v_scale))
+        if tick is not None:
+            tick()
     context = np.asarray(ctx_rows, dtype=np.float32).reshape(len(idx), features.n_context)
     return PointSet(X=np.concatenate(X), cfg=np.concatenate(C), Y=np.concatenate(Y), context=context)
 

@@ -170,7 +170,8 @@ def evaluate_record(sur: Any, rec: ds.ConfigRecord, mask: np.ndarray | None = No
         },
     }
     # one network pass; the correction is applied to its tensions (what predict(correction=True) does)
-    p0 = sur.predict_grid(rec.config, t, s, events=rec.reduced, allow_extrapolation=True)
+    ev = rec.events if sur.features.events_from == "lumped" else rec.reduced  # lumped: the solver's own
+    p0 = sur.predict_grid(rec.config, t, s, events=ev, allow_extrapolation=True)
     for corr in (False, True):
         if corr and not rec.config.tapes.count:
             result["corrected"] = result["uncorrected"]
@@ -178,7 +179,7 @@ def evaluate_record(sur: Any, rec: ds.ConfigRecord, mask: np.ndarray | None = No
         p = dict(p0)
         if corr:
             tt, ss = np.meshgrid(t, s, indexing="ij")
-            Tc, rep_c = sur.correct(rec.config, tt, ss, p0["tension_N"], rec.reduced)
+            Tc, rep_c = sur.correct(rec.config, tt, ss, p0["tension_N"], ev)
             p["tension_N"], p["correction"] = Tc.reshape(tt.shape), rep_c
         sm = field_metrics(t, s, p["tension_N"], p["alpha"], p["v_y_m_s"], rec)
         sel = np.ones_like(ref["T"], dtype=bool) if m is None else m
@@ -236,6 +237,23 @@ def _aggregate(per: list[dict[str, Any]], key: str) -> dict[str, Any]:
     return agg
 
 
+def _event_report(sur: Any, records: list[ds.ConfigRecord]) -> dict[str, Any]:
+    """Errors (ms) of the event times the model is given against the solver's, on the evaluated
+    held-out configurations, beside the reduced model's own (:func:`~chuteline.surrogate.events.event_errors_ms`)."""
+    from chuteline.surrogate.events import EventSample, event_errors_ms
+    from chuteline.surrogate.features import reduced_state
+
+    if not sur.features.n_state or not any(r.config.tapes.count for r in records):
+        return {"events_from": sur.features.events_from}
+    samples = [EventSample(r.index, r.config, reduced_state(r.config, sur.t_max_s), r.events) for r in records]
+    given = event_errors_ms(lambda smp: sur.reduced(smp.config, smp.reference).events, samples)
+    return {
+        "events_from": sur.features.events_from,
+        "given_ms": given,
+        "reduced_model_ms": event_errors_ms(lambda smp: smp.state.events, samples),
+    }
+
+
 def tension_figure(sur: Any, rec: ds.ConfigRecord, path: Path) -> Path:
     """Surrogate (dashed; dotted: with the max() correction) vs solver (solid) tension at s = 0.1 ... 1.0."""
     from chuteline.plots._figure import new_figure
@@ -244,7 +262,7 @@ def tension_figure(sur: Any, rec: ds.ConfigRecord, path: Path) -> Path:
     t = rec.t[keep]
     s_probe = np.round(np.arange(1, 11) / 10.0, 3)
     cols = [int(np.argmin(np.abs(rec.s - sp))) for sp in s_probe]
-    kw = {"events": rec.reduced, "allow_extrapolation": True}
+    kw = {"events": rec.events if sur.features.events_from == "lumped" else rec.reduced, "allow_extrapolation": True}
     p = sur.predict_grid(rec.config, t, rec.s[cols], **kw)
     pc = sur.predict_grid(rec.config, t, rec.s[cols], correction=True, **kw) if rec.config.tapes.count else None
     fig = new_figure(11, 12, dpi=110, layout="tight")
@@ -324,6 +342,7 @@ def evaluate(
     if not per:
         raise ChutelineError("no held-out configurations to evaluate")
     result = {
+        "events": _event_report(sur, records),
         "model_dir": str(model_path),
         "arch": sur.meta["arch"]["name"],
         "features": sur.meta["features"],

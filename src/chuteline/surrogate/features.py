@@ -58,6 +58,8 @@ STATE_FRONT_WIDTH = 0.001
 STATE_FRONT_OFFSET = 0.004
 #: Time step of the reduced-state table, s.
 STATE_DT_S = 2.5e-4
+#: Sources of the event times (:attr:`FeatureSpec.events_from`).
+EVENT_SOURCES: tuple[str, ...] = ("reduced", "event-model", "lumped")
 
 
 @dataclass(frozen=True)
@@ -110,16 +112,30 @@ class FeatureSpec:
     scalars : the varied scalars of the design space
         (:class:`~chuteline.surrogate.design_space.Vary`), appended to the context normalised
         to their ranges; empty for a tape-only design space.
+    events_from : where the event times come from (:data:`EVENT_SOURCES`): ``reduced``, the
+        reduced model's own; ``event-model``, the lumped model's as predicted by the model's
+        :class:`~chuteline.surrogate.events.EventModel`, with the reduced state aligned to them
+        (:func:`align_state`); ``lumped``, the lumped run's own (training and evaluation only:
+        a query has no lumped run).
     """
 
     kind: str = "events"
     t_max_s: float = 1.5
     F_ref_N: float = 2000.0
     scalars: tuple[Vary, ...] = ()
+    events_from: str = "reduced"
 
     def __post_init__(self) -> None:
         if self.kind not in KINDS:
             raise ChutelineError(f"features: unknown kind {self.kind!r}; choose one of {', '.join(KINDS)}")
+        if self.events_from not in EVENT_SOURCES:
+            raise ChutelineError(
+                f"features.events_from: unknown source {self.events_from!r}; choose one of {', '.join(EVENT_SOURCES)}"
+            )
+        if self.events_from != "reduced" and self.kind != "events+state":
+            raise ChutelineError(
+                f"features.events_from = {self.events_from!r} needs the events+state kind (got {self.kind!r})"
+            )
         if any(not isinstance(v, Vary) for v in self.scalars):  # as read from model.json: [key, lo, hi]
             object.__setattr__(self, "scalars", scalars_from_lists(self.scalars))  # type: ignore[arg-type]
 
@@ -140,6 +156,8 @@ class FeatureSpec:
 
     def to_dict(self) -> dict[str, Any]:
         d: dict[str, Any] = {"kind": self.kind, "t_max_s": self.t_max_s, "F_ref_N": self.F_ref_N}
+        if self.events_from != "reduced":
+            d["events_from"] = self.events_from
         if self.scalars:
             d["scalars"] = [v.to_list() for v in self.scalars]
         return d
@@ -185,6 +203,52 @@ def reduced_state(config: Config, t_max_s: float, dt_s: float = STATE_DT_S) -> R
         axis=1,
     )
     return ReducedState(dt_s=dt_s, table=np.nan_to_num(table), events=events_from_summary(summary), summary=summary)
+
+
+def _event_list(ev: TapeEvents) -> list[float | None]:
+    """The events in their order in time: reach_0, break_0, reach_1, ..., stretch."""
+    out: list[float | None] = []
+    for a, b in zip(ev.t_reach_s, ev.t_break_s, strict=True):
+        out += [a, b]
+    return [*out, ev.extraction_time_s]
+
+
+def time_warp_knots(source: TapeEvents, target: TapeEvents) -> tuple[np.ndarray, np.ndarray]:
+    r"""Knots (t_target, t_source) of the monotone piecewise-linear map between two runs' events.
+
+    Pairs of the same event in both runs, in time order, from (0, 0); a pair that would make
+    either sequence decrease is dropped. Beyond the last knot the map has slope 1.
+    """
+    tt, ts = [0.0], [0.0]
+    for a, b in zip(_event_list(target), _event_list(source), strict=True):
+        if a is None or b is None or a < tt[-1] or b < ts[-1]:
+            continue
+        tt.append(float(a))
+        ts.append(float(b))
+    return np.asarray(tt), np.asarray(ts)
+
+
+def align_state(state: ReducedState, events: TapeEvents) -> ReducedState:
+    r"""The reduced run ``state`` with its time axis moved so that its events fall at ``events``.
+
+    With the knots of :func:`time_warp_knots` (reduced events -> ``events``), the table row at
+    time t is the reduced state at :math:`w(t)`, w piecewise linear through the knots (slope 1
+    after the last), interpolated linearly in the original table. So the bag mouth reaches each
+    tape, and the reduced velocities and tensions change, at the given event times; the
+    returned state carries ``events``. float64, same step and length as ``state``.
+    """
+    kt, ks = time_warp_knots(state.events, events)
+    n = len(state.table)
+    t = np.arange(n) * state.dt_s
+    w = np.interp(t, kt, ks) if len(kt) > 1 else t.copy()
+    beyond = t > kt[-1]
+    w[beyond] = ks[-1] + (t[beyond] - kt[-1])
+    u = np.clip(w / state.dt_s, 0.0, n - 1.0)
+    i0 = np.minimum(u.astype(np.int64), max(n - 2, 0))
+    i1 = np.minimum(i0 + 1, n - 1)
+    f = (u - i0)[:, None]
+    table = state.table[i0] * (1.0 - f) + state.table[i1] * f
+    return ReducedState(dt_s=state.dt_s, table=table, events=events, summary=state.summary)
 
 
 def state_features(

@@ -36,12 +36,12 @@ from chuteline.errors import ChutelineError
 from chuteline.surrogate.correction import CorrectionReport, apply_correction
 from chuteline.surrogate.design_space import Vary, scalars_from_lists
 from chuteline.surrogate.design_space import flatten as _flatten
+from chuteline.surrogate.events import EventModel, source_state
 from chuteline.surrogate.features import (
     FeatureSpec,
     ReducedState,
     TapeEvents,
     reduced_events,
-    reduced_state,
     state_features,
     tape_features,
 )
@@ -100,6 +100,12 @@ class Surrogate:
         self.fast = True
         self._bound: tuple[bytes, Any] | None = None
         self._state: tuple[str, ReducedState] | None = None
+        #: the lumped model's events from the reduced run (``features.events_from = 'event-model'``)
+        self.event_model: EventModel | None = None
+        if meta.get("event_model") is not None:
+            self.event_model = EventModel.from_dict(meta["event_model"])
+        if self.features.events_from == "event-model" and self.event_model is None:
+            raise ChutelineError("model.json: features.events_from is 'event-model' but event_model is missing")
 
     # ------------------------------------------------------------------ construction
 
@@ -206,11 +212,25 @@ class Surrogate:
 
     # ------------------------------------------------------------------ prediction
 
-    def reduced(self, config: Config) -> ReducedState:
-        """The reduced model's tabulated run of ``config`` (cached for the last configuration)."""
-        key = json.dumps(config.to_dict(), sort_keys=True)
+    def reduced(self, config: Config, reference: TapeEvents | None = None) -> ReducedState:
+        """The reduced model's tabulated run of ``config`` (cached for the last configuration).
+
+        With ``features.events_from = 'event-model'`` its time axis is aligned to the lumped
+        events that :attr:`event_model` predicts (:func:`~chuteline.surrogate.events.source_state`),
+        so that the state inputs, the event features and the max() correction all use them. A
+        model trained on the lumped run's own events (``lumped``) needs them as ``reference``.
+        """
+        src = self.features.events_from
+        if src == "lumped" and reference is None:
+            raise ChutelineError(
+                "features.events_from is 'lumped': this model needs the lumped run's events "
+                "(events=...), so it answers for solved configurations only"
+            )
+        key = json.dumps(config.to_dict(), sort_keys=True) + (
+            json.dumps(reference.to_dict()) if src == "lumped" and reference else ""
+        )
         if self._state is None or self._state[0] != key:
-            self._state = (key, reduced_state(config, self.t_max_s))
+            self._state = (key, source_state(config, self.t_max_s, src, self.event_model, reference))
         return self._state[1]
 
     def context(
@@ -222,7 +242,7 @@ class Surrogate:
         run as the state (``state``, else :meth:`reduced`), so that both agree.
         """
         if self.features.n_state:
-            events = (state or self.reduced(config)).events
+            events = (state or self.reduced(config, events)).events
         elif self.features.needs_events and events is None:
             events = reduced_events(config)
         f, _ = tape_features(config, self.features, events)
@@ -305,7 +325,7 @@ class Surrogate:
         if not np.all(np.isfinite(tt)):
             raise ChutelineError("t: times must be finite numbers, s")
         self.check(config, tt, allow_extrapolation)
-        state = self.reduced(config) if self.features.n_state else None  # one cache lookup for both
+        state = self.reduced(config, events) if self.features.n_state else None  # one cache lookup for both
         ctx, events = self.context(config, events, state)
         X = self.inputs(config, tt, ss, state)
         out = self.raw(X, ctx).astype(np.float64)
@@ -332,7 +352,7 @@ class Surrogate:
         tensions (never lower) and the :class:`~chuteline.surrogate.correction.CorrectionReport`.
         """
         if self.features.n_state:
-            events = self.reduced(config).events
+            events = self.reduced(config, events).events
         return self._correct(config, t_s, s, T_N, events)
 
     def _correct(

@@ -117,6 +117,13 @@ def design_data(data: ds.DataSpec, base: str | None, vary: list[str], arch: str)
     )
 
 
+def default_events_from(kind: str) -> str:  # noqa: ARG001 - one default for every kind so far
+    """Event source of a feature kind: the reduced model's own events. ``event-model`` (the
+    lumped model's, predicted, with the reduced state aligned to them) is chosen explicitly
+    (``--events-from event-model``); docs/SURROGATE.md section 2 has its measured errors."""
+    return "reduced"
+
+
 def default_features(arch: str) -> str:
     """Feature kind of a preset: none (paper-a), events (paper-b: 18), events+state (cpu: 19 + 6 per point)."""
     return {"paper-a": "none", "paper-b": "events"}.get(arch, "events+state")
@@ -193,6 +200,7 @@ def train(
     *,
     data: ds.DataSpec | None = None,
     features: str | None = None,
+    events_from: str | None = None,
     loss: LossSpec | None = None,
     train_spec: TrainSpec | None = None,
     arch_overrides: dict[str, Any] | None = None,
@@ -212,7 +220,11 @@ def train(
     arch : preset name (``paper-a``, ``paper-b``, ``cpu``) or an :class:`ArchSpec`.
     out_dir : model directory (weights, model.json, checkpoints, data cache).
     data : how to make the data (default per preset, :func:`default_data`).
-    features : tape feature kind (default ``events``; ``none`` for paper-a).
+    features : tape feature kind (default per preset, :func:`default_features`).
+    events_from : where the event times of the features come from (``reduced``,
+        ``event-model`` or ``lumped``; default :func:`default_events_from`). With
+        ``event-model`` an :class:`~chuteline.surrogate.events.EventModel` is fitted to the
+        training configurations' lumped events first and stored in model.json.
     loss : loss weights and physics term (default: the paper's eq. 11, no physics).
     train_spec : optimisation settings.
     arch_overrides : fields of the preset to change (e.g. ``{"width": 64}``).
@@ -231,11 +243,13 @@ def train(
     out = Path(out_dir)
     name = arch if isinstance(arch, str) else arch.name
     data = data or default_data(name)
+    kind = features or default_features(name)
     fspec = FeatureSpec(
-        kind=features or default_features(name),
+        kind=kind,
         t_max_s=data.t_max_s,
         F_ref_N=data.strengths_N[1],
         scalars=data.varied,  # the design space's varied scalars join the context
+        events_from=events_from or default_events_from(kind),
     )
     loss = loss or LossSpec()
     tspec = train_spec or TrainSpec()
@@ -244,47 +258,73 @@ def train(
             data, out / "data", simulate=simulate, simulate_reduced=simulate_reduced, progress=progress
         )
     assert split is not None
-    n_lines = records[0].config.lines.n_lines
-    if isinstance(arch, str):
-        spec = arch_preset(arch, n_lines, **(arch_overrides or {}))
-    else:
-        spec = dataclasses.replace(arch, **(arch_overrides or {}))
-    if spec.n_context != fspec.n_context:
-        if spec.n_context == 0 or fspec.n_context == 0:
-            raise ChutelineError(
-                f"architecture {spec.name} takes {spec.n_context} context values but features "
-                f"{fspec.kind!r} give {fspec.n_context}"
-            )
-        spec = dataclasses.replace(spec, n_context=fspec.n_context)
-    if spec.n_state != fspec.n_state:  # the state inputs (and the velocity prior) follow the features
-        on = fspec.n_state > 0
-        spec = dataclasses.replace(
-            spec, n_state=fspec.n_state, v_prior=spec.v_prior and on, T_prior=spec.T_prior and on
-        )
-    if spec.n_state and loss.physics != "none":
-        raise ChutelineError(
-            f"--physics {loss.physics}: the residual differentiates the network in (t, s), and the "
-            f"{fspec.kind!r} state inputs are computed outside it; choose --features events+stretch"
-        )
-    if spec.event_basis and not fspec.needs_events:
-        raise ChutelineError(f"architecture {spec.name} uses event features: choose --features events")
-    spec = dataclasses.replace(spec, t_max_s=data.t_max_s)
-    torch.set_num_threads(tspec.threads)
+    from chuteline.prints.console import progress_bar
 
-    train_pts = ds.build_points(
-        records, split, "train", data, fspec, spec.T_scale_N, spec.v_scale_m_s, all_points=data.single_config
-    )
-    val_pts = ds.build_points(
-        records,
-        split,
-        "val",
-        data,
-        fspec,
-        spec.T_scale_N,
-        spec.v_scale_m_s,
-        n_per_config=tspec.val_points_per_config,
-        all_points=data.single_config,
-    )
+    prep = progress_bar(enabled=progress)  # the steps before the first optimiser step
+    prep.start()
+    try:
+        event_model = None
+        if fspec.events_from == "event-model":
+            from chuteline.surrogate.events import fit_from_records
+
+            n_ev = sum(len(split[k]) for k in ("train", "val", "test"))
+            t_ev = prep.add_task("event model: reduced runs", total=n_ev)
+            event_model = fit_from_records(records, split, data.t_max_s, tick=lambda: prep.advance(t_ev))
+        n_lines = records[0].config.lines.n_lines
+        if isinstance(arch, str):
+            spec = arch_preset(arch, n_lines, **(arch_overrides or {}))
+        else:
+            spec = dataclasses.replace(arch, **(arch_overrides or {}))
+        if spec.n_context != fspec.n_context:
+            if spec.n_context == 0 or fspec.n_context == 0:
+                raise ChutelineError(
+                    f"architecture {spec.name} takes {spec.n_context} context values but features "
+                    f"{fspec.kind!r} give {fspec.n_context}"
+                )
+            spec = dataclasses.replace(spec, n_context=fspec.n_context)
+        if spec.n_state != fspec.n_state:  # the state inputs (and the velocity prior) follow the features
+            on = fspec.n_state > 0
+            spec = dataclasses.replace(
+                spec, n_state=fspec.n_state, v_prior=spec.v_prior and on, T_prior=spec.T_prior and on
+            )
+        if spec.n_state and loss.physics != "none":
+            raise ChutelineError(
+                f"--physics {loss.physics}: the residual differentiates the network in (t, s), and the "
+                f"{fspec.kind!r} state inputs are computed outside it; choose --features events+stretch"
+            )
+        if spec.event_basis and not fspec.needs_events:
+            raise ChutelineError(f"architecture {spec.name} uses event features: choose --features events")
+        spec = dataclasses.replace(spec, t_max_s=data.t_max_s)
+        torch.set_num_threads(tspec.threads)
+
+        t_pts = prep.add_task("training points", total=len(split["train"]) + len(split["val"]))
+        train_pts = ds.build_points(
+            records,
+            split,
+            "train",
+            data,
+            fspec,
+            spec.T_scale_N,
+            spec.v_scale_m_s,
+            all_points=data.single_config,
+            event_model=event_model,
+            tick=lambda: prep.advance(t_pts),
+        )
+        val_pts = ds.build_points(
+            records,
+            split,
+            "val",
+            data,
+            fspec,
+            spec.T_scale_N,
+            spec.v_scale_m_s,
+            n_per_config=tspec.val_points_per_config,
+            all_points=data.single_config,
+            event_model=event_model,
+            tick=lambda: prep.advance(t_pts),
+        )
+    finally:
+        prep.stop()
     X = torch.from_numpy(train_pts.X)
     Y = torch.from_numpy(train_pts.Y)
     cfg = torch.from_numpy(train_pts.cfg)
@@ -404,6 +444,8 @@ def train(
         "n_parameters": count_parameters(net),
         "val": val,
     }
+    if event_model is not None:
+        meta["event_model"] = event_model.to_dict()
     save(out, net, meta)
     (out / "train_log.json").write_text(json.dumps({"history": history, "val": val}, indent=1))
     return {

@@ -178,9 +178,14 @@ def base_config(spec: DataSpec) -> Config:
 
 
 def with_tapes(base: Config, positions_m: list[float], strengths_N: list[float], name: str) -> Config:
-    """``base`` with the given tapes (validated)."""
+    """``base`` with the given tapes (validated); the base's other per-tape values (the tapes'
+    stretch at break) are kept when the positions are the base's own, else left out (rigid)."""
     d = base.to_dict()
-    d["tapes"] = {"positions_m": list(positions_m), "break_strength_N": list(strengths_N)}
+    old = d.get("tapes") or {}
+    tapes: dict[str, Any] = {"positions_m": list(positions_m), "break_strength_N": list(strengths_N)}
+    if list(old.get("positions_m") or []) == list(positions_m) and old.get("stretch_at_break_m") is not None:
+        tapes["stretch_at_break_m"] = old["stretch_at_break_m"]
+    d["tapes"] = tapes
     d["name"] = name
     return config_from_dict(d)
 

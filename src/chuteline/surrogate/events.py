@@ -21,7 +21,8 @@ Break regime. In the lumped line a tape reached at the relative velocity v_rel i
 once to about F_pack + Z v_rel (Z = sqrt(EA mu), the line's impedance); if that does not break
 it, the tension at the tape rises in steps each time the wave reflected at the pilot chute
 returns, one round trip 2 x / c later (x the tape's distance from the pilot-chute end,
-c = sqrt(EA / mu)). With the load ratio :math:`r = (F_{break} - F_{pack}) / (Z v_{rel})` the
+c = sqrt(EA / mu)). With the load ratio :math:`r = (F_{break} - F_{pack}) / (Z v_{rel})`
+(:math:`F_{pack}` = ``pack.friction_N``, the friction law's nominal value) the
 break is immediate for r below about 1.7, after one round trip up to about 2.8, after one to two
 above. The features of a break include :math:`h_1 = \sigma((r - 1.7) / 0.03)`,
 :math:`h_2 = \sigma((r - 2.8) / 0.03)` and the products with the round-trip time, so the linear

@@ -9,9 +9,11 @@ import pytest
 
 from chuteline import load_config
 from chuteline.errors import ChutelineError
+from chuteline.line_bundle import BundleProperties
 from chuteline.surrogate.dataset import with_tapes
 from chuteline.surrogate.events import (
     EVENTS,
+    REGIME_RATIO,
     EventModel,
     EventSample,
     event_design,
@@ -134,7 +136,10 @@ def test_design_has_the_break_regime_of_the_load_ratio():
     _, r_weak = event_design(weak, _state(red, v_pc=-45.0, v_pl=-5.0))
     _, r_strong = event_design(strong, _state(red, v_pc=-20.0, v_pl=-5.0))
     assert r_weak[0, 0] < 0.01 and r_strong[0, 0] > 0.99
-    assert r_strong[0, -1] == pytest.approx(2 * 5.0 / 2382.0 * 1e3, rel=0.02)  # round trip, ms
+    b = BundleProperties.from_lines(BASE.lines)
+    assert r_strong[0, -1] == pytest.approx(2 * 5.0 / b.wave_speed_m_s * 1e3, rel=1e-9)  # round trip, ms
+    ratio = (2000.0 - BASE.pack.friction_N) / (b.impedance_N_s_m * 15.0)
+    assert ratio > REGIME_RATIO[1] + 0.2  # the strong case's load ratio, as the design reads it
     assert np.all(r_weak[1:] == 0.0)
 
 

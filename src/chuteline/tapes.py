@@ -91,6 +91,9 @@ class Tapes(Params):
                 f"stretch_at_break_m has {len(self.stretch_at_break_m)} values for "
                 f"{len(self.positions_m)} positions (give one number, one per tape, or none for rigid tapes)"
             )
+        if self.stretch_at_break_m and not any(self.stretch_at_break_m):
+            # all rigid: one spelling for one meaning (0, [0, ...] and none compare equal)
+            object.__setattr__(self, "stretch_at_break_m", ())
         return self
 
     def stretch_m(self, i: int) -> float:

@@ -9,7 +9,8 @@ term, a changed event rule, another integrator default), never to make a failing
 A change of structure must leave ``tests/regression/test_oracle.py`` passing against the stored
 oracle; a change of physics regenerates it in the same commit and says which numbers moved
 and why. ``--check`` runs the cases and compares without writing (what the test does, with a
-report of every difference).
+report of every difference); ``--from-stored`` reruns the stored configurations and writes, so a
+physics change regenerates the oracle without the cases moving with the presets.
 
 Each case's configuration is resolved here from its source (a preset or an examples/ file with
 overrides, :data:`regression_oracle.CASES`) and stored whole, so the stored oracle does not
@@ -62,8 +63,14 @@ def threshold_problems(result) -> list[str]:
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--check", action="store_true", help="compare with the stored oracle, write nothing")
+    ap.add_argument(
+        "--from-stored",
+        action="store_true",
+        help="rerun each case from its stored configuration and write (a physics change; presets not re-read)",
+    )
+    ap.add_argument("--write-to", type=Path, default=None, help="write the two files into this folder instead")
     args = ap.parse_args()
-    stored = O.load() if args.check else None
+    stored = O.load() if (args.check or args.from_stored) else None
     cases, series, failed = [], {}, []
     t_all = time.perf_counter()
     for cid, model, source, overrides, record in O.CASES:
@@ -76,7 +83,7 @@ def main() -> int:
         print(f"{cid:28s} {dt:6.2f} s  {result.summary.headline()}", *(f"  ! {p}" for p in problems), sep="\n")
         if problems:
             failed.append(cid)
-        if stored:
+        if args.check:
             want = stored[0]["cases"][len(cases)]
             want_ser = {k.split("/", 1)[1]: v for k, v in stored[1].items() if k.startswith(cid + "/")}
             bad = O.compare_scalars(scalars, want["summary"]) + O.compare_series(ser, want_ser)
@@ -106,10 +113,12 @@ def main() -> int:
             "ts_step": O.TS_STEP,
             "field_step": [O.FIELD_T_STEP, O.FIELD_S_STEP],
         }
-        O.CASES_JSON.write_text(json.dumps({"meta": meta, "cases": cases}, indent=1) + "\n")
-        np.savez_compressed(O.SERIES_NPZ, **series)
-        size = O.CASES_JSON.stat().st_size + O.SERIES_NPZ.stat().st_size
-        print(f"wrote {O.CASES_JSON.name} and {O.SERIES_NPZ.name}: {size / 1e6:.2f} MB")
+        folder = args.write_to or O.CASES_JSON.parent
+        cases_json, series_npz = folder / O.CASES_JSON.name, folder / O.SERIES_NPZ.name
+        cases_json.write_text(json.dumps({"meta": meta, "cases": cases}, indent=1) + "\n")
+        np.savez_compressed(series_npz, **series)
+        size = cases_json.stat().st_size + series_npz.stat().st_size
+        print(f"wrote {cases_json} and {series_npz.name}: {size / 1e6:.2f} MB")
     return 0
 
 

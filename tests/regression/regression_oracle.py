@@ -171,10 +171,13 @@ def cpu_tag() -> str:
         return platform.machine()
 
 
-def load() -> tuple[dict[str, Any], dict[str, np.ndarray]]:
-    """(the cases file, the series arrays keyed ``<case>/<name>``)."""
-    cases = json.loads(CASES_JSON.read_text())
-    with np.load(SERIES_NPZ) as z:
+def load(folder: Path | None = None) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    """(the cases file, the series arrays keyed ``<case>/<name>``), stored here or in ``folder``."""
+    cases_json, series_npz = (
+        (CASES_JSON, SERIES_NPZ) if folder is None else (folder / CASES_JSON.name, folder / SERIES_NPZ.name)
+    )
+    cases = json.loads(cases_json.read_text())
+    with np.load(series_npz) as z:
         series = {k: z[k] for k in z.files}
     return cases, series
 

@@ -9,13 +9,38 @@ reduced model's cases are compared on every CPU.
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
+from pathlib import Path
+
 import pytest
 import regression_oracle as O
 
-from chuteline.config import config_from_dict
-from chuteline.models import simulate
-
 CASES, SERIES = O.load()
+
+
+@pytest.fixture(scope="module")
+def rerun(tmp_path_factory) -> tuple[dict, dict]:
+    """Every stored case rerun in a fresh process with an empty numba cache.
+
+    A compiled kernel's round-off can depend on which of its functions were compiled in the same
+    process and which were loaded from numba's disk cache (inlining), and the tape cases amplify
+    that to ~1e-7. Rerunning in one process from an empty cache, in the oracle's own order, is the
+    condition the oracle was written under, whatever other tests compiled before.
+    """
+    out = tmp_path_factory.mktemp("oracle-rerun")
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(out / "numba")}
+    script = Path(__file__).with_name("make_oracle.py")
+    proc = subprocess.run(
+        [sys.executable, str(script), "--from-stored", "--write-to", str(out)],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=1800,
+    )
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
+    return O.load(out)
 
 
 def test_oracle_covers_the_case_list():
@@ -26,13 +51,16 @@ def test_oracle_covers_the_case_list():
 
 
 @pytest.mark.parametrize("case", CASES["cases"], ids=[c["id"] for c in CASES["cases"]])
-def test_case_agrees_with_oracle(case):
+def test_case_agrees_with_oracle(case, rerun):
     if case["model"] == "lumped" and CASES["meta"]["cpu"] != O.cpu_tag():
         pytest.skip(f"lumped oracle made on {CASES['meta']['cpu']}, this CPU is {O.cpu_tag()} (fast-math kernel)")
-    result = simulate(config_from_dict(case["config"]), case["model"], record=case["record"])
+    got_cases, got_series = rerun
+    got = next(c for c in got_cases["cases"] if c["id"] == case["id"])
+    assert got["config"] == case["config"]
     want_series = {k.split("/", 1)[1]: v for k, v in SERIES.items() if k.startswith(case["id"] + "/")}
-    bad = O.compare_scalars(O.summary_scalars(result), case["summary"])
-    bad += O.compare_series(O.series_of(result), want_series)
+    have_series = {k.split("/", 1)[1]: v for k, v in got_series.items() if k.startswith(case["id"] + "/")}
+    bad = O.compare_scalars(got["summary"], case["summary"])
+    bad += O.compare_series(have_series, want_series)
     assert not bad, "\n".join(bad[:20])
 
 

@@ -273,9 +273,6 @@ def test_random_valid_parameters(length, n_lines, d, cd_t, m_pc, cds, fric, n_ta
         f"payload.mass_kg={payload}",
         f"flight.v0_m_s={v0}",
         f"flight.flight_path_angle_deg={angle}",
-        # no payload drag (the paper's eq. 13): with the preset's 0.6031 m^2 the explicit example
-        # below reads a pilot-end tension of -98 N, not tension-only
-        "payload.cds_m2=0",
         "solver.t_end_s=2.0",
     )
     run = integrate(c)

@@ -33,3 +33,13 @@ def test_broadcast_and_checks():
 def test_break_rule():
     assert tape_breaks(1500.0, 1500.0)
     assert not tape_breaks(1499.999, 1500.0)
+
+
+def test_all_zero_stretch_is_the_same_tapes_as_none():
+    from chuteline.tapes import Tapes
+
+    rigid = Tapes(positions_m=(2.0, 5.0), break_strength_N=1000.0)
+    assert Tapes(positions_m=(2.0, 5.0), break_strength_N=1000.0, stretch_at_break_m=0.0) == rigid
+    assert Tapes(positions_m=(2.0, 5.0), break_strength_N=1000.0, stretch_at_break_m=[0.0, 0.0]) == rigid
+    elastic = Tapes(positions_m=(2.0, 5.0), break_strength_N=1000.0, stretch_at_break_m=[0.0, 0.01])
+    assert elastic.stretch_at_break_m == (0.0, 0.01) and elastic != rigid

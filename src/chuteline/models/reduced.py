@@ -566,6 +566,11 @@ def sample_run(run: Run, times: np.ndarray) -> dict[str, np.ndarray]:
         )
         aux[sel] = sub
         stage[sel] = mode.stage
+    # with no line out the pilot chute rests on the pack: a compressive force between them (a
+    # payload braked harder than the pilot chute pushes it) is contact, not line tension
+    out_m = aux[:, K.N_FORCES + 1]
+    for col in (K.F_TTOP, K.F_TMOUTH):
+        aux[:, col] = np.where((out_m <= 0.0) & (aux[:, col] < 0.0), 0.0, aux[:, col])
     return {
         "payload_along_path_m": ys[:, K.XP],
         "payload_v_along_path_m_s": ys[:, K.VP],

@@ -19,11 +19,11 @@ import argparse
 import json
 import math
 import os
-import platform
-import resource
 import subprocess
 import sys
 import time
+
+from _machine import cpu_model, peak_rss_mib
 
 from chuteline.config import load_config
 from chuteline.models import lumped as LM
@@ -31,26 +31,10 @@ from chuteline.models import lumped as LM
 PAPER_ODE_S = 154.7  # paper Table 3
 
 
-def cpu_model() -> str:
-    """The CPU's model name (Linux /proc/cpuinfo), else the platform's processor string."""
-    try:
-        with open("/proc/cpuinfo") as fh:
-            for line in fh:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or platform.machine()
-
-
-def _peak_rss_mib() -> float:
-    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-
-
 def one(preset: str, n: int, repeat: int) -> dict:
     """Time ``repeat`` runs of ``n`` nodes in this process; its memory before and at its peak."""
     LM.simulate_lumped(load_config(preset, ["lumped.n_nodes=61", "solver.t_end_s=0.3"]))  # load the kernel
-    rss0 = _peak_rss_mib()
+    rss0 = peak_rss_mib()
     cfg = load_config(preset, [f"lumped.n_nodes={n}", "lumped.stop_after_ringdown=false"])
     best_w = best_c = best_k = math.inf
     for _ in range(repeat):
@@ -69,7 +53,7 @@ def one(preset: str, n: int, repeat: int) -> dict:
         "cpu": best_c,
         "kernel": best_k,
         "rss0": rss0,
-        "rss": _peak_rss_mib(),
+        "rss": peak_rss_mib(),
         "t_end": cfg.solver.t_end_s,
         "load": os.getloadavg()[0],
     }

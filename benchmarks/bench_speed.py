@@ -13,29 +13,17 @@ from __future__ import annotations
 
 import argparse
 import os
-import platform
 import resource
 import time
 
 os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 
+from _machine import cpu_model  # noqa: E402
 from rich.console import Console  # noqa: E402
 from rich.table import Table  # noqa: E402
 
 from chuteline import load_config, simulate_many  # noqa: E402
 from chuteline.models import simulate  # noqa: E402
-
-
-def cpu_model() -> str:
-    """The CPU's model name (Linux /proc/cpuinfo), else the platform's processor string."""
-    try:
-        with open("/proc/cpuinfo") as fh:
-            for line in fh:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or platform.machine()
 
 
 def children_cpu_s() -> float:

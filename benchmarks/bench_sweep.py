@@ -49,27 +49,12 @@ import tempfile
 import time
 from pathlib import Path
 
+from _machine import cpu_model, peak_rss_mib
+
 os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 
 ROOT = Path(__file__).resolve().parents[1]
 SPEC = ROOT / "examples" / "sweep_tolerances.yaml"
-
-
-def cpu_model() -> str:
-    """The CPU's model name (Linux /proc/cpuinfo), else the platform's processor string."""
-    try:
-        with open("/proc/cpuinfo") as fh:
-            for line in fh:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or platform.machine()
-
-
-def peak_rss_mib() -> float:
-    """This process's peak resident memory (Linux: ru_maxrss in KiB)."""
-    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
 
 
 def _spec(folder: Path, n: int) -> Path:

@@ -82,7 +82,9 @@ def main() -> None:
             first = m.extra["first_snatch_peak_N"]
             closed = m.snatch_closed_form_N
             F = friction_force_N(cfg.pack, cfg.lines.length_m, cfg.lines.length_m)
-            v_pc = float(lres.timeseries["pilot_chute_v_along_path_m_s"].sel(time=m.extraction_time_s, method="nearest"))
+            v_pc = float(
+                lres.timeseries["pilot_chute_v_along_path_m_s"].sel(time=m.extraction_time_s, method="nearest")
+            )
             p_d = config_snatch_peak_N(cfg, dv, T0_N=F, drogue_airspeed_m_s=v_pc)
             p_0 = config_snatch_peak_N(cfg, dv)
             red = r.snatch_load_N

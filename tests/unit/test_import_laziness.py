@@ -104,5 +104,6 @@ def test_simulate_command_without_dask_writes_the_same_run(tmp_path):
 def test_simulate_without_plots_loads_no_matplotlib(tmp_path):
     out = str(tmp_path / "r")
     code = _run_main(["simulate", "paper-tapes6", "--model", "reduced", "--out", out, "--no-plots", "-q"])
-    assert _loaded_after(code, ("matplotlib", "dask", "distributed", "torch")) == []
+    # scipy.integrate only for the scipy integrator (solver.integrator = 'scipy')
+    assert _loaded_after(code, ("matplotlib", "dask", "distributed", "torch", "scipy.integrate")) == []
     assert not list((tmp_path / "r").glob("*.png"))

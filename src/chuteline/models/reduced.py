@@ -54,7 +54,6 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 import xarray as xr
-from scipy.integrate import solve_ivp
 
 from chuteline.adequacy import advice, assess
 from chuteline.config import Config
@@ -232,6 +231,8 @@ class _Integrator:
         return self._scipy(mode, t0, t_end, y0, stop, fb, direction, terminal, active)
 
     def _scipy(self, mode, t0, t_end, y0, stop, fb, direction, terminal, active):
+        from scipy.integrate import solve_ivp  # only this integrator needs it (~0.5 s to import)
+
         p = self.p
         dy = np.empty(K.N_STATE)
         g = np.empty(K.N_EV)

@@ -60,34 +60,36 @@ class LineBundle(Params):
     )
     density_kg_m3: float = Field(704.8, gt=0, le=5000, description="line density, kg/m^3 (paper Table 2)")
     elastic_modulus_Pa: float = Field(
-        4.0e9,
+        1.089e10,
         gt=0,
         le=5e11,
-        description="Young's modulus E, Pa. Calibrated (docs/CALIBRATION.md): Table 2's 1.412 GPa "
-        "(low for aramid) is too soft for the tapes of Table 6 to break at 2500 N",
+        description="Young's modulus E, Pa. Calibrated on the lumped model (docs/CALIBRATION.md): "
+        "EA = 105 kN for the paper's bundle, a braided textile cord's modulus on its gross section; "
+        "Table 2's 1.412 GPa lets no tape matter",
     )
     damping_BA_Ns: float = Field(
-        0.05 * PAPER_SEGMENT_M,
+        0.3,
         ge=0,
-        description="internal damping per line BA, N s (segment c = BA / l). From the paper's "
-        "c = 0.05 N s/m per 0.198 m segment (Table 2): BA = 0.0099 N s.",
+        description="internal damping per line BA, N s (segment c = BA / l). Assumed "
+        "(docs/CALIBRATION.md): a textile cord's loss factor BA omega_1 / EA = 1.5 % at the 24 m "
+        "line's fundamental; the paper's c = 0.05 N s/m per 0.198 m segment (Table 2) is "
+        "BA = 0.0099 N s.",
     )
     cd_normal: float = Field(
         1.2, ge=0, le=5, description="cross-flow drag coefficient on d (assumed: circular cylinder, Hoerner)"
     )
     cd_tangential: float = Field(
-        0.5,
+        0.0752,
         ge=0,
         le=1,
-        description="tangential drag coefficient on pi d. Calibrated (docs/CALIBRATION.md): the "
-        "effective drag of the paying-out, flapping bundle (at the search bound 0.5); a smooth single "
-        "cable is ~0.01-0.02",
+        description="tangential drag coefficient on pi d. Calibrated (docs/CALIBRATION.md, <= 0.1): "
+        "skin friction of a paying-out textile bundle; a smooth single cable is ~0.01-0.02",
     )
     rated_strength_N: float = Field(
-        1000.0,
+        419.2,
         gt=0,
-        description="rated breaking strength of one line, N (assumed: the paper omits it; ~1 GPa on "
-        "the 1.11 mm section)",
+        description="rated breaking strength of one line, N (assumed: the paper omits it; E A "
+        "strain_limit, the linear cord's strength at its break strain)",
     )
     strain_limit: float = Field(
         0.04,

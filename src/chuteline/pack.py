@@ -34,22 +34,23 @@ class Pack(Params):
         0.0, ge=0, description="pack mass riding with the payload, kg (assumed 0: counted in payload.mass_kg)"
     )
     friction_law: Literal["constant", "proportional_stowed"] = Field(
-        "constant", description="friction law on the line paying out (see module docstring)"
+        "proportional_stowed",
+        description="friction law on the line paying out (see module docstring). Calibrated "
+        "(docs/CALIBRATION.md): the grip falls as the stowed line shrinks",
     )
     friction_N: float = Field(
-        480.0,
+        440.0,
         ge=0,
-        description="pack friction on the paying-out bundle, N. Calibrated (docs/CALIBRATION.md); "
-        "the paper omits it; its ~900-1000 N mean extraction tension (Sect. 3.2) implies several "
-        "hundred N.",
+        description="pack friction on the paying-out bundle with the whole line stowed, N. "
+        "Calibrated (docs/CALIBRATION.md); the paper omits it.",
     )
     friction_floor_fraction: float = Field(
-        0.0,
+        0.301,
         ge=0,
         le=1,
         description="with friction_law 'proportional_stowed': the fraction f of friction_N left at line "
-        "stretch, F = friction_N (f + (1 - f) (L - l) / L); 0 (default): fades to nothing. "
-        "No effect with 'constant'",
+        "stretch, F = friction_N (f + (1 - f) (L - l) / L); 0: fades to nothing. Calibrated "
+        "(docs/CALIBRATION.md): 0.301, the mouth's closing flap. No effect with 'constant'",
     )
 
 

@@ -15,15 +15,16 @@ class Payload(Params):
     """Payload parameters."""
 
     mass_kg: float = Field(
-        110.0,
+        136.7,
         gt=0,
-        description="payload mass, kg. Calibrated (docs/CALIBRATION.md): the paper omits it; its "
-        "eq. 13 lets the payload fall freely, so it is much heavier than the drogue side.",
+        description="payload mass, kg. Calibrated on the lumped model (docs/CALIBRATION.md); the "
+        "paper omits it.",
     )
     cds_m2: float = Field(
-        0.0,
+        0.6031,
         ge=0,
-        description="payload drag area Cd*S, m^2. Assumed 0 (the paper's eq. 13: gravity only).",
+        description="payload drag area Cd*S, m^2. Calibrated (docs/CALIBRATION.md): 79 % of the "
+        "area that holds the payload at v0; the paper's eq. 13 has none (0).",
     )
 
 

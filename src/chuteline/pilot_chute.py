@@ -27,10 +27,11 @@ class PilotChute(Params):
     """Pilot-chute parameters."""
 
     mass_kg: float = Field(
-        3.4,
+        3.8,
         gt=0,
-        description="pilot-chute (drogue-side) mass, kg. Calibrated to Table 5/6 extraction time, "
-        "dv and tape breaks (docs/CALIBRATION.md); the paper omits it.",
+        description="pilot-chute (drogue-side) mass, kg: the pilot chute with what rides with it to "
+        "line stretch (bridle, deployment bag). Calibrated on the lumped model (docs/CALIBRATION.md); "
+        "the paper omits it.",
     )
     s0_m2: float = Field(0.34, gt=0, description="nominal area S0, m^2 (paper Table 2)")
     cds_steady_m2: float = Field(0.43, ge=0, description="steady drag area, m^2 (paper eq. 6)")

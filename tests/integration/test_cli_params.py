@@ -68,7 +68,11 @@ def test_params_as_plain_text_when_piped():
     assert r.exit_code == 0, r.output
     lines = r.stdout.splitlines()
     i = lines.index(next(line for line in lines if line.startswith("lines.elastic_modulus_Pa ")))
-    assert "[Pa]" in lines[i] and "default: 4.0e+9" in lines[i] and "(preset paper-notape)" in lines[i]
+    assert "[Pa]" in lines[i] and "(preset paper-notape)" in lines[i]
+    from chuteline.line_bundle import LineBundle
+
+    shown = float(lines[i].split("default: ", 1)[1].split()[0])
+    assert shown == LineBundle().elastic_modulus_Pa
     assert lines[i + 1].startswith("    Young's modulus")
 
 

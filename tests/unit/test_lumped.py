@@ -28,7 +28,9 @@ from chuteline.models.lumped import (
 from chuteline.models.reduced import simulate_reduced
 
 # the default line bundle (EA, mu from chuteline.line_bundle's defaults)
-CFG = Config()
+# the textbook wave and stability checks on the paper's bundle: E 4 GPa, its own damping BA
+# (c = 0.05 N s/m per 0.198 m segment), not the presets' stiffer, damped cord
+CFG = load_config("paper-notape", ["lines.elastic_modulus_Pa=4.0e9", "lines.damping_BA_Ns=0.0099"])
 EA, MU, L, C_WAVE, Z, TAU = line_constants(CFG.lines)
 
 

@@ -8,10 +8,10 @@ Friction laws (bundle force, N), with l the extracted length and L the line leng
 
 - ``constant``:             F = friction_N
 - ``proportional_stowed``:  F = friction_N (f + (1 - f) (L - l) / L)   (less stowed line, less
-  grip), with f = ``friction_floor_fraction`` (default 0: the friction fades to nothing at line
-  stretch; f = 1 is the constant law). The floor stands for the part of the grip that does not
-  scale with the stowed length (the mouth's closing flap or a line tie at the mouth); with
-  ``constant`` it has no effect.
+  grip), with f = ``friction_floor_fraction`` (f = 0: the friction fades to nothing at line
+  stretch; f = 1 is the constant law; the built-in default is the presets' calibrated 0.301).
+  The floor stands for the part of the grip that does not scale with the stowed length (the
+  mouth's closing flap or a line tie at the mouth); with ``constant`` it has no effect.
 
 The compiled kernels take the law as one number, the faded fraction phi (:func:`friction_law_code`):
 F = friction_N (1 - phi l / L), phi = 0 for ``constant`` and 1 - f for ``proportional_stowed``.
@@ -52,11 +52,6 @@ class Pack(Params):
         "stretch, F = friction_N (f + (1 - f) (L - l) / L); 0: fades to nothing. Calibrated "
         "(docs/CALIBRATION.md): 0.301, the mouth's closing flap. No effect with 'constant'",
     )
-
-
-
-#: ``friction_law`` as the number the compiled kernels take (the faded fraction phi, floor 0).
-FRICTION_LAW_CODE = {"constant": 0.0, "proportional_stowed": 1.0}
 
 
 def friction_law_code(pack: Pack) -> float:

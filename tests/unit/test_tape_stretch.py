@@ -151,8 +151,8 @@ def _reduced_pulse_s(stretch_m: float) -> float:
     y[RK.XP], y[RK.VP], y[RK.XD], y[RK.VD] = 3.4, 55.0, 0.0, 45.0
     y[RK.XC], y[RK.VC] = y[RK.XD], y[RK.VD]
     status, t1, _, slot, _, _ = integ(Mode(RK.B, 3.4, 0, True, c_tape=c_tape), 0.0, 1.0, y, 3.4, 1e12)
-    # slack (slot 0) and the pilot-chute end going slack (slot 4, T_top = M_pc a_d) are one instant
-    assert status == 1 and slot in (0, 4)
+    # slack and the pilot-chute end going slack (T_top = M_pc a_d) are one instant
+    assert status == 1 and slot in (RK.Event.SLACKEN, RK.Event.PILOT)
     return t1
 
 

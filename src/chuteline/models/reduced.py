@@ -40,7 +40,8 @@ dissipated; both losses enter the energy budget as ``release_loss_J``. It is the
 limit of the release wave that the lumped model resolves (transit time l_i / sqrt(EA / mu)).
 
 Every stage switch is an event located by root finding on the dense output of an adaptive
-Dormand-Prince 5(4) integrator (compiled, :mod:`chuteline.models._reduced_kernel`), or of
+Dormand-Prince 5(4) integrator (compiled, :mod:`chuteline.models._dopri5`, on the dynamics of
+:mod:`chuteline.models._reduced_kernel`), or of
 ``scipy.integrate.solve_ivp`` with ``solver.integrator = 'scipy'`` (the reference). The
 integrated state carries the work of gravity and drag, each
 dissipation, and the external impulse, so the energy and momentum budgets are exact checks.
@@ -51,6 +52,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
+from functools import cached_property
 
 import numpy as np
 import xarray as xr
@@ -60,22 +62,23 @@ from chuteline.config import Config
 from chuteline.errors import SimulationError
 from chuteline.flight import gravity_along_path_m_s2
 from chuteline.line_bundle import BundleProperties
+from chuteline.models import _common
+from chuteline.models import _dopri5 as D
 from chuteline.models import _reduced_kernel as K
+from chuteline.models._reduced_kernel import Event, Stage
 from chuteline.models._registry import Capabilities
-from chuteline.pack import friction_law_code
-from chuteline.pilot_chute import inflation_time_s, inflation_window_s
+from chuteline.pilot_chute import inflation_window_s
 from chuteline.results import SimulationResult, Summary, TapeEvent, strength_checks
 from chuteline.snatch import damping_ratio, paper_eq9_snatch_N, peak_total_force_N, reduced_mass_kg
 from chuteline.tapes import tape_breaks, tape_compliance_m_N
 
-STAGES = ("stick", "A", "slack", "B", "S")
+STAGES = K.STAGES
 _MAX_SEGMENTS = 20000
 _MAX_DENSE = 200_000
 
 
 def parameter_vector(config: Config) -> np.ndarray:
-    """The plain float parameters of the compiled kernel (SI, bundle totals)."""
-    lines, pc = config.lines, config.pilot_chute
+    """The plain float parameters of the compiled kernel (SI, bundle totals; :data:`~chuteline.models._reduced_kernel.PARAM_FIELDS`)."""
     bundle = BundleProperties.from_config(config)
     p = np.zeros(K.N_PAR)
     p[K.P_G] = gravity_along_path_m_s2(config.flight)
@@ -83,18 +86,11 @@ def parameter_vector(config: Config) -> np.ndarray:
     p[K.P_MU] = bundle.mass_per_length_kg_m
     p[K.P_EA] = bundle.axial_stiffness_N
     p[K.P_BA] = bundle.internal_damping_Ns
-    p[K.P_L] = lines.length_m
-    p[K.P_MPC] = pc.mass_kg
+    p[K.P_MPC] = config.pilot_chute.mass_kg
     p[K.P_MBODY] = config.payload.mass_kg + config.pack.mass_kg
     p[K.P_CDSPAY] = config.payload.cds_m2
-    p[K.P_CDS0] = pc.cds_steady_m2
-    p[K.P_CDSPK] = pc.cds_peak_m2
-    p[K.P_RAMP] = pc.ramp_s
-    p[K.P_SIGMA] = pc.sigma_s
-    p[K.P_TF] = inflation_time_s(pc, config.flight.v0_m_s)
     p[K.P_FT] = bundle.tangential_drag_factor_kg_m2
-    p[K.P_FRIC] = config.pack.friction_N
-    p[K.P_FRICLAW] = friction_law_code(config.pack)
+    _common.fill_block(p, K.P_BLOCK, config)
     return p
 
 
@@ -113,6 +109,20 @@ class Mode:
     @property
     def name(self) -> str:
         return STAGES[self.stage]
+
+    @cached_property
+    def _vector(self) -> np.ndarray:
+        return np.array([float(self.stage), self.l, self.c_tape, float(self.taut), float(self.pc_free), 0.0, math.inf])
+
+    def vector(self, stop: float | None = None, fb: float | None = None) -> np.ndarray:
+        """The kernel's mode vector (:data:`~chuteline.models._reduced_kernel.MODE_FIELDS`), with
+        substage A's stop (m) and the holding tape's break load (N) where given."""
+        if stop is None and fb is None:
+            return self._vector
+        v = self._vector.copy()
+        v[K.M_STOP] = 0.0 if stop is None else stop
+        v[K.M_FB] = math.inf if fb is None else fb
+        return v
 
 
 @dataclass
@@ -150,7 +160,7 @@ class Run:
 
     def forces(self, mode: Mode, t: float, y: np.ndarray) -> np.ndarray:
         f = np.empty(K.N_FORCES)
-        K.forces(t, y, mode.stage, mode.l, mode.c_tape, mode.taut, mode.pc_free, self.p, f)
+        K.forces(t, np.ascontiguousarray(y, dtype=float), mode.vector(), self.p, f)
         return f
 
     def sample(self, times: np.ndarray) -> tuple[np.ndarray, list[int]]:
@@ -171,66 +181,41 @@ class _Integrator:
     def __init__(self, method: str, p: np.ndarray, rtol: float, atol: float, h_max: float):
         self.method, self.p, self.rtol, self.atol, self.h_max = method, p, rtol, atol, h_max
         if method == "dopri5":
-            self.dt = np.empty(_MAX_DENSE)
-            self.dh = np.empty(_MAX_DENSE)
-            self.dte = np.empty(_MAX_DENSE)
-            self.drc = np.empty((_MAX_DENSE, 5, K.N_STATE))
+            self.dense = np.empty((_MAX_DENSE, D.dense_columns(K.N_STATE)))
             self.n_dense = 0
-            self.nt_t = np.empty(K.MAX_NT)
-            self.nt_i = np.empty(K.MAX_NT, dtype=np.int64)
-            self.nt_y = np.empty((K.MAX_NT, K.N_STATE))
+            self.hits = np.empty((K.MAX_NT, D.H_Y + K.N_STATE))
 
     def __call__(self, mode: Mode, t0: float, t_end: float, y0: np.ndarray, stop: float, fb: float):
         """Returns (status, t_hit, y_hit, slot, nonterminal [(t, slot, y)], sampler)."""
-        direction, terminal, active = K.event_spec(mode.stage, mode.taut, mode.tape is not None, mode.l)
+        spec = K.event_spec(mode.stage, mode.taut, mode.tape is not None, mode.l)
+        m = mode.vector(stop, fb)
         if self.method == "dopri5":
-            n0 = self.n_dense
-            status, t_hit, y_hit, slot, n1, n_nt = K.integrate_segment(
-                t0,
-                t_end,
-                y0,
-                mode.stage,
-                mode.l,
-                mode.c_tape,
-                mode.taut,
-                mode.pc_free,
-                stop,
-                fb,
-                self.p,
-                self.rtol,
-                self.atol,
-                self.h_max,
-                direction,
-                terminal,
-                active,
-                self.dt,
-                self.dh,
-                self.dte,
-                self.drc,
-                n0,
-                self.nt_t,
-                self.nt_i,
-                self.nt_y,
+            return self._dopri5(m, t0, t_end, y0, spec)
+        return self._scipy(m, t0, t_end, y0, spec)
+
+    def _dopri5(self, m: np.ndarray, t0: float, t_end: float, y0: np.ndarray, spec: np.ndarray):
+        n0 = self.n_dense
+        y = np.array(y0, dtype=float)
+        ctl = np.array([t0, t_end, self.rtol, self.atol, self.h_max])
+        status, t_hit, slot, n1, n_hits = K.solve_stage(y, m, self.p, ctl, spec, self.dense, n0, self.hits)
+        if status == D.FAILED:
+            raise SimulationError(
+                f"reduced model: step size underflow or too many steps at t = {t_hit:.6f} s "
+                "(try solver.rtol larger, or solver.integrator = 'scipy')"
             )
-            if status < 0:
-                raise SimulationError(
-                    f"reduced model: step size underflow or too many steps at t = {t_hit:.6f} s "
-                    "(try solver.rtol larger, or solver.integrator = 'scipy')"
-                )
-            self.n_dense = n1
-            sl = slice(n0, n1)
-            dt, dh, dte, drc = self.dt[sl], self.dh[sl], self.dte[sl], self.drc[sl]
+        self.n_dense = n1
+        rows = self.dense[n0:n1]
 
-            def sampler(times: np.ndarray) -> np.ndarray:
-                out = np.empty((len(times), K.N_STATE))
-                K.sample_dense(dt, dh, dte, drc, n1 - n0, np.ascontiguousarray(times, dtype=float), out)
-                return out
+        def sampler(times: np.ndarray) -> np.ndarray:
+            out = np.empty((len(times), K.N_STATE))
+            D.sample_dense(rows, np.ascontiguousarray(times, dtype=float), out)
+            return out
 
-            nts = [(float(self.nt_t[i]), int(self.nt_i[i]), self.nt_y[i].copy()) for i in range(n_nt)]
-            return int(status), float(t_hit), np.asarray(y_hit), int(slot), nts, sampler
-        return self._scipy(mode, t0, t_end, y0, stop, fb, direction, terminal, active)
+        hits = self.hits
+        nts = [(float(hits[i, D.H_T]), int(hits[i, D.H_SLOT]), hits[i, D.H_Y :].copy()) for i in range(n_hits)]
+        return int(status), float(t_hit), y, int(slot), nts, sampler
 
-    def _scipy(self, mode, t0, t_end, y0, stop, fb, direction, terminal, active):
+    def _scipy(self, m: np.ndarray, t0: float, t_end: float, y0: np.ndarray, spec: np.ndarray):
         from scipy.integrate import solve_ivp  # only this integrator needs it (~0.5 s to import)
 
         p = self.p
@@ -238,15 +223,16 @@ class _Integrator:
         g = np.empty(K.N_EV)
 
         def fun(t: float, y: np.ndarray) -> np.ndarray:
-            K.rhs(t, y, mode.stage, mode.l, mode.c_tape, mode.taut, mode.pc_free, p, dy)
+            K.rhs(t, np.ascontiguousarray(y), m, p, dy)
             return dy.copy()
 
-        slots = [i for i in range(K.N_EV) if active[i]]
+        slots = [i for i in range(K.N_EV) if spec[D.E_ACTIVE, i]]
+        terminal = spec[D.E_TERM] != 0.0
         evs = []
         for i in slots:
 
-            def ev(t: float, y: np.ndarray, i: int = i, d: float = float(direction[i])) -> float:
-                K.events(t, y, mode.stage, mode.l, mode.c_tape, mode.taut, mode.pc_free, stop, fb, p, g)
+            def ev(t: float, y: np.ndarray, i: int = i, d: float = float(spec[D.E_DIR, i])) -> float:
+                K.events(t, np.ascontiguousarray(y), m, p, g)
                 # an exact zero counts on the side the event leaves from (+ for a falling event,
                 # - for a rising one), as in the compiled integrator's crossing test (g1 != g0):
                 # a segment that starts on its own event's zero (the pilot chute just met the line
@@ -254,7 +240,7 @@ class _Integrator:
                 return float(g[i]) if g[i] != 0.0 else (-1e-300 if d > 0 else 1e-300)
 
             ev.terminal = bool(terminal[i])  # type: ignore[attr-defined]
-            ev.direction = float(direction[i])  # type: ignore[attr-defined]
+            ev.direction = float(spec[D.E_DIR, i])  # type: ignore[attr-defined]
             evs.append(ev)
         sol = solve_ivp(
             fun,
@@ -285,180 +271,228 @@ class _Integrator:
         def sampler(times: np.ndarray) -> np.ndarray:
             return np.asarray(dense(times)).T.reshape(len(times), K.N_STATE)
 
-        return (1 if slot >= 0 else 0), t_hit, np.asarray(y_hit, dtype=float), slot, nts, sampler
+        return (1 if slot >= 0 else 0), t_hit, np.ascontiguousarray(y_hit, dtype=float), slot, nts, sampler
 
 
-def integrate(config: Config) -> Run:
-    """Integrate the reduced model through all its stages to ``solver.t_end_s``."""
-    tapes = config.tapes
-    p = parameter_vector(config)
-    run = Run(
-        config=config,
-        p=p,
-        tapes=[{"t_reach": None, "t_break": None, "peak": None, "t_stop": None} for _ in tapes.positions_m],
-    )
-    L, mu, EA = p[K.P_L], p[K.P_MU], p[K.P_EA]
-    h_max = min(p[K.P_SIGMA] / 4.0, 0.02)
-    integ = _Integrator(config.solver.integrator, p, config.solver.rtol, config.solver.atol, h_max)
-    l0 = config.flight.initial_extracted_length_m
-    y = np.zeros(K.N_STATE)
-    y[K.XP], y[K.VP], y[K.XD], y[K.VD] = l0, config.flight.v0_m_s, 0.0, config.flight.v0_m_s
-    y[K.XC], y[K.VC] = y[K.XD], y[K.VD]
-    t, t_end = 0.0, config.solver.t_end_s
-    tape_next = 0
-    free = False  # the pilot chute has left the line (slack at the pilot-chute end)
+#: The stage machine: (stage, terminal event) -> (the handler of :class:`_Deployment`, the stages it leads to).
+TRANSITIONS: dict[tuple[Stage, Event], tuple[str, str]] = {
+    (Stage.A, Event.REACH): ("_reach", "B (a tape), S (full length); a tape overloaded at contact breaks"),
+    (Stage.A, Event.HALT): ("_halt", "stick or slack"),
+    (Stage.STICK, Event.SLIDE): ("_pay_out", "A"),
+    (Stage.STICK, Event.UNLOAD): ("_go_slack", "slack"),
+    (Stage.SLACK, Event.CONTACT): ("_pay_out", "A"),
+    (Stage.B, Event.SLACKEN): ("_slacken", "B slack"),
+    (Stage.S, Event.SLACKEN): ("_slacken", "S slack"),
+    (Stage.B, Event.CONTACT): ("_recontact", "B taut (or its tape breaks at contact)"),
+    (Stage.S, Event.CONTACT): ("_recontact", "S taut"),
+    (Stage.B, Event.BREAK): ("_break", "A, stick, slack, the next B, or S"),
+    **{(st, Event.PILOT): ("_pilot", "the same stage, the pilot chute free or riding again") for st in Stage},
+}
 
-    compliance = [tape_compliance_m_N(tapes.break_strength_N[i], tapes.stretch_m(i)) for i in range(tapes.count)]
 
-    def M(stage: int, l: float, tape: int | None = None, taut: bool = True) -> Mode:
-        c_tape = compliance[tape] if (stage == K.B and tape is not None) else 0.0
-        return Mode(stage, l, tape, taut, pc_free=free, c_tape=c_tape)
+class _Deployment:
+    """One integration of the reduced model: the stage machine of :data:`TRANSITIONS` and its bookkeeping."""
 
-    def m_d(l: float) -> float:
+    def __init__(self, config: Config):
+        self.config = config
+        self.tapes = tapes = config.tapes
+        self.p = p = parameter_vector(config)
+        self.run = Run(
+            config=config,
+            p=p,
+            tapes=[{"t_reach": None, "t_break": None, "peak": None, "t_stop": None} for _ in tapes.positions_m],
+        )
+        self.L, self.mu, self.EA = p[K.P_L], p[K.P_MU], p[K.P_EA]
+        h_max = min(p[K.P_SIGMA] / 4.0, 0.02)
+        self.integ = _Integrator(config.solver.integrator, p, config.solver.rtol, config.solver.atol, h_max)
+        self.tape_next = 0
+        self.free = False  # the pilot chute has left the line (slack at the pilot-chute end)
+        self.compliance = [tape_compliance_m_N(tapes.break_strength_N[i], tapes.stretch_m(i)) for i in range(tapes.count)]
+        contact = config.reduced.tape_contact
+        self.z_wave = math.sqrt(self.EA * self.mu) if contact in ("impedance", "wave") else 0.0
+        self.wave_contact = contact == "wave"
+        self.elastic_release = config.reduced.release == "elastic"
+        self.returned = config.reduced.release_energy_returned
+
+    # ------------------------------------------------------------ helpers
+
+    def mode(self, stage: int, l: float, tape: int | None = None, taut: bool = True) -> Mode:
+        """A stage with the pilot chute as it is now and the holding tape's compliance."""
+        c_tape = self.compliance[tape] if (stage == K.B and tape is not None) else 0.0
+        return Mode(stage, l, tape, taut, pc_free=self.free, c_tape=c_tape)
+
+    def m_d(self, l: float) -> float:
         """Mass of the drogue side: the extracted line, with the pilot chute while attached, kg."""
-        return (0.0 if free else p[K.P_MPC]) + mu * l
+        return (0.0 if self.free else self.p[K.P_MPC]) + self.mu * l
 
-    def m_p(l: float) -> float:
-        return p[K.P_MBODY] + mu * (L - l)
+    def m_p(self, l: float) -> float:
+        """Mass of the payload side: payload, pack and the stowed line, kg."""
+        return self.p[K.P_MBODY] + self.mu * (self.L - l)
 
-    def next_stop() -> float:
-        return tapes.positions_m[tape_next] if tape_next < tapes.count else L
+    def next_stop(self) -> float:
+        """The next tape's position, or the line length, m."""
+        tapes = self.tapes
+        return tapes.positions_m[self.tape_next] if self.tape_next < tapes.count else self.L
 
-    def zero_vrel_mode(l: float, t: float, y: np.ndarray, allow_slide: bool) -> Mode:
+    def forces(self, mode: Mode, t: float, y: np.ndarray) -> np.ndarray:
+        return self.run.forces(mode, t, y)
+
+    def zero_vrel_mode(self, l: float, t: float, y: np.ndarray, allow_slide: bool) -> Mode:
         """No relative motion at sep = l, no tape holding: slide (A), slack or stick, by T_c."""
-        tc = run.forces(M(K.STICK, l), t, y)[K.F_TC]
-        if allow_slide and tc >= K.friction(l, p):
-            return M(K.A, l)
+        tc = self.forces(self.mode(K.STICK, l), t, y)[K.F_TC]
+        if allow_slide and tc >= K.friction(l, self.p):
+            return self.mode(K.A, l)
         if tc < 0 and l > 0:
-            return M(K.SLACK, l)
-        return M(K.STICK, l)
+            return self.mode(K.SLACK, l)
+        return self.mode(K.STICK, l)
 
-    def transfer(y: np.ndarray, l_old: float, l_new: float, t: float) -> np.ndarray:
+    def transfer(self, y: np.ndarray, l_old: float, l_new: float, t: float) -> np.ndarray:
         """Line l_new - l_old joins the drogue side, inelastically (momentum conserved)."""
-        dm = mu * (l_new - l_old)
+        dm = self.mu * (l_new - l_old)
         if dm <= 0:
             return y
         y = y.copy()
-        md = m_d(l_old)
+        md = self.m_d(l_old)
         v_rel = y[K.VP] - y[K.VD]
-        run.releases.append((t, 0.5 * dm * md / (md + dm) * v_rel * v_rel))
+        self.run.releases.append((t, 0.5 * dm * md / (md + dm) * v_rel * v_rel))
         y[K.VD] = (md * y[K.VD] + dm * y[K.VP]) / (md + dm)
         return y
 
-    def enter_held(l_new: float, t: float, y: np.ndarray) -> Mode:
+    def enter_held(self, l_new: float, t: float, y: np.ndarray) -> Mode:
         """Enter B (the next tape at l_new) or S (l_new = L), taut."""
-        if tape_next < tapes.count and l_new == tapes.positions_m[tape_next]:
-            m = M(K.B, l_new, tape=tape_next)
-            run.tapes[tape_next]["t_reach"] = t
-            run.tapes[tape_next]["peak"] = run.forces(m, t, y)[K.F_TB]
+        run, tapes = self.run, self.tapes
+        if self.tape_next < tapes.count and l_new == tapes.positions_m[self.tape_next]:
+            m = self.mode(K.B, l_new, tape=self.tape_next)
+            run.tapes[self.tape_next]["t_reach"] = t
+            run.tapes[self.tape_next]["peak"] = self.forces(m, t, y)[K.F_TB]
             return m
         run.t_stretch = t
         run.dv_stretch = float(y[K.VP] - y[K.VD])
-        run.m_eff_stretch = reduced_mass_kg(m_p(L), p[K.P_MPC] + mu * L)
-        m = M(K.S, L)
-        run.snatch_peaks.append((t, float(run.forces(m, t, y)[K.F_TB])))
+        run.m_eff_stretch = reduced_mass_kg(self.m_p(self.L), self.p[K.P_MPC] + self.mu * self.L)
+        m = self.mode(K.S, self.L)
+        run.snatch_peaks.append((t, float(self.forces(m, t, y)[K.F_TB])))
         return m
 
-    def after_break(i: int, t: float, y: np.ndarray, offset: float = 0.0) -> tuple[Mode, np.ndarray]:
+    # ------------------------------------------------------------ tape breaks
+
+    def after_break(self, i: int, t: float, y: np.ndarray, offset: float = 0.0) -> tuple[Mode, np.ndarray]:
         """Tape i breaks at t; release of the stored stretch (``reduced.release``); the next stage."""
-        nonlocal tape_next
-        l_i = tapes.positions_m[i]
+        run, p = self.run, self.p
+        l_i = self.tapes.positions_m[i]
         sep = y[K.XP] - y[K.XD]
         run.tapes[i]["t_break"] = t
-        t_now = run.forces(M(K.B, l_i, i), t, y)[K.F_TB] + offset
+        t_now = self.forces(self.mode(K.B, l_i, i), t, y)[K.F_TB] + offset
         run.tapes[i]["peak"] = max(run.tapes[i]["peak"] or 0.0, float(t_now))
         # elastic energy of the line (l_i) and of the tape in series: 0.5 K (sep - l_i)^2; the
         # tape's share T^2 / (2 k_t) is lost with it, only the line's is released
-        k_held = K.spring_N_m(l_i, compliance[i], p)
+        k_held = K.spring_N_m(l_i, self.compliance[i], p)
         e_el = 0.5 * k_held * max(0.0, sep - l_i) ** 2
-        e_tape = e_el * k_held * compliance[i]
+        e_tape = e_el * k_held * self.compliance[i]
         e_el -= e_tape
-        tape_next = i + 1
-        stop = next_stop()
+        self.tape_next = i + 1
+        stop = self.next_stop()
         l_new = min(max(sep, l_i), stop)
-        y = transfer(y, l_i, l_new, t)
-        c_next = compliance[tape_next] if tape_next < tapes.count else 0.0
+        y = self.transfer(y, l_i, l_new, t)
+        c_next = self.compliance[self.tape_next] if self.tape_next < self.tapes.count else 0.0
         e_el_new = 0.5 * K.spring_N_m(l_new, c_next, p) * max(0.0, sep - l_new) ** 2 if l_new >= stop else 0.0
         e_out = e_el - e_el_new
-        if elastic_release and e_out > 0:
-            # the stored energy less the friction work of paying the stretch out returns to the
-            # relative motion: an internal impulse J pushes the bodies apart (momentum conserved)
-            e_keep = returned * max(0.0, e_out - K.friction(l_i, p) * (l_new - l_i))
-            mp, md = m_p(l_new), m_d(l_new)
-            mr = reduced_mass_kg(mp, md)
-            v_rel = float(y[K.VP] - y[K.VD])
-            jimp = mr * (math.sqrt(v_rel * v_rel + 2.0 * e_keep / mr) - v_rel)
-            y = y.copy()
-            y[K.VP] += jimp / mp
-            y[K.VD] -= jimp / md
+        if self.elastic_release and e_out > 0:
+            y, e_keep = self.return_stretch(y, e_out, l_i, l_new)
             e_out -= e_keep
         run.releases.append((t, e_out + e_tape))
         if l_new >= stop:
-            return enter_held(stop, t, y), y
+            return self.enter_held(stop, t, y), y
         if y[K.VP] - y[K.VD] > 0:
-            return M(K.A, l_new), y
-        return zero_vrel_mode(l_new, t, y, allow_slide=False), y
+            return self.mode(K.A, l_new), y
+        return self.zero_vrel_mode(l_new, t, y, allow_slide=False), y
 
-    z_wave = math.sqrt(EA * mu) if config.reduced.tape_contact in ("impedance", "wave") else 0.0
-    wave_contact = config.reduced.tape_contact == "wave"
-    elastic_release = config.reduced.release == "elastic"
-    returned = config.reduced.release_energy_returned
+    def return_stretch(self, y: np.ndarray, e_out: float, l_i: float, l_new: float) -> tuple[np.ndarray, float]:
+        """``reduced.release = 'elastic'``: the stored energy less the friction work of paying the
+        stretch out returns to the relative motion: an internal impulse J pushes the bodies apart
+        (momentum conserved). Returns the new state and the energy returned, J."""
+        e_keep = self.returned * max(0.0, e_out - K.friction(l_i, self.p) * (l_new - l_i))
+        mp, md = self.m_p(l_new), self.m_d(l_new)
+        mr = reduced_mass_kg(mp, md)
+        v_rel = float(y[K.VP] - y[K.VD])
+        jimp = mr * (math.sqrt(v_rel * v_rel + 2.0 * e_keep / mr) - v_rel)
+        y = y.copy()
+        y[K.VP] += jimp / mp
+        y[K.VD] -= jimp / md
+        return y, e_keep
 
-    def contact_extra(m: Mode, y: np.ndarray, sliding: bool) -> float:
+    def contact_extra(self, m: Mode, y: np.ndarray, sliding: bool) -> float:
         """Load on a tape at contact beyond the spring-damper's own jump c v_rel, N.
 
         'damper': none. 'impedance' and 'wave': the impact of a line with mass stopped at the
         tape, sqrt(EA mu) v_rel (textbook wave impedance), plus the pack friction when the line
         was sliding out of the mouth.
         """
-        if z_wave == 0.0:
+        if self.z_wave == 0.0:
             return 0.0
         v_rel = max(0.0, float(y[K.VP] - y[K.VD]))
-        return z_wave * v_rel + (K.friction(m.l, p) if sliding else 0.0)
+        return self.z_wave * v_rel + (K.friction(m.l, self.p) if sliding else 0.0)
 
-    def settle(m: Mode, t: float, y: np.ndarray, sliding: bool = True) -> tuple[Mode, np.ndarray]:
+    def settle(self, m: Mode, t: float, y: np.ndarray, sliding: bool = True) -> tuple[Mode, np.ndarray]:
         """A tape overloaded at contact (the contact load >= F_break) breaks at once, maybe in a cascade."""
+        tapes = self.tapes
         for _ in range(2 * tapes.count + 4):
             if m.stage == K.B and m.taut and m.tape is not None:
-                extra = contact_extra(m, y, sliding)
-                load = float(run.forces(m, t, y)[K.F_TB]) + extra
-                run.tapes[m.tape]["peak"] = max(run.tapes[m.tape]["peak"] or 0.0, load)
+                extra = self.contact_extra(m, y, sliding)
+                load = float(self.forces(m, t, y)[K.F_TB]) + extra
+                self.run.tapes[m.tape]["peak"] = max(self.run.tapes[m.tape]["peak"] or 0.0, load)
                 if tape_breaks(load, tapes.break_strength_N[m.tape]):
-                    m, y = after_break(m.tape, t, y)
+                    m, y = self.after_break(m.tape, t, y)
                     sliding = True
                     continue
-                if wave_contact:
+                if self.wave_contact:
                     m = replace(m, offset_N=extra)
             return m, y
         raise SimulationError("tape breaks did not settle at one instant (check tapes.break_strength_N)")
 
-    def switch(mode: Mode, slot: int, t: float, y: np.ndarray) -> tuple[Mode, np.ndarray]:
-        """The stage after terminal event ``slot`` of ``mode`` (slots: see event_spec)."""
-        if slot == 4:
-            return pilot_event(mode, t, y)
-        if mode.stage == K.A:
-            if slot == 0:  # reached the next tape or the full length
-                y = y.copy()
-                y[K.XP] = y[K.XD] + next_stop()  # remove the root-finding residual
-                return settle(enter_held(next_stop(), t, y), t, y)
-            return zero_vrel_mode(y[K.XP] - y[K.XD], t, y, allow_slide=False), y
-        if mode.stage == K.STICK:
-            return (M(K.A, mode.l), y) if slot == 0 else (M(K.SLACK, mode.l), y)
-        if mode.stage == K.SLACK:
-            return M(K.A, mode.l), y
-        if mode.taut:
-            if slot == 0:  # the line went slack
-                return M(mode.stage, mode.l, mode.tape, taut=False), y
-            assert mode.tape is not None  # slot 1: the tape reached its break strength
-            m2, y2 = after_break(mode.tape, t, y, mode.offset_N)
-            return settle(m2, t, y2)
-        m = M(mode.stage, mode.l, mode.tape, taut=True)  # contact again
-        if m.stage == K.S:
-            run.snatch_peaks.append((t, float(run.forces(m, t, y)[K.F_TB])))
-        return settle(m, t, y, sliding=False)
+    # ------------------------------------------------------------ transitions (TRANSITIONS)
 
-    def pilot_event(mode: Mode, t: float, y: np.ndarray) -> tuple[Mode, np.ndarray]:
-        """Event slot 4: the pilot-chute end of the line goes slack, or its slack closes.
+    def switch(self, mode: Mode, event: int, t: float, y: np.ndarray) -> tuple[Mode, np.ndarray]:
+        """The stage after terminal ``event`` of ``mode``, by :data:`TRANSITIONS`."""
+        handler, _ = TRANSITIONS[(Stage(mode.stage), Event(event))]
+        return getattr(self, handler)(mode, t, y)
+
+    def _reach(self, mode: Mode, t: float, y: np.ndarray) -> tuple[Mode, np.ndarray]:
+        """A reached the next tape or the full length."""
+        y = y.copy()
+        y[K.XP] = y[K.XD] + self.next_stop()  # remove the root-finding residual
+        return self.settle(self.enter_held(self.next_stop(), t, y), t, y)
+
+    def _halt(self, mode: Mode, t: float, y: np.ndarray) -> tuple[Mode, np.ndarray]:
+        """The payout stopped (v_rel = 0) between tapes."""
+        return self.zero_vrel_mode(y[K.XP] - y[K.XD], t, y, allow_slide=False), y
+
+    def _pay_out(self, mode: Mode, t: float, y: np.ndarray) -> tuple[Mode, np.ndarray]:
+        """The pull overcomes the pack friction, or the slack line is taut again: payout (A)."""
+        return self.mode(K.A, mode.l), y
+
+    def _go_slack(self, mode: Mode, t: float, y: np.ndarray) -> tuple[Mode, np.ndarray]:
+        """The pull needed to keep the bodies together is compressive: slack."""
+        return self.mode(K.SLACK, mode.l), y
+
+    def _slacken(self, mode: Mode, t: float, y: np.ndarray) -> tuple[Mode, np.ndarray]:
+        """The held line went slack (sep = l from above)."""
+        return self.mode(mode.stage, mode.l, mode.tape, taut=False), y
+
+    def _break(self, mode: Mode, t: float, y: np.ndarray) -> tuple[Mode, np.ndarray]:
+        """The holding tape reached its break strength."""
+        assert mode.tape is not None
+        m2, y2 = self.after_break(mode.tape, t, y, mode.offset_N)
+        return self.settle(m2, t, y2)
+
+    def _recontact(self, mode: Mode, t: float, y: np.ndarray) -> tuple[Mode, np.ndarray]:
+        """The slack held line is taut again (sep = l from below)."""
+        m = self.mode(mode.stage, mode.l, mode.tape, taut=True)
+        if m.stage == K.S:
+            self.run.snatch_peaks.append((t, float(self.forces(m, t, y)[K.F_TB])))
+        return self.settle(m, t, y, sliding=False)
+
+    def _pilot(self, mode: Mode, t: float, y: np.ndarray) -> tuple[Mode, np.ndarray]:
+        """The pilot-chute end of the line goes slack, or its slack closes.
 
         Going slack: T_top reached 0 from above; the pilot chute flies on alone. Closing: the
         pilot chute meets the taut line again (x_c = x_d); the tension-only, inextensible link
@@ -466,13 +500,13 @@ def integrate(config: Config) -> Run:
         which the pilot chute rides with the line again unless the line's pull would be
         compressive at once.
         """
-        nonlocal free
-        if not free:
-            free = True
+        run = self.run
+        if not self.free:
+            self.free = True
             run.detachments.append(t)
             return replace(mode, pc_free=True), y
         y = y.copy()
-        ml, mc = mu * K.extracted(y, mode.stage, mode.l), p[K.P_MPC]
+        ml, mc = self.mu * K.extracted(y, mode.stage, mode.l), self.p[K.P_MPC]
         dv = y[K.VC] - y[K.VD]
         loss = 0.5 * mc * ml / (mc + ml) * dv * dv
         run.releases.append((t, loss))
@@ -480,68 +514,78 @@ def integrate(config: Config) -> Run:
         y[K.VD] = y[K.VC] = (mc * y[K.VC] + ml * y[K.VD]) / (mc + ml)
         y[K.XC] = y[K.XD]
         attached = replace(mode, pc_free=False)
-        if run.forces(attached, t, y)[K.F_TTOP] >= 0.0:
-            free = False
+        if self.forces(attached, t, y)[K.F_TTOP] >= 0.0:
+            self.free = False
             return attached, y
         return mode, y
 
-    def check_pilot(mode: Mode, t: float, y: np.ndarray) -> tuple[Mode, np.ndarray]:
+    def check_pilot(self, mode: Mode, t: float, y: np.ndarray) -> tuple[Mode, np.ndarray]:
         """At the start of a stage: an attached pilot chute whose line would push it (T_top < 0,
         after a jump of the line force) leaves the line; an attached one rides with the line."""
-        nonlocal free
         if not mode.pc_free:
             y = y.copy()
             y[K.XC], y[K.VC] = y[K.XD], y[K.VD]
-            long_enough = mu * K.extracted(y, mode.stage, mode.l) >= K.MIN_FREE_LINE_MASS_FRACTION * p[K.P_MPC]
-            if long_enough and run.forces(mode, t, y)[K.F_TTOP] < 0.0:
-                free = True
-                run.detachments.append(t)
+            long_enough = self.mu * K.extracted(y, mode.stage, mode.l) >= K.MIN_FREE_LINE_MASS_FRACTION * self.p[K.P_MPC]
+            if long_enough and self.forces(mode, t, y)[K.F_TTOP] < 0.0:
+                self.free = True
+                self.run.detachments.append(t)
                 return replace(mode, pc_free=True), y
         return mode, y
 
-    mode = zero_vrel_mode(l0, t, y, allow_slide=True)
-    for _ in range(_MAX_SEGMENTS):
-        if t >= t_end:
-            break
-        mode, y = check_pilot(mode, t, y)
-        fb = tapes.break_strength_N[mode.tape] - mode.offset_N if mode.tape is not None else math.inf
-        stop = next_stop() if mode.stage == K.A else mode.l
-        status, t1, y1, slot, nts, sampler = integ(mode, t, t_end, y, stop, fb)
-        run.segments.append(Segment(mode, t, t1, sampler))
-        for te, i, ye in nts:
-            if i == 2:  # a tension maximum
-                tm = float(run.forces(mode, te, ye)[K.F_TB])
+    # ------------------------------------------------------------ the loop
+
+    def record(self, mode: Mode, hits: list[tuple[float, int, np.ndarray]]) -> None:
+        """Book a segment's non-terminal events: tension maxima (PEAK) and a held line's stop (STOP)."""
+        run = self.run
+        for te, i, ye in hits:
+            if i == Event.PEAK:
+                tm = float(self.forces(mode, te, ye)[K.F_TB])
                 if mode.stage == K.S:
                     run.snatch_peaks.append((te, tm))
                 elif mode.tape is not None:
                     run.tapes[mode.tape]["peak"] = max(run.tapes[mode.tape]["peak"] or 0.0, tm + mode.offset_N)
-            elif i == 3 and mode.tape is not None and run.tapes[mode.tape]["t_stop"] is None:
+            elif i == Event.STOP and mode.tape is not None and run.tapes[mode.tape]["t_stop"] is None:
                 run.tapes[mode.tape]["t_stop"] = te
-        t, y = t1, y1
-        if status == 0:
-            break
-        mode, y = switch(mode, slot, t, y)
-    else:
-        raise SimulationError(
-            f"more than {_MAX_SEGMENTS} stage switches before solver.t_end_s: the run chatters "
-            "(check pack.friction_N and the tapes)"
-        )
-    run.t_final = t
-    return run
+
+    def integrate(self) -> Run:
+        """Integrate through all stages to ``solver.t_end_s``."""
+        cfg, run = self.config, self.run
+        l0 = cfg.flight.initial_extracted_length_m
+        y = np.zeros(K.N_STATE)
+        y[K.XP], y[K.VP], y[K.XD], y[K.VD] = l0, cfg.flight.v0_m_s, 0.0, cfg.flight.v0_m_s
+        y[K.XC], y[K.VC] = y[K.XD], y[K.VD]
+        t, t_end = 0.0, cfg.solver.t_end_s
+        mode = self.zero_vrel_mode(l0, t, y, allow_slide=True)
+        for _ in range(_MAX_SEGMENTS):
+            if t >= t_end:
+                break
+            mode, y = self.check_pilot(mode, t, y)
+            fb = self.tapes.break_strength_N[mode.tape] - mode.offset_N if mode.tape is not None else math.inf
+            stop = self.next_stop() if mode.stage == K.A else mode.l
+            status, t1, y1, slot, hits, sampler = self.integ(mode, t, t_end, y, stop, fb)
+            run.segments.append(Segment(mode, t, t1, sampler))
+            self.record(mode, hits)
+            t, y = t1, y1
+            if status == 0:
+                break
+            mode, y = self.switch(mode, slot, t, y)
+        else:
+            raise SimulationError(
+                f"more than {_MAX_SEGMENTS} stage switches before solver.t_end_s: the run chatters "
+                "(check pack.friction_N and the tapes)"
+            )
+        run.t_final = t
+        return run
+
+
+def integrate(config: Config) -> Run:
+    """Integrate the reduced model through all its stages to ``solver.t_end_s``."""
+    return _Deployment(config).integrate()
 
 
 # ---------------------------------------------------------------------- outputs
 
-_UNITS = {
-    "payload_along_path_m": ("m", "payload position along the flight path"),
-    "payload_v_along_path_m_s": ("m/s", "payload velocity along the flight path"),
-    "pilot_chute_along_path_m": ("m", "pilot-chute position along the flight path"),
-    "pilot_chute_v_along_path_m_s": ("m/s", "pilot-chute velocity along the flight path"),
-    "extracted_length_m": ("m", "extracted line length"),
-    "tension_pilot_end_N": ("N", "bundle tension at the pilot-chute end"),
-    "tension_pack_mouth_N": ("N", "bundle tension at the pack mouth"),
-    "cds_m2": ("m^2", "pilot-chute drag area"),
-}
+_UNITS = _common.timeseries_units()
 
 
 def sample_run(run: Run, times: np.ndarray) -> dict[str, np.ndarray]:
@@ -554,17 +598,7 @@ def sample_run(run: Run, times: np.ndarray) -> dict[str, np.ndarray]:
         sel = np.nonzero(idx_a == j)[0]
         mode = run.segments[j].mode
         sub = np.empty((len(sel), K.N_FORCES + 2))
-        K.forces_batch(
-            times[sel],
-            np.ascontiguousarray(ys[sel]),
-            mode.stage,
-            mode.l,
-            mode.c_tape,
-            mode.taut,
-            mode.pc_free,
-            run.p,
-            sub,
-        )
+        K.forces_batch(times[sel], np.ascontiguousarray(ys[sel]), mode.vector(), run.p, sub)
         aux[sel] = sub
         stage[sel] = mode.stage
     # with no line out the pilot chute rests on the pack: a compressive force between them (a
@@ -697,12 +731,11 @@ def result_from_run(run: Run, record: bool = True) -> SimulationResult:
         )
         for i, d in enumerate(run.tapes)
     )
-    broken = sum(1 for e in events if e.t_break_s is not None)
-    held = [i for i, e in enumerate(events) if e.t_reach_s is not None and e.t_break_s is None]
-    stagnated = bool(held)
+    broken, held = _common.tape_outcome(events)
+    stagnated = held is not None
     stag_time = None
-    if stagnated:
-        d = run.tapes[held[0]]
+    if held is not None:
+        d = run.tapes[held]
         stag_time = d["t_stop"] if d["t_stop"] is not None else d["t_reach"]
     snatch = snatch_t = closed = eq9 = snatch_pilot = None
     if run.t_stretch is not None and not stagnated:

@@ -82,3 +82,19 @@ def test_event_spec_follows_the_table():
     assert no_tape[D.E_ACTIVE, K.Event.BREAK] == 0.0
     stick_at_zero = K.event_spec(K.STICK, True, False, 0.0)
     assert stick_at_zero[D.E_ACTIVE, K.Event.UNLOAD] == 0.0 and stick_at_zero[D.E_ACTIVE, K.Event.SLIDE] == 1.0
+
+
+def test_compiled_sampling_of_a_run_equals_each_segments_own_sampler():
+    """The one-call sampler of all segments gives the same states, bit for bit, as each segment's
+    sampler, at times that fall on stage switches too (the later segment wins there)."""
+    from chuteline.config import load_config
+    from chuteline.models.reduced import integrate
+
+    run = integrate(load_config("paper-tapes6"))
+    switches = np.array([s.t1 for s in run.segments])
+    times = np.unique(np.concatenate([np.linspace(0.0, run.t_final, 3001), switches]))
+    fast, seg_fast = run.sample_with_segments(times)
+    each, seg_each = run._sample_each(times)
+    assert run.tables is not None and len(run.segments) > 10
+    assert seg_fast.tolist() == seg_each
+    np.testing.assert_array_equal(fast, each)

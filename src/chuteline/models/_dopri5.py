@@ -299,3 +299,29 @@ def solve(rhs, events, y, m, p, ctl, ev_spec, dense, n_dense, hits):
         y[:] = ynew
         k[0, :] = k[6, :]
         g_old[:] = g_new
+
+
+@njit(cache=True)
+def sample_segments(dense: np.ndarray, seg_t: np.ndarray, seg_rows: np.ndarray, times: np.ndarray, out: np.ndarray,
+                    seg_of: np.ndarray) -> None:  # fmt: skip
+    """Evaluate a run of several segments at sorted times, into out (len(times), n).
+
+    Segment j spans [seg_t[j, 0], seg_t[j, 1]] and its steps are the rows seg_rows[j, 0] to
+    seg_rows[j, 1] - 1 of ``dense``; segments are in time order. A time belongs to the last
+    segment that starts at or before it (the later segment wins at a switch), or to the first;
+    it is clipped into its segment's span. seg_of[q] receives time q's segment.
+    """
+    n_seg = seg_t.shape[0]
+    j = 0
+    r = seg_rows[0, 0]
+    for q in range(times.shape[0]):
+        tq = times[q]
+        while j < n_seg - 1 and seg_t[j + 1, 0] <= tq:
+            j += 1
+            r = seg_rows[j, 0]
+        tc = min(max(tq, seg_t[j, 0]), seg_t[j, 1])
+        last = seg_rows[j, 1] - 1
+        while r < last and tc > dense[r, D_TE]:
+            r += 1
+        dense_eval(dense[r], tc, out[q])
+        seg_of[q] = j

@@ -315,18 +315,20 @@ def events(t: float, y: np.ndarray, m: np.ndarray, p: np.ndarray, g: np.ndarray)
 
 
 @njit(cache=True)
-def forces_batch(times: np.ndarray, ys: np.ndarray, m: np.ndarray, p: np.ndarray, out: np.ndarray) -> None:
-    """:func:`forces` at many (t, y) of one stage; out[q] holds the forces layout plus CdS and l."""
-    stage = int(m[M_STAGE])
+def solve_stage(y, m, p, ctl, ev_spec, dense, n_dense, hits):
+    """:func:`chuteline.models._dopri5.solve` on this model's :func:`rhs` and :func:`events` (same arguments)."""
+    return solve(rhs, events, y, m, p, ctl, ev_spec, dense, n_dense, hits)
+
+
+@njit(cache=True)
+def forces_segments(times: np.ndarray, ys: np.ndarray, seg_of: np.ndarray, seg_m: np.ndarray, p: np.ndarray,
+                    out: np.ndarray) -> None:  # fmt: skip
+    """:func:`forces` at many (t, y), each in its own stage (the mode vector seg_m[seg_of[q]]);
+    out[q] holds the forces layout plus CdS and the extracted length l."""
     for q in range(times.shape[0]):
+        m = seg_m[seg_of[q]]
         r = _forces(times[q], ys[q], m, p)
         for i in range(N_FORCES):
             out[q, i] = r[i]
         out[q, N_FORCES] = cds(times[q], p)
-        out[q, N_FORCES + 1] = extracted(ys[q], stage, m[M_L])
-
-
-@njit(cache=True)
-def solve_stage(y, m, p, ctl, ev_spec, dense, n_dense, hits):
-    """:func:`chuteline.models._dopri5.solve` on this model's :func:`rhs` and :func:`events` (same arguments)."""
-    return solve(rhs, events, y, m, p, ctl, ev_spec, dense, n_dense, hits)
+        out[q, N_FORCES + 1] = extracted(ys[q], int(m[M_STAGE]), m[M_L])

@@ -52,7 +52,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
-from functools import cached_property
+from functools import cache, cached_property
 
 import numpy as np
 import xarray as xr
@@ -133,6 +133,7 @@ class Segment:
     t0: float
     t1: float
     sampler: Callable[[np.ndarray], np.ndarray]  # times -> (n, N_STATE)
+    rows: tuple[int, int] | None = None  # its steps' rows in Run.dense (compiled integrator)
 
 
 @dataclass
@@ -151,6 +152,7 @@ class Run:
     dv_stretch: float | None = None
     m_eff_stretch: float | None = None
     t_final: float = 0.0
+    dense: np.ndarray | None = None  # the compiled integrator's steps (Segment.rows), or None
 
     @property
     def release_loss_J(self) -> float:
@@ -163,8 +165,36 @@ class Run:
         K.forces(t, np.ascontiguousarray(y, dtype=float), mode.vector(), self.p, f)
         return f
 
+    @cached_property
+    def tables(self) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+        """The segments as arrays for the compiled samplers: spans (s), rows of ``dense``, mode
+        vectors; None for a run of the scipy integrator."""
+        if self.dense is None or not self.segments:
+            return None
+        seg_t = np.array([(s.t0, s.t1) for s in self.segments])
+        seg_rows = np.array([s.rows for s in self.segments], dtype=np.int64)
+        seg_m = np.stack([s.mode.vector() for s in self.segments])
+        return seg_t, seg_rows, seg_m
+
+    def sample_with_segments(self, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """State at sorted times (the later segment wins at a switch) and each time's segment (array)."""
+        times = np.ascontiguousarray(times, dtype=float)
+        tables = self.tables
+        if tables is not None:
+            out = np.empty((len(times), K.N_STATE))
+            seg_of = np.empty(len(times), dtype=np.int64)
+            D.sample_segments(self.dense, tables[0], tables[1], times, out, seg_of)
+            return out, seg_of
+        out, idx = self._sample_each(times)
+        return out, np.asarray(idx, dtype=np.int64)
+
     def sample(self, times: np.ndarray) -> tuple[np.ndarray, list[int]]:
         """State at sorted times (the later segment wins at a switch) and each time's segment."""
+        out, seg_of = self.sample_with_segments(times)
+        return out, seg_of.tolist()
+
+    def _sample_each(self, times: np.ndarray) -> tuple[np.ndarray, list[int]]:
+        """:meth:`sample` through each segment's own sampler."""
         out = np.empty((len(times), K.N_STATE))
         starts = np.array([s.t0 for s in self.segments])
         idx = np.clip(np.searchsorted(starts, times, side="right") - 1, 0, len(self.segments) - 1)
@@ -175,6 +205,12 @@ class Run:
         return out, list(idx)
 
 
+@cache
+def _event_spec(stage: int, taut: bool, has_tape: bool, line_out: bool) -> np.ndarray:
+    """:func:`~chuteline.models._reduced_kernel.event_spec`, once per kind of stage (not to be written)."""
+    return K.event_spec(stage, taut, has_tape, 1.0 if line_out else 0.0)
+
+
 class _Integrator:
     """Integrate one stage to t_end or its first terminal event (compiled DOPRI5 or scipy)."""
 
@@ -183,11 +219,12 @@ class _Integrator:
         if method == "dopri5":
             self.dense = np.empty((_MAX_DENSE, D.dense_columns(K.N_STATE)))
             self.n_dense = 0
+            self.rows: tuple[int, int] | None = None  # the last segment's rows of dense
             self.hits = np.empty((K.MAX_NT, D.H_Y + K.N_STATE))
 
     def __call__(self, mode: Mode, t0: float, t_end: float, y0: np.ndarray, stop: float, fb: float):
         """Returns (status, t_hit, y_hit, slot, nonterminal [(t, slot, y)], sampler)."""
-        spec = K.event_spec(mode.stage, mode.taut, mode.tape is not None, mode.l)
+        spec = _event_spec(mode.stage, mode.taut, mode.tape is not None, mode.l > 0.0)
         m = mode.vector(stop, fb)
         if self.method == "dopri5":
             return self._dopri5(m, t0, t_end, y0, spec)
@@ -204,6 +241,7 @@ class _Integrator:
                 "(try solver.rtol larger, or solver.integrator = 'scipy')"
             )
         self.n_dense = n1
+        self.rows = (n0, n1)
         rows = self.dense[n0:n1]
 
         def sampler(times: np.ndarray) -> np.ndarray:
@@ -313,6 +351,7 @@ class _Deployment:
         self.wave_contact = contact == "wave"
         self.elastic_release = config.reduced.release == "elastic"
         self.returned = config.reduced.release_energy_returned
+        self._f = np.empty(K.N_FORCES)
 
     # ------------------------------------------------------------ helpers
 
@@ -335,7 +374,9 @@ class _Deployment:
         return tapes.positions_m[self.tape_next] if self.tape_next < tapes.count else self.L
 
     def forces(self, mode: Mode, t: float, y: np.ndarray) -> np.ndarray:
-        return self.run.forces(mode, t, y)
+        """The forces layout of ``mode`` at (t, y), in a buffer the next call overwrites."""
+        K.forces(t, y if y.flags.c_contiguous else np.ascontiguousarray(y), mode.vector(), self.p, self._f)
+        return self._f
 
     def zero_vrel_mode(self, l: float, t: float, y: np.ndarray, allow_slide: bool) -> Mode:
         """No relative motion at sep = l, no tape holding: slide (A), slack or stick, by T_c."""
@@ -453,7 +494,7 @@ class _Deployment:
 
     def switch(self, mode: Mode, event: int, t: float, y: np.ndarray) -> tuple[Mode, np.ndarray]:
         """The stage after terminal ``event`` of ``mode``, by :data:`TRANSITIONS`."""
-        handler, _ = TRANSITIONS[(Stage(mode.stage), Event(event))]
+        handler, _ = TRANSITIONS[(mode.stage, event)]  # IntEnum keys: a plain int finds its member
         return getattr(self, handler)(mode, t, y)
 
     def _reach(self, mode: Mode, t: float, y: np.ndarray) -> tuple[Mode, np.ndarray]:
@@ -563,7 +604,7 @@ class _Deployment:
             fb = self.tapes.break_strength_N[mode.tape] - mode.offset_N if mode.tape is not None else math.inf
             stop = self.next_stop() if mode.stage == K.A else mode.l
             status, t1, y1, slot, hits, sampler = self.integ(mode, t, t_end, y, stop, fb)
-            run.segments.append(Segment(mode, t, t1, sampler))
+            run.segments.append(Segment(mode, t, t1, sampler, getattr(self.integ, "rows", None)))
             self.record(mode, hits)
             t, y = t1, y1
             if status == 0:
@@ -575,6 +616,7 @@ class _Deployment:
                 "(check pack.friction_N and the tapes)"
             )
         run.t_final = t
+        run.dense = getattr(self.integ, "dense", None)
         return run
 
 
@@ -586,21 +628,22 @@ def integrate(config: Config) -> Run:
 # ---------------------------------------------------------------------- outputs
 
 _UNITS = _common.timeseries_units()
+_STAGE_ATTRS = {
+    "units": "1",
+    "long_name": "stage of the reduced model",
+    "flag_values": list(range(len(STAGES))),
+    "flag_meanings": " ".join(STAGES),
+}
 
 
 def sample_run(run: Run, times: np.ndarray) -> dict[str, np.ndarray]:
     """The time-series variables of :data:`_UNITS` (and ``stage``) at sorted times."""
-    ys, idx = run.sample(times)
-    idx_a = np.asarray(idx)
+    times = np.ascontiguousarray(times, dtype=float)
+    ys, seg_of = run.sample_with_segments(times)
     aux = np.empty((len(times), K.N_FORCES + 2))
-    stage = np.empty(len(times), dtype=np.int8)
-    for j in np.unique(idx_a):
-        sel = np.nonzero(idx_a == j)[0]
-        mode = run.segments[j].mode
-        sub = np.empty((len(sel), K.N_FORCES + 2))
-        K.forces_batch(times[sel], np.ascontiguousarray(ys[sel]), mode.vector(), run.p, sub)
-        aux[sel] = sub
-        stage[sel] = mode.stage
+    seg_m = run.tables[2] if run.tables is not None else np.stack([s.mode.vector() for s in run.segments])
+    K.forces_segments(times, ys, seg_of, seg_m, run.p, aux)
+    stage = seg_m[seg_of, K.M_STAGE].astype(np.int8)
     # with no line out the pilot chute rests on the pack: a compressive force between them (a
     # payload braked harder than the pilot chute pushes it) is contact, not line tension
     out_m = aux[:, K.N_FORCES + 1]
@@ -625,21 +668,14 @@ def _timeseries(run: Run) -> xr.Dataset:
     times = np.arange(0.0, cfg.solver.t_end_s + 0.5 * dt, dt)
     times = times[times <= cfg.solver.t_end_s]
     data = sample_run(run, times)
-    ds = xr.Dataset(coords={"time": ("time", times, {"units": "s", "long_name": "time"})})
-    for k, (unit, name) in _UNITS.items():
-        ds[k] = ("time", data[k], {"units": unit, "long_name": name})
-    ds["stage"] = (
-        "time",
-        data["stage"],
-        {
-            "units": "1",
-            "long_name": "stage of the reduced model",
-            "flag_values": list(range(len(STAGES))),
-            "flag_meanings": " ".join(STAGES),
-        },
+    variables = {k: ("time", data[k], {"units": unit, "long_name": name}) for k, (unit, name) in _UNITS.items()}
+    variables["stage"] = ("time", data["stage"], _STAGE_ATTRS)
+    # one construction (one alignment of all variables), not one per variable
+    return xr.Dataset(
+        variables,
+        coords={"time": ("time", times, {"units": "s", "long_name": "time"})},
+        attrs={"model": "reduced", "title": "chuteline reduced two-body model"},
     )
-    ds.attrs.update({"model": "reduced", "title": "chuteline reduced two-body model"})
-    return ds
 
 
 def _peak_inflation(run: Run) -> tuple[float, float]:

@@ -151,6 +151,11 @@ class Config(Params):
                 raise ValueError(
                     f"tapes.positions_m[{i}] = {p} m is outside the line: allowed 0 < position < lines.length_m = {L} m"
                 )
+            if p + self.tapes.slip_m(i) > L:
+                raise ValueError(
+                    f"tapes.slip_length_m[{i}] = {self.tapes.slip_m(i)} m slides past the line's end: allowed "
+                    f"0 to lines.length_m - tapes.positions_m[{i}] = {L - p:.6g} m"
+                )
         if self.tapes.positions_m and self.tapes.positions_m[0] <= self.flight.initial_extracted_length_m:
             raise ValueError(
                 "tapes.positions_m[0] must be beyond flight.initial_extracted_length_m "

@@ -30,13 +30,24 @@ class NoFieldError(ChutelineError, AttributeError):
 
 @dataclass(frozen=True)
 class TapeEvent:
-    """What happened at one tape. Times in s, tension in N (bundle); None where not reached."""
+    """What happened at one tie. Times in s, tension in N (bundle); None where not reached.
+
+    ``t_break_s`` is when the tie gave way (a tape broke, a slip tie began to slide) and
+    ``t_release_s`` when the line was free of it (a tape: at its break; a slip tie: when its
+    slip length had slid through).
+    """
 
     position_m: float
     break_strength_N: float
     t_reach_s: float | None = None
     t_break_s: float | None = None
     peak_tension_N: float | None = None
+    law: str = "break"
+    t_release_s: float | None = None
+
+    def __post_init__(self) -> None:
+        if self.law == "break":  # a tape frees the line when it breaks
+            object.__setattr__(self, "t_release_s", self.t_break_s)
 
     @property
     def substage_b_ms(self) -> float | None:
@@ -48,7 +59,8 @@ class TapeEvent:
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> TapeEvent:
         """The event of one entry of summary.json's ``tapes`` (``substage_b_ms`` is derived)."""
-        return cls(**{f.name: d.get(f.name) for f in dataclasses.fields(cls)})
+        fields = {f.name: d.get(f.name) for f in dataclasses.fields(cls)}
+        return cls(**{**fields, "law": d.get("law") or "break"})
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -58,6 +70,8 @@ class TapeEvent:
             "t_break_s": self.t_break_s,
             "peak_tension_N": self.peak_tension_N,
             "substage_b_ms": self.substage_b_ms,
+            "law": self.law,
+            "t_release_s": self.t_release_s,
         }
 
 

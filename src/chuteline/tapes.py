@@ -11,11 +11,19 @@ Conventions (MODEL.md section 1):
 - A tape is rigid unless ``stretch_at_break_m`` gives its stretch delta_break at F_break: then
   it is a spring k_t = F_break / delta_break in series with the held line
   (:func:`tape_stiffness_N_m`), whose stored energy is lost at the break.
+- Each tie has a law (``tapes.law``): ``break`` (a binding tape, the default) breaks at its
+  strength and frees the line at once; ``slip`` (a stow loop or rubber band) lets the line slide
+  through it at a resisting force equal to its strength for ``slip_length_m`` of line, then lets
+  go. A slip tie of slip length 0 is a break tape of the same strength; of strength 0 it is no
+  tie; of a strength the line never reaches, a tape that never breaks. The models read the laws
+  through :attr:`Tapes.items` (one :class:`TapeItem` per tie) or, in compiled kernels,
+  :func:`tape_law_arrays`.
 """
 
 from __future__ import annotations
 
-from typing import Any
+from dataclasses import dataclass
+from typing import Any, Literal
 
 import numpy as np
 from pydantic import Field, field_validator, model_validator
@@ -23,15 +31,57 @@ from pydantic import Field, field_validator, model_validator
 from chuteline._base import Params
 
 
+#: Kernel code of each tape law (``tapes.law``), the values of :func:`tape_law_arrays`' first array.
+LAW_BREAK = 0
+LAW_SLIP = 1
+LAW_CODES: dict[str, int] = {"break": LAW_BREAK, "slip": LAW_SLIP}
+
+TapeLaw = Literal["break", "slip"]
+
+
+@dataclass(frozen=True)
+class TapeItem:
+    """One tie on the line, as the models see it.
+
+    Attributes
+    ----------
+    position_m
+        Distance from the pilot-chute end at which it is reached, m.
+    strength_N
+        Force at which it gives way (whole bundle), N: a ``break`` tape breaks at it, a ``slip``
+        tie lets the line slide through at it and resists the sliding line with it.
+    law
+        ``"break"`` or ``"slip"``.
+    stretch_at_break_m
+        A break tape's stretch at its strength, m (0: rigid; always 0 for a slip tie).
+    slip_length_m
+        A slip tie's length of line that slides through before it lets go, m (0 for a break tape).
+    """
+
+    position_m: float
+    strength_N: float
+    law: TapeLaw
+    stretch_at_break_m: float
+    slip_length_m: float
+
+    @property
+    def law_code(self) -> int:
+        """The law's kernel code (:data:`LAW_BREAK` or :data:`LAW_SLIP`)."""
+        return LAW_CODES[self.law]
+
+
 class Tapes(Params):
-    """Binding tapes: positions from the pilot-chute end (m) and break strengths (bundle N)."""
+    """Ties on the line: positions from the pilot-chute end (m), strengths (bundle N) and laws."""
 
     positions_m: tuple[float, ...] = Field(
         (), description="tape positions from the pilot-chute end, m, strictly increasing"
     )
     break_strength_N: tuple[float, ...] = Field(
         (),
-        description="break strength of each tape (whole bundle), N; a single number applies to all",
+        description=(
+            "force at which each tie gives way (whole bundle), N; a single number applies to all: "
+            "a tape (law break) breaks at it, a slip tie (law slip) lets the line slide through at it"
+        ),
     )
     stretch_at_break_m: tuple[float, ...] = Field(
         (),
@@ -41,6 +91,22 @@ class Tapes(Params):
             "with the line; textile ties of ~50 mm that stretch 10-30 % before they break: 0.005-0.02 m"
         ),
     )
+    law: tuple[TapeLaw, ...] = Field(
+        (),
+        description=(
+            "law of each tie, 'break' or 'slip' (a single value applies to all; empty: all 'break'). "
+            "break: a binding tape that breaks at its strength; slip: a stow loop or rubber band "
+            "that lets the line slide through at its strength for slip_length_m, then lets go"
+        ),
+    )
+    slip_length_m: tuple[float, ...] = Field(
+        (),
+        description=(
+            "length of line that slides through each slip tie before it lets go, m (>= 0; a single "
+            "number applies to all; ignored for break tapes; the tie's position plus it must not "
+            "pass the next tie or the line's end); a stow loop's bight, twice its depth: 0.05-0.3 m"
+        ),
+    )
 
     @model_validator(mode="before")
     @classmethod
@@ -48,10 +114,13 @@ class Tapes(Params):
         if isinstance(data, dict):
             pos = data.get("positions_m", ())
             n = len(pos) if isinstance(pos, (list, tuple)) else 0
-            for key in ("break_strength_N", "stretch_at_break_m"):
+            for key in ("break_strength_N", "stretch_at_break_m", "slip_length_m"):
                 v = data.get(key, ())
                 if isinstance(v, (int, float)) and not isinstance(v, bool):
                     data = {**data, key: [float(v)] * n}
+            law = data.get("law", ())
+            if isinstance(law, str):
+                data = {**data, "law": [law] * n}
         return data
 
     @field_validator("positions_m")
@@ -94,7 +163,78 @@ class Tapes(Params):
         if self.stretch_at_break_m and not any(self.stretch_at_break_m):
             # all rigid: one spelling for one meaning (0, [0, ...] and none compare equal)
             object.__setattr__(self, "stretch_at_break_m", ())
+        self._check_laws()
         return self
+
+    def _check_laws(self) -> None:
+        n = len(self.positions_m)
+        if self.law and len(self.law) != n:
+            raise ValueError(
+                f"law has {len(self.law)} values for {n} positions (give one, one per tape, or none for all 'break')"
+            )
+        if self.law and all(law == "break" for law in self.law):
+            # all break tapes: one spelling for one meaning (none and ['break', ...] compare equal)
+            object.__setattr__(self, "law", ())
+        if self.slip_length_m and len(self.slip_length_m) != n:
+            raise ValueError(
+                f"slip_length_m has {len(self.slip_length_m)} values for {n} positions "
+                "(give one number, one per tape, or none)"
+            )
+        if not self.law:
+            if self.slip_length_m and any(self.slip_length_m):
+                raise ValueError("slip_length_m is given but no tie has law 'slip' (tapes.law)")
+            object.__setattr__(self, "slip_length_m", ())
+            return
+        if not self.slip_length_m:
+            raise ValueError("tapes.law names a 'slip' tie: give its slip_length_m (>= 0 m)")
+        for i, law in enumerate(self.law):
+            if law != "slip":
+                continue
+            if self.stretch_at_break_m and self.stretch_at_break_m[i] > 0.0:
+                raise ValueError(
+                    f"tape {i} is a slip tie: stretch_at_break_m[{i}] must be 0 (it applies to break tapes)"
+                )
+            end = self.positions_m[i] + self.slip_length_m[i]
+            if i + 1 < n and end > self.positions_m[i + 1]:
+                raise ValueError(
+                    f"slip tie {i} at {self.positions_m[i]} m slides {self.slip_length_m[i]} m, past the next "
+                    f"tie at {self.positions_m[i + 1]} m: slip_length_m[{i}] must be <= "
+                    f"{self.positions_m[i + 1] - self.positions_m[i]:.6g} m"
+                )
+
+    def law_of(self, i: int) -> TapeLaw:
+        """Law of tie ``i`` ('break' when none is given)."""
+        return self.law[i] if self.law else "break"
+
+    def slip_m(self, i: int) -> float:
+        """Slip length of tie ``i``, m (0 for a break tape and when none is given)."""
+        return self.slip_length_m[i] if self.law and self.law[i] == "slip" else 0.0
+
+    @property
+    def has_slip(self) -> bool:
+        """True when any tie is a slip tie."""
+        return any(law == "slip" for law in self.law)
+
+    @property
+    def items(self) -> tuple[TapeItem, ...]:
+        """One :class:`TapeItem` per tie, from the pilot-chute end to the payload."""
+        return tuple(
+            TapeItem(
+                position_m=self.positions_m[i],
+                strength_N=self.break_strength_N[i],
+                law=self.law_of(i),
+                stretch_at_break_m=self.stretch_m(i),
+                slip_length_m=self.slip_m(i),
+            )
+            for i in range(self.count)
+        )
+
+    @field_validator("slip_length_m")
+    @classmethod
+    def _slip_non_negative(cls, v: tuple[float, ...]) -> tuple[float, ...]:
+        if any(not (d >= 0.0 and d <= 100.0) for d in v):
+            raise ValueError("slip lengths must be >= 0 m and at most 100 m")
+        return v
 
     def stretch_m(self, i: int) -> float:
         """Stretch of tape ``i`` at its break strength, m (0: rigid; also when none is given)."""
@@ -164,3 +304,26 @@ def tape_compliance_m_N(break_strength_N: float, stretch_at_break_m: float) -> f
         1 / k_t in m/N, added to the line's l / EA in the reduced model's substage B.
     """
     return float(stretch_at_break_m) / float(break_strength_N)
+
+
+def tape_law_arrays(tapes: Tapes) -> tuple[np.ndarray, np.ndarray]:
+    """The ties' laws as the compiled kernels take them.
+
+    Parameters
+    ----------
+    tapes
+        The configuration's ties.
+
+    Returns
+    -------
+    law_code : numpy.ndarray of int64, shape (n,)
+        :data:`LAW_BREAK` or :data:`LAW_SLIP` per tie.
+    slip_length_m : numpy.ndarray of float64, shape (n,)
+        Each tie's slip length, m (0 for a break tape).
+    """
+    items = tapes.items
+    return (
+        np.array([t.law_code for t in items], dtype=np.int64),
+        np.array([t.slip_length_m for t in items], dtype=np.float64),
+    )
+

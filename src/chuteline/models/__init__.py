@@ -23,6 +23,7 @@ from chuteline.models._registry import (
     Model,
     available_models,
     check_model_name,
+    check_tape_laws,
     get_model,
     register_model,
     source_files,
@@ -123,6 +124,7 @@ def simulate(config: Config, model: str = "reduced", *, record: bool = True) -> 
     if check_model_name(model) == AUTO:
         return simulate_auto(config, record=record)
     fn = get_model(model)
+    check_tape_laws(fn, config)
     t_asked = config.solver.t_end_s
     result = _run(fn, config, record)
     for _ in range(MAX_EXTENSIONS):
@@ -174,6 +176,7 @@ __all__ = [
     "RunFailure",
     "available_models",
     "check_model_name",
+    "check_tape_laws",
     "get_model",
     "register_model",
     "simulate",

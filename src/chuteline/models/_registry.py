@@ -53,11 +53,15 @@ class Capabilities:
         summary-only result), ``sample(times) -> dict`` of its time series at any times,
         ``switch_times_s`` (where its state may jump) and ``t_final_s``: calibration samples a
         measured trace's times from it instead of the written series.
+    tape_laws
+        The tie laws (``tapes.law``, :data:`chuteline.tapes.LAW_CODES`) it models;
+        :func:`check_tape_laws` refuses a configuration with any other.
     """
 
     has_field: bool = False
     summary_only: bool = False
     dense_output: bool = False
+    tape_laws: tuple[str, ...] = ("break",)
 
 
 @runtime_checkable
@@ -125,6 +129,19 @@ def get_model(name: str, option: str = "--model") -> Model:
     """The registered model called ``name``; :class:`ConfigError` (naming ``option``) if none is."""
     check_model_name(name, option, auto=False)
     return _MODELS[name]
+
+
+def check_tape_laws(model: Model, config: Config) -> None:
+    """:class:`ConfigError` naming ``tapes.law`` when ``config`` has a tie law ``model`` does not model."""
+    laws = model.capabilities.tape_laws
+    for i, item in enumerate(config.tapes.items):
+        if item.law not in laws:
+            others = [n for n, m in _MODELS.items() if item.law in m.capabilities.tape_laws]
+            where = f"; models that do: {', '.join(others)}" if others else ""
+            raise ConfigError(
+                f"tapes.law[{i}] = {item.law!r}: the {model.name} model does not model this law; "
+                f"allowed with it: {', '.join(laws)}{where}"
+            )
 
 
 # ---------------------------------------------------------------- the source fingerprint

@@ -420,7 +420,7 @@ BUILT_IN = "built-in default"
 #: sections that describe the physical system: a file without ``base`` must give their keys
 PHYSICAL_SECTIONS = ("payload", "pilot_chute", "lines", "pack", "tapes", "flight")
 #: physical keys a file without ``base`` may leave out: constants of nature, neutral zeros,
-#: "no tapes" and rigid tapes
+#: "no tapes", rigid tapes and break tapes (no slip ties)
 GENERIC_KEYS = frozenset(
     {
         "flight.g_m_s2",
@@ -432,6 +432,8 @@ GENERIC_KEYS = frozenset(
         "tapes.positions_m",
         "tapes.break_strength_N",
         "tapes.stretch_at_break_m",
+        "tapes.law",
+        "tapes.slip_length_m",
     }
 )
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from chuteline.config import BUILT_IN, load_config_sources
+from chuteline.config import BUILT_IN, GENERIC_KEYS, load_config_sources
 from chuteline.models import simulate
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -19,7 +19,10 @@ def test_example_loads_from_the_file_alone():
     # nothing is inherited from a preset: each value is the file's or a built-in numerical default
     assert {o for o in origins.values()} == {f"file {EXAMPLE}", BUILT_IN}
     physical = ("payload", "pilot_chute", "lines", "pack", "tapes")
-    assert all(origins[k] == f"file {EXAMPLE}" for k in origins if k.split(".")[0] in physical)
+    from_file = [k for k in origins if k.split(".")[0] in physical and k not in GENERIC_KEYS]
+    assert from_file and all(origins[k] == f"file {EXAMPLE}" for k in from_file)
+    # the keys such a file may leave out are the built-in neutral values where it does
+    assert all(origins[k] in (f"file {EXAMPLE}", BUILT_IN) for k in GENERIC_KEYS if k in origins)
 
 
 def test_example_runs_on_the_reduced_model():

@@ -157,7 +157,7 @@ def spring_N_m(l: float, c_tape: float, p: np.ndarray) -> float:
     return p[P_EA] / l
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _line_force(stage: int, sep: float, v_rel: float, l: float, m: np.ndarray, p: np.ndarray, free_d: float,
                 free_p: float, m_d: float, m_p: float) -> tuple[float, float, float, float, float, float]:  # fmt: skip
     """(a_p, a_d, T_b, T_mouth, F_fric, T_c) of one stage (the equations of :func:`forces`)."""
@@ -192,7 +192,7 @@ def _line_force(stage: int, sep: float, v_rel: float, l: float, m: np.ndarray, p
     return a_p, a_d, tb, tm, ff, tc
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _forces(t: float, y: np.ndarray, m: np.ndarray, p: np.ndarray) -> tuple:
     """The forces layout (F_AP ... F_AC) of :func:`forces`, as a tuple."""
     stage = int(m[M_STAGE])
@@ -247,7 +247,7 @@ def forces(t: float, y: np.ndarray, m: np.ndarray, p: np.ndarray, f: np.ndarray)
         f[i] = r[i]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def rhs(t: float, y: np.ndarray, m: np.ndarray, p: np.ndarray, dy: np.ndarray) -> None:
     """dy/dt of the state, including the energy and impulse budgets (J/s, N)."""
     a_p, a_d, tb, _tm, _tt, ff, _tc, d_pc, d_line, d_pay, m_d, m_p, a_c = _forces(t, y, m, p)
@@ -281,7 +281,7 @@ def rhs(t: float, y: np.ndarray, m: np.ndarray, p: np.ndarray, dy: np.ndarray) -
     dy[IE] = (m_p + m_d + m_c) * p[P_G] - d_pc - d_line - d_pay
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def events(t: float, y: np.ndarray, m: np.ndarray, p: np.ndarray, g: np.ndarray) -> None:
     """Event functions of a stage, one per :class:`Event` slot (+1 where the stage has none)."""
     a_p, a_d, tb, _tm, t_top, _ff, tc, _dpc, _dl, _dpay, _md, _mp, _ac = _forces(t, y, m, p)

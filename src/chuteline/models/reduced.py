@@ -110,9 +110,9 @@ class Mode:
     def name(self) -> str:
         return STAGES[self.stage]
 
-    @cached_property
-    def _vector(self) -> np.ndarray:
-        return np.array([float(self.stage), self.l, self.c_tape, float(self.taut), float(self.pc_free), 0.0, math.inf])
+    def __post_init__(self) -> None:
+        vec = np.array([float(self.stage), self.l, self.c_tape, float(self.taut), float(self.pc_free), 0.0, math.inf])
+        object.__setattr__(self, "_vector", vec)
 
     def vector(self, stop: float | None = None, fb: float | None = None) -> np.ndarray:
         """The kernel's mode vector (:data:`~chuteline.models._reduced_kernel.MODE_FIELDS`), with
@@ -678,6 +678,16 @@ def _timeseries(run: Run) -> xr.Dataset:
     )
 
 
+@cache
+def _empty_template() -> xr.Dataset:
+    return xr.Dataset()
+
+
+def _empty_dataset() -> xr.Dataset:
+    """An empty time series (a summary-only run): a copy of one template, ~10 times cheaper than a new Dataset."""
+    return _empty_template().copy()
+
+
 def _peak_inflation(run: Run) -> tuple[float, float]:
     """The pilot chute's own inflation peak: the largest pilot-chute-end tension, N, and its time.
 
@@ -786,7 +796,7 @@ def result_from_run(run: Run, record: bool = True) -> SimulationResult:
         t_after = np.linspace(run.t_stretch, min(run.t_final, snatch_t + (snatch_t - run.t_stretch) + 1e-3), 2001)
         snatch_pilot = float(np.max(sample_run(run, t_after)["tension_pilot_end_N"]))
     peak_inf, peak_inf_t = _peak_inflation(run)
-    ts = _timeseries(run) if record else xr.Dataset()
+    ts = _timeseries(run) if record else _empty_dataset()
     candidates = [peak_inf] + [e.peak_tension_N or 0.0 for e in events]
     if snatch is not None:
         candidates.append(snatch)

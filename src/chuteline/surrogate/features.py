@@ -84,9 +84,9 @@ class TapeEvents:
 
 def reduced_events(config: Config) -> TapeEvents:
     """Tape reach / break times and the extraction time from the reduced model (ms of CPU)."""
-    from chuteline.models.reduced import simulate_reduced
+    from chuteline.models import get_model
 
-    summary = simulate_reduced(config, record=False).summary
+    summary = get_model("reduced").simulate(config, record=False).summary
     return events_from_summary(summary)
 
 
@@ -183,13 +183,13 @@ class ReducedState:
 
 def reduced_state(config: Config, t_max_s: float, dt_s: float = STATE_DT_S) -> ReducedState:
     """Integrate the reduced model once and tabulate its state on [0, t_max_s] (ms of CPU)."""
-    from chuteline.models.reduced import integrate, result_from_run, sample_run
+    from chuteline.models import get_model
 
-    run = integrate(config)
-    summary = result_from_run(run, record=False).summary
+    dense = get_model("reduced").simulate_dense(config)  # type: ignore[attr-defined]
+    summary = dense.result.summary
     n = int(round(t_max_s / dt_s)) + 1
-    t = np.minimum(np.arange(n) * dt_s, run.t_final)
-    d = sample_run(run, t)
+    t = np.minimum(np.arange(n) * dt_s, dense.t_final_s)
+    d = dense.sample(t)
     L = config.lines.length_m
     to_y = -math.sin(math.radians(config.flight.flight_path_angle_deg))  # along the path -> v_y (y up)
     table = np.stack(

@@ -325,10 +325,19 @@ def forces_segments(times: np.ndarray, ys: np.ndarray, seg_of: np.ndarray, seg_m
                     out: np.ndarray) -> None:  # fmt: skip
     """:func:`forces` at many (t, y), each in its own stage (the mode vector seg_m[seg_of[q]]);
     out[q] holds the forces layout plus CdS and the extracted length l."""
-    for q in range(times.shape[0]):
-        m = seg_m[seg_of[q]]
-        r = _forces(times[q], ys[q], m, p)
-        for i in range(N_FORCES):
-            out[q, i] = r[i]
-        out[q, N_FORCES] = cds(times[q], p)
-        out[q, N_FORCES + 1] = extracted(ys[q], int(m[M_STAGE]), m[M_L])
+    n = times.shape[0]
+    yq = np.empty(ys.shape[1])
+    q = 0
+    while q < n:
+        j = seg_of[q]
+        m = seg_m[j]
+        stage = int(m[M_STAGE])
+        while q < n and seg_of[q] == j:  # the run of samples in segment j
+            for i in range(yq.shape[0]):
+                yq[i] = ys[q, i]
+            r = _forces(times[q], yq, m, p)
+            for i in range(N_FORCES):
+                out[q, i] = r[i]
+            out[q, N_FORCES] = cds(times[q], p)
+            out[q, N_FORCES + 1] = extracted(yq, stage, m[M_L])
+            q += 1

@@ -83,10 +83,11 @@ EVENT_TABLE: tuple[tuple[int, bool | None, Event, float, bool], ...] = (
 
 #: The mode vector m of the compiled functions: stage code, the held (or last) extracted length
 #: l (m), the holding tape's compliance (m/N), taut (1/0), pilot chute free (1/0), the stop of
-#: substage A (m) and the load at which the holding tape breaks (N, inf: none).
-MODE_FIELDS = ("stage", "l_m", "c_tape_m_N", "taut", "pc_free", "stop_m", "break_N")
-M_STAGE, M_L, M_CTAPE, M_TAUT, M_PCFREE, M_STOP, M_FB = range(7)
-N_MODE = 7
+#: substage A (m), the load at which the holding tape breaks or its slip tie slides (N, inf:
+#: none) and the force of a slip tie the line slides through in substage A (N, 0: none).
+MODE_FIELDS = ("stage", "l_m", "c_tape_m_N", "taut", "pc_free", "stop_m", "break_N", "slip_N")
+M_STAGE, M_L, M_CTAPE, M_TAUT, M_PCFREE, M_STOP, M_FB, M_SLIP = range(8)
+N_MODE = 8
 
 #: The parameter vector p (SI, bundle totals); entries 9-16 are the shared pilot-chute and pack
 #: block of :mod:`chuteline.models._common`.
@@ -167,10 +168,11 @@ def _line_force(stage: int, sep: float, v_rel: float, l: float, m: np.ndarray, p
     tc = math.nan
     if stage == A:
         ff = friction(l, p)
+        tie = m[M_SLIP]  # a slip tie the line slides through resists it at the pack mouth
         flux = p[P_MU] * v_rel * v_rel
-        a_d = (free_d + ff + flux) / m_d
-        a_p = (free_p - ff) / m_p
-        tm = ff + flux
+        a_d = (free_d + ff + tie + flux) / m_d
+        a_p = (free_p - ff - tie) / m_p
+        tm = ff + tie + flux
     elif stage == STICK:
         a = (free_d + free_p) / (m_d + m_p)
         a_d = a
@@ -231,7 +233,8 @@ def forces(t: float, y: np.ndarray, m: np.ndarray, p: np.ndarray, f: np.ndarray)
     extracted line alone (m_d = mu l, drag D_line) and the pilot chute flies free,
     M_pc a_c = M_pc g' - D_pc(v_c), T_top = 0.
 
-    - A:     m_d a_d = m_d g' - D_pc - D_line + F_fric + mu v_rel^2,  m_p a_p = m_p g' - D_pay - F_fric
+    - A:     m_d a_d = m_d g' - D_pc - D_line + F_fric + F_tie + mu v_rel^2,
+             m_p a_p = m_p g' - D_pay - F_fric - F_tie (F_tie: a slip tie the line slides through, else 0)
     - stick: common acceleration; T_c = m_d a - (m_d g' - D_pc - D_line) is the pull needed
     - slack: no line force
     - B, S:  T = max(0, K (sep - l) + c v_rel) for sep > l (K = EA / l, c = BA / l; in B with

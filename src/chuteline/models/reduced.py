@@ -70,7 +70,7 @@ from chuteline.models._registry import Capabilities
 from chuteline.pilot_chute import inflation_window_s
 from chuteline.results import SimulationResult, Summary, TapeEvent, strength_checks
 from chuteline.snatch import damping_ratio, paper_eq9_snatch_N, peak_total_force_N, reduced_mass_kg
-from chuteline.tapes import tape_breaks, tape_compliance_m_N
+from chuteline.tapes import LAW_BREAK, tape_breaks, tape_compliance_m_N, tape_law_arrays
 
 STAGES = K.STAGES
 _MAX_SEGMENTS = 20000
@@ -105,13 +105,21 @@ class Mode:
     offset_N: float = 0.0  # 'wave' contact: tape load above the spring-damper's (F + sqrt(EA mu) v_rel at contact)
     pc_free: bool = False  # the line is slack at the pilot chute, which flies on its own
     c_tape: float = 0.0  # compliance 1 / k_t of the holding tape, m/N (0: rigid, or none)
+    slip_N: float = 0.0  # substage A through slip tie ``tape``: the tie's resisting force, N (0: none)
 
     @property
     def name(self) -> str:
         return STAGES[self.stage]
 
+    @property
+    def slides(self) -> bool:
+        """Substage A through slip tie ``tape`` (the line slides through the tie, resisted by ``slip_N``)."""
+        return self.stage == K.A and self.tape is not None
+
     def __post_init__(self) -> None:
-        vec = np.array([float(self.stage), self.l, self.c_tape, float(self.taut), float(self.pc_free), 0.0, math.inf])
+        vec = np.array(
+            [float(self.stage), self.l, self.c_tape, float(self.taut), float(self.pc_free), 0.0, math.inf, self.slip_N]
+        )
         object.__setattr__(self, "_vector", vec)
 
     def vector(self, stop: float | None = None, fb: float | None = None) -> np.ndarray:
@@ -314,8 +322,10 @@ class _Integrator:
 
 #: The stage machine: (stage, terminal event) -> (the handler of :class:`_Deployment`, the stages it leads to).
 TRANSITIONS: dict[tuple[Stage, Event], tuple[str, str]] = {
-    (Stage.A, Event.REACH): ("_reach", "B (a tape), S (full length); a tape overloaded at contact breaks"),
-    (Stage.A, Event.HALT): ("_halt", "stick or slack"),
+    (Stage.A, Event.REACH): (
+        "_reach", "B (a tape), S (full length); a tape overloaded at contact gives way; A (a slip tie lets go)",
+    ),
+    (Stage.A, Event.HALT): ("_halt", "stick or slack; B (a slip tie the line slides through grips again)"),
     (Stage.STICK, Event.SLIDE): ("_pay_out", "A"),
     (Stage.STICK, Event.UNLOAD): ("_go_slack", "slack"),
     (Stage.SLACK, Event.CONTACT): ("_pay_out", "A"),
@@ -323,7 +333,7 @@ TRANSITIONS: dict[tuple[Stage, Event], tuple[str, str]] = {
     (Stage.S, Event.SLACKEN): ("_slacken", "S slack"),
     (Stage.B, Event.CONTACT): ("_recontact", "B taut (or its tape breaks at contact)"),
     (Stage.S, Event.CONTACT): ("_recontact", "S taut"),
-    (Stage.B, Event.BREAK): ("_break", "A, stick, slack, the next B, or S"),
+    (Stage.B, Event.BREAK): ("_break", "A, stick, slack, the next B, or S; A through a slip tie"),
     **{(st, Event.PILOT): ("_pilot", "the same stage, the pilot chute free or riding again") for st in Stage},
 }
 
@@ -338,14 +348,22 @@ class _Deployment:
         self.run = Run(
             config=config,
             p=p,
-            tapes=[{"t_reach": None, "t_break": None, "peak": None, "t_stop": None} for _ in tapes.positions_m],
+            tapes=[
+                {"t_reach": None, "t_break": None, "peak": None, "t_stop": None, "t_release": None}
+                for _ in tapes.positions_m
+            ],
         )
         self.L, self.mu, self.EA = p[K.P_L], p[K.P_MU], p[K.P_EA]
         h_max = min(p[K.P_SIGMA] / 4.0, 0.02)
         self.integ = _Integrator(config.solver.integrator, p, config.solver.rtol, config.solver.atol, h_max)
         self.tape_next = 0
         self.free = False  # the pilot chute has left the line (slack at the pilot-chute end)
-        self.compliance = [tape_compliance_m_N(tapes.break_strength_N[i], tapes.stretch_m(i)) for i in range(tapes.count)]
+        self.law, self.slip_m = tape_law_arrays(tapes)
+        # a slip tie is rigid while it holds (the stretch at break belongs to the break law)
+        self.compliance = [
+            tape_compliance_m_N(tapes.break_strength_N[i], tapes.stretch_m(i)) if self.law[i] == LAW_BREAK else 0.0
+            for i in range(tapes.count)
+        ]
         contact = config.reduced.tape_contact
         self.z_wave = math.sqrt(self.EA * self.mu) if contact in ("impedance", "wave") else 0.0
         self.wave_contact = contact == "wave"
@@ -355,10 +373,23 @@ class _Deployment:
 
     # ------------------------------------------------------------ helpers
 
-    def mode(self, stage: int, l: float, tape: int | None = None, taut: bool = True) -> Mode:
+    def mode(self, stage: int, l: float, tape: int | None = None, taut: bool = True, slip_N: float = 0.0) -> Mode:
         """A stage with the pilot chute as it is now and the holding tape's compliance."""
         c_tape = self.compliance[tape] if (stage == K.B and tape is not None) else 0.0
-        return Mode(stage, l, tape, taut, pc_free=self.free, c_tape=c_tape)
+        return Mode(stage, l, tape, taut, pc_free=self.free, c_tape=c_tape, slip_N=slip_N)
+
+    def stop_of(self, mode: Mode) -> float:
+        """Where substage A stops: the next tape or L, or the release point of the slip tie the line
+        slides through; other stages: their held length, m."""
+        if mode.stage != K.A:
+            return mode.l
+        if mode.slides:
+            return self.release_at(mode.tape)
+        return self.next_stop()
+
+    def release_at(self, i: int) -> float:
+        """The extracted length at which slip tie i lets go, p_i + slip length, m."""
+        return self.tapes.positions_m[i] + float(self.slip_m[i])
 
     def m_d(self, l: float) -> float:
         """Mass of the drogue side: the extracted line, with the pilot chute while attached, kg."""
@@ -416,10 +447,37 @@ class _Deployment:
 
     # ------------------------------------------------------------ tape breaks
 
-    def after_break(self, i: int, t: float, y: np.ndarray, offset: float = 0.0) -> tuple[Mode, np.ndarray]:
-        """Tape i breaks at t; release of the stored stretch (``reduced.release``); the next stage."""
+    def give_way(self, i: int, l_held: float, t: float, y: np.ndarray, offset: float = 0.0) -> tuple[Mode, np.ndarray]:
+        """The load on tape i, holding the line at l_held, reached its strength at t.
+
+        A break tape breaks (:meth:`after_break`). A slip tie lets the line slide: its stored
+        stretch pays out at once as at a break, and the line slides on through the tie, which
+        resists with its strength, until the extracted length reaches its release point
+        p_i + slip length (:meth:`release_tie`); a stretch that reaches the release point already
+        releases it at once, exactly as a break does (slip length 0: a break).
+        """
+        if self.law[i] == LAW_BREAK:
+            return self.after_break(i, t, y, offset)
+        rec = self.run.tapes[i]
+        t_slide = rec["t_break"]
+        rec["t_stop"] = None  # a stagnation at this tie begins after its last grip
+        if y[K.XP] - y[K.XD] >= self.release_at(i):
+            m, y = self.after_break(i, t, y, offset, l_held=l_held)
+            rec["t_release"] = t
+        else:
+            m, y = self.after_break(i, t, y, offset, l_held=l_held, slide_to=self.release_at(i))
+        if t_slide is not None:  # the record keeps the first slide start
+            rec["t_break"] = t_slide
+        return m, y
+
+    def after_break(
+        self, i: int, t: float, y: np.ndarray, offset: float = 0.0, l_held: float | None = None,
+        slide_to: float | None = None,
+    ) -> tuple[Mode, np.ndarray]:  # fmt: skip
+        """Tape i breaks at t (or slip tie i, holding at l_held, slides up to ``slide_to``); release
+        of the stored stretch (``reduced.release``); the next stage."""
         run, p = self.run, self.p
-        l_i = self.tapes.positions_m[i]
+        l_i = self.tapes.positions_m[i] if l_held is None else l_held
         sep = y[K.XP] - y[K.XD]
         run.tapes[i]["t_break"] = t
         t_now = self.forces(self.mode(K.B, l_i, i), t, y)[K.F_TB] + offset
@@ -431,7 +489,7 @@ class _Deployment:
         e_tape = e_el * k_held * self.compliance[i]
         e_el -= e_tape
         self.tape_next = i + 1
-        stop = self.next_stop()
+        stop = self.next_stop() if slide_to is None else slide_to
         l_new = min(max(sep, l_i), stop)
         y = self.transfer(y, l_i, l_new, t)
         c_next = self.compliance[self.tape_next] if self.tape_next < self.tapes.count else 0.0
@@ -441,11 +499,26 @@ class _Deployment:
             y, e_keep = self.return_stretch(y, e_out, l_i, l_new)
             e_out -= e_keep
         run.releases.append((t, e_out + e_tape))
+        if slide_to is not None:  # sep < slide_to: the line slides through the tie, or it grips again
+            if y[K.VP] - y[K.VD] > 0:
+                return self.mode(K.A, l_new, tape=i, slip_N=self.tapes.break_strength_N[i]), y
+            return self.mode(K.B, l_new, tape=i), y
         if l_new >= stop:
             return self.enter_held(stop, t, y), y
         if y[K.VP] - y[K.VD] > 0:
             return self.mode(K.A, l_new), y
         return self.zero_vrel_mode(l_new, t, y, allow_slide=False), y
+
+    def release_tie(self, mode: Mode, t: float, y: np.ndarray) -> tuple[Mode, np.ndarray]:
+        """The line sliding through slip tie ``mode.tape`` reached its release point: the tie lets go."""
+        assert mode.tape is not None
+        at = self.release_at(mode.tape)
+        self.run.tapes[mode.tape]["t_release"] = t
+        y = y.copy()
+        y[K.XP] = y[K.XD] + at  # remove the root-finding residual
+        if at >= self.next_stop():  # the release point is the next tape's position
+            return self.settle(self.enter_held(self.next_stop(), t, y), t, y)
+        return self.mode(K.A, at), y
 
     def return_stretch(self, y: np.ndarray, e_out: float, l_i: float, l_new: float) -> tuple[np.ndarray, float]:
         """``reduced.release = 'elastic'``: the stored energy less the friction work of paying the
@@ -482,7 +555,7 @@ class _Deployment:
                 load = float(self.forces(m, t, y)[K.F_TB]) + extra
                 self.run.tapes[m.tape]["peak"] = max(self.run.tapes[m.tape]["peak"] or 0.0, load)
                 if tape_breaks(load, tapes.break_strength_N[m.tape]):
-                    m, y = self.after_break(m.tape, t, y)
+                    m, y = self.give_way(m.tape, m.l, t, y)
                     sliding = True
                     continue
                 if self.wave_contact:
@@ -498,13 +571,17 @@ class _Deployment:
         return getattr(self, handler)(mode, t, y)
 
     def _reach(self, mode: Mode, t: float, y: np.ndarray) -> tuple[Mode, np.ndarray]:
-        """A reached the next tape or the full length."""
+        """A reached the next tape or the full length (or the release point of the slip tie it slides through)."""
+        if mode.slides:
+            return self.release_tie(mode, t, y)
         y = y.copy()
         y[K.XP] = y[K.XD] + self.next_stop()  # remove the root-finding residual
         return self.settle(self.enter_held(self.next_stop(), t, y), t, y)
 
     def _halt(self, mode: Mode, t: float, y: np.ndarray) -> tuple[Mode, np.ndarray]:
-        """The payout stopped (v_rel = 0) between tapes."""
+        """The payout stopped (v_rel = 0) between tapes; through a slip tie: the tie grips again (B)."""
+        if mode.slides:
+            return self.mode(K.B, y[K.XP] - y[K.XD], tape=mode.tape), y
         return self.zero_vrel_mode(y[K.XP] - y[K.XD], t, y, allow_slide=False), y
 
     def _pay_out(self, mode: Mode, t: float, y: np.ndarray) -> tuple[Mode, np.ndarray]:
@@ -522,7 +599,7 @@ class _Deployment:
     def _break(self, mode: Mode, t: float, y: np.ndarray) -> tuple[Mode, np.ndarray]:
         """The holding tape reached its break strength."""
         assert mode.tape is not None
-        m2, y2 = self.after_break(mode.tape, t, y, mode.offset_N)
+        m2, y2 = self.give_way(mode.tape, mode.l, t, y, mode.offset_N)
         return self.settle(m2, t, y2)
 
     def _recontact(self, mode: Mode, t: float, y: np.ndarray) -> tuple[Mode, np.ndarray]:
@@ -602,7 +679,7 @@ class _Deployment:
                 break
             mode, y = self.check_pilot(mode, t, y)
             fb = self.tapes.break_strength_N[mode.tape] - mode.offset_N if mode.tape is not None else math.inf
-            stop = self.next_stop() if mode.stage == K.A else mode.l
+            stop = self.stop_of(mode)
             status, t1, y1, slot, hits, sampler = self.integ(mode, t, t_end, y, stop, fb)
             run.segments.append(Segment(mode, t, t1, sampler, getattr(self.integ, "rows", None)))
             self.record(mode, hits)
@@ -714,11 +791,29 @@ def _peak_inflation(run: Run) -> tuple[float, float]:
     return float(tt[i]), float(cand[i])
 
 
+def tie_work_J(run: Run, t: float) -> float:
+    """Work of the slip ties on the line sliding through them up to time t, J (>= 0).
+
+    While the line slides through slip tie k (substage A, :attr:`Mode.slides`) the tie resists
+    with its strength F_k, so each such stage dissipates F_k (l(t1) - l(t0)) with l = sep the
+    extracted length; summed over the stages that began before t, the last one up to t.
+    """
+    work = 0.0
+    for seg in run.segments:
+        if not seg.mode.slides or seg.t0 >= t:
+            continue
+        ys = seg.sampler(np.array([seg.t0, min(t, seg.t1)]))
+        sep = ys[:, K.XP] - ys[:, K.XD]
+        work += seg.mode.slip_N * float(sep[1] - sep[0])
+    return work
+
+
 def energy_budget(run: Run, t: float) -> dict[str, float]:
     """Energy (J) and momentum (kg m/s) terms at time t.
 
-    kinetic + elastic + friction + pickup + damping + release = initial kinetic + work of
-    gravity + work of drag (negative); momentum = initial momentum + external impulse.
+    kinetic + elastic + friction + pickup + damping + release + tie = initial kinetic + work of
+    gravity + work of drag (negative); momentum = initial momentum + external impulse. ``tie_J``
+    is the slip ties' dissipation (:func:`tie_work_J`; 0 without slip ties).
     """
     (y,), (j,) = run.sample(np.array([t]))
     mode = run.segments[j].mode
@@ -736,6 +831,7 @@ def energy_budget(run: Run, t: float) -> dict[str, float]:
         "pickup_J": float(y[K.DP]),
         "damping_J": float(y[K.DD]),
         "release_J": float(release),
+        "tie_J": tie_work_J(run, t),
         "work_gravity_J": float(y[K.WG]),
         "work_drag_J": float(y[K.WD]),
         "momentum_kg_m_s": float(mp * y[K.VP] + ml * y[K.VD] + mc * y[K.VC]),
@@ -762,21 +858,53 @@ def simulate_reduced(config: Config, *, record: bool = True) -> SimulationResult
     return result_from_run(integrate(config), record=record)
 
 
+def _tape_events(run: Run) -> tuple[TapeEvent, ...]:
+    """The tie records of a run: reach, give way (a break, or a slip tie's first slide), release, peak."""
+    items = run.config.tapes.items
+    return tuple(
+        TapeEvent(
+            position_m=item.position_m,
+            break_strength_N=item.strength_N,
+            t_reach_s=d["t_reach"],
+            t_break_s=d["t_break"],
+            peak_tension_N=None if d["peak"] is None else float(d["peak"]),
+            law=item.law,
+            t_release_s=d["t_release"],
+        )
+        for item, d in zip(items, run.tapes, strict=True)
+    )
+
+
+def _snatch(run: Run) -> tuple:
+    """(snatch load N, its time s, the closed form N, the paper's eq. 9 N, the pilot-chute end's N)."""
+    cfg, p = run.config, run.p
+    snatch_t, snatch = max(run.snatch_peaks, key=lambda q: q[1])
+    k_l, c_l = p[K.P_EA] / p[K.P_L], p[K.P_BA] / p[K.P_L]
+    m_eff, dv = run.m_eff_stretch or 0.0, run.dv_stretch or 0.0
+    closed = peak_total_force_N(dv, k_l, c_l, m_eff)
+    zeta = damping_ratio(k_l, c_l, m_eff)
+    eq9 = paper_eq9_snatch_N(dv, cfg.lines.n_lines, k_l / cfg.lines.n_lines, m_eff, zeta)
+    # the pilot-chute end feels the spring minus the force that accelerates the extracted line
+    # (sought over twice the rise time of the spring's peak, on 2001 points)
+    t_after = np.linspace(run.t_stretch, min(run.t_final, snatch_t + (snatch_t - run.t_stretch) + 1e-3), 2001)
+    snatch_pilot = float(np.max(sample_run(run, t_after)["tension_pilot_end_N"]))
+    return snatch, snatch_t, float(closed), eq9, snatch_pilot
+
+
+def _extra(run: Run) -> dict:
+    """The summary's model-specific values: the energy lost at jumps, the stage count, and with
+    slip ties the energy they dissipated (J)."""
+    extra = {"release_loss_J": run.release_loss_J, "stages": len(run.segments)}
+    if any(rec.law == "slip" for rec in run.config.tapes.items):
+        extra["tie_loss_J"] = tie_work_J(run, run.t_final)
+    return extra
+
+
 def result_from_run(run: Run, record: bool = True) -> SimulationResult:
     """Summary and time series of an integrated run."""
     cfg = run.config
     tapes = cfg.tapes
-    p = run.p
-    events = tuple(
-        TapeEvent(
-            position_m=tapes.positions_m[i],
-            break_strength_N=tapes.break_strength_N[i],
-            t_reach_s=d["t_reach"],
-            t_break_s=d["t_break"],
-            peak_tension_N=None if d["peak"] is None else float(d["peak"]),
-        )
-        for i, d in enumerate(run.tapes)
-    )
+    events = _tape_events(run)
     broken, held = _common.tape_outcome(events)
     stagnated = held is not None
     stag_time = None
@@ -785,16 +913,7 @@ def result_from_run(run: Run, record: bool = True) -> SimulationResult:
         stag_time = d["t_stop"] if d["t_stop"] is not None else d["t_reach"]
     snatch = snatch_t = closed = eq9 = snatch_pilot = None
     if run.t_stretch is not None and not stagnated:
-        snatch_t, snatch = max(run.snatch_peaks, key=lambda q: q[1])
-        k_l, c_l = p[K.P_EA] / p[K.P_L], p[K.P_BA] / p[K.P_L]
-        m_eff, dv = run.m_eff_stretch or 0.0, run.dv_stretch or 0.0
-        closed = peak_total_force_N(dv, k_l, c_l, m_eff)
-        zeta = damping_ratio(k_l, c_l, m_eff)
-        eq9 = paper_eq9_snatch_N(dv, cfg.lines.n_lines, k_l / cfg.lines.n_lines, m_eff, zeta)
-        # the pilot-chute end feels the spring minus the force that accelerates the extracted line
-        # (sought over twice the rise time of the spring's peak, on 2001 points)
-        t_after = np.linspace(run.t_stretch, min(run.t_final, snatch_t + (snatch_t - run.t_stretch) + 1e-3), 2001)
-        snatch_pilot = float(np.max(sample_run(run, t_after)["tension_pilot_end_N"]))
+        snatch, snatch_t, closed, eq9, snatch_pilot = _snatch(run)
     peak_inf, peak_inf_t = _peak_inflation(run)
     ts = _timeseries(run) if record else _empty_dataset()
     candidates = [peak_inf] + [e.peak_tension_N or 0.0 for e in events]
@@ -813,7 +932,7 @@ def result_from_run(run: Run, record: bool = True) -> SimulationResult:
         snatch_time_s=snatch_t,
         snatch_load_payload_end_N=snatch,
         snatch_load_pilot_end_N=snatch_pilot,
-        snatch_closed_form_N=None if closed is None else float(closed),
+        snatch_closed_form_N=closed,
         snatch_paper_eq9_N=eq9,
         peak_inflation_tension_N=peak_inf,
         peak_inflation_time_s=peak_inf_t,
@@ -827,7 +946,7 @@ def result_from_run(run: Run, record: bool = True) -> SimulationResult:
         max_line_strain=strain,
         line_strength_margin=margin,
         warnings=tuple(warns),
-        extra={"release_loss_J": run.release_loss_J, "stages": len(run.segments)},
+        extra=_extra(run),
     )
     adequacy = assess(cfg, summary)
     summary = replace(
@@ -864,7 +983,7 @@ class ReducedModel:
     """The reduced two-body model as a :class:`chuteline.models.Model` (registered as ``"reduced"``)."""
 
     name = "reduced"
-    capabilities = Capabilities(has_field=False, summary_only=True, dense_output=True)
+    capabilities = Capabilities(has_field=False, summary_only=True, dense_output=True, tape_laws=("break", "slip"))
 
     def simulate(self, config: Config, *, record: bool = True) -> SimulationResult:
         """:func:`simulate_reduced`."""

@@ -96,7 +96,7 @@ def step_and_rk2() -> None:
             t_end_s=steps * dt_default, BA_Ns=0.0, field_dt_s=1.0,
         )  # fmt: skip
         # the blow-up guard counts no initial elastic energy as supplied: switched off here
-        tq = dataclasses.replace(LM.with_changes(tq, BLOWUP=1e30), dt_s=dt_default, y0=tq.y0 * 1.01, vy0=vy0)
+        tq = dataclasses.replace(LM.with_changes(tq, blowup_factor=1e30), dt_s=dt_default, y0=tq.y0 * 1.01, vy0=vy0)
         ts = LM.timeseries_dataset(LM.run_problem(tq))
         e = (ts["kinetic_J"] + ts["elastic_J"]).values - ts["elastic_J"].values[0]
         print(f"  far end at rest, {steps} steps: energy / start in [{e.min() / e[0]:.3f}, {e.max() / e[0]:.3f}]")
@@ -127,7 +127,7 @@ def momentum_drift() -> float:
         "paper-tapes6",
         ["flight.g_m_s2=0", "pack.friction_N=20", "tapes.break_strength_N=80", "solver.t_end_s=1.5"],
     )
-    prob = LM.with_changes(LM.build_problem(cfg), RHO=0.0, FT=0.0, FN=0.0)
+    prob = LM.with_changes(LM.build_problem(cfg), rho_kg_m3=0.0, ft_kg_m2=0.0, fn_kg_m2=0.0)
     vy0 = prob.vy0.copy()
     vy0[-1] += 30.0
     res = LM.result_from_run(LM.run_problem(dataclasses.replace(prob, vy0=vy0)))

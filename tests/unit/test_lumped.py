@@ -16,7 +16,6 @@ from chuteline.continuous_line import snatch_characteristics
 from chuteline.errors import ConfigError, SimulationError
 from chuteline.line_bundle import axial_stiffness_N, mass_per_length_kg_m
 from chuteline.models import lumped as LM
-from chuteline.models._lumped_kernel import R_SNATCH
 from chuteline.models.lumped import (
     build_problem,
     effective_damping_Ns,
@@ -43,7 +42,7 @@ def peak_tension(n, m_end, dv, t_end, ba, onset, m_body=None):
         EA_N=EA, mu_kg_m=MU, length_m=L, n=n, m_end_kg=m_end, m_body_kg=m_body, dv_m_s=dv,
         t_end_s=t_end, BA_Ns=ba, onset_s=onset, field_dt_s=t_end,
     )  # fmt: skip
-    return run_problem(prob).res[R_SNATCH]
+    return run_problem(prob).res["snatch_N"]
 
 
 # ---------------------------------------------------------------- textbook checks
@@ -80,7 +79,7 @@ def test_momentum_conserved_through_releases_and_breaks():
         "paper-tapes6",
         ["flight.g_m_s2=0", "pack.friction_N=20", "tapes.break_strength_N=80", "solver.t_end_s=1.5"],
     )
-    prob = with_changes(build_problem(cfg), RHO=0.0, FT=0.0, FN=0.0)
+    prob = with_changes(build_problem(cfg), rho_kg_m3=0.0, ft_kg_m2=0.0, fn_kg_m2=0.0)
     vy0 = prob.vy0.copy()
     vy0[-1] += 30.0  # falling: +y is slower
     prob = dataclasses.replace(prob, vy0=vy0)
@@ -376,9 +375,9 @@ def test_default_damping_is_the_lines_own():
     assert Config().lumped.numerical_damping_ratio == 0.0
     from chuteline.line_bundle import internal_damping_Ns
 
-    assert build_problem(cfg).p[LM.K.P_BA] == internal_damping_Ns(cfg.lines)
+    assert build_problem(cfg).p["BA_Ns"] == internal_damping_Ns(cfg.lines)
     z = load_config("paper-tapes6", ["lumped.numerical_damping_ratio=0.1"])
-    added = build_problem(z).p[LM.K.P_BA] - internal_damping_Ns(cfg.lines)
+    added = build_problem(z).p["BA_Ns"] - internal_damping_Ns(cfg.lines)
     assert added == pytest.approx(0.1 * cfg.lines.length_m / 121 * math.sqrt(EA_T6 * MU_T6), rel=1e-12)
 
 

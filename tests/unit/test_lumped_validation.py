@@ -47,9 +47,10 @@ def lumped_traces(case: LineCase, t_end_s: float, out_dt_s: float, nodes: list[i
     # the line in the x-y plane as MoorDyn laid it in x-z (end A at the origin), pulled along -x
     prob = dataclasses.replace(prob, x0=np.asarray(x0, dtype=float), y0=np.asarray(y0, dtype=float))
     prob = LM.with_changes(
-        prob, DRIVE_DVX=-case.v_pull_m_s, DRIVE_DVY=0.0, GY=-case.g_m_s2, RHO=case.rho_kg_m3,
-        FT=0.5 * case.rho_kg_m3 * math.pi * case.cd_d_tangential_m, FN=0.5 * case.rho_kg_m3 * case.cd_d_normal_m,
-        CDS0=case.cds_end_m2, CDSPK=case.cds_end_m2, RAMP=1e-12,
+        prob, drive_dvx_m_s=-case.v_pull_m_s, drive_dvy_m_s=0.0, g_y_m_s2=-case.g_m_s2, rho_kg_m3=case.rho_kg_m3,
+        ft_kg_m2=0.5 * case.rho_kg_m3 * math.pi * case.cd_d_tangential_m,
+        fn_kg_m2=0.5 * case.rho_kg_m3 * case.cd_d_normal_m,
+        cds_steady_m2=case.cds_end_m2, cds_peak_m2=case.cds_end_m2, ramp_s=1e-12,
     )  # fmt: skip
     f = LM.fields_dataset(LM.run_problem(prob))
     return f["time"].values, f["tension_N"].values[:, nodes]
@@ -115,11 +116,12 @@ def payout_errors(u0: float = 40.0, n: int = 200) -> dict[str, float]:
          "solver.output_dt_s=1e-4", "lumped.output_dt_s=1e-5"],
     )  # fmt: skip
     mu = mass_per_length_kg_m(cfg.lines)
-    prob = LM.with_changes(LM.build_problem(cfg), RHO=0.0, FT=0.0, FN=0.0, MBODY=1e9)  # an inertial pack
+    # an inertial pack
+    prob = LM.with_changes(LM.build_problem(cfg), rho_kg_m3=0.0, ft_kg_m2=0.0, fn_kg_m2=0.0, m_body_kg=1e9)
     M = cfg.pilot_chute.mass_kg
     vx, vy = prob.vx0.copy(), prob.vy0.copy()
-    vx[-1] -= u0 * prob.p[LM.K.P_EX]  # the pilot chute leaves the mouth backwards at u0
-    vy[-1] -= u0 * prob.p[LM.K.P_EY]
+    vx[-1] -= u0 * prob.p["e_x"]  # the pilot chute leaves the mouth backwards at u0
+    vy[-1] -= u0 * prob.p["e_y"]
     res = LM.result_from_run(LM.run_problem(dataclasses.replace(prob, vx0=vx, vy0=vy)))
     ts, f = res.timeseries, res.fields
 
@@ -208,8 +210,8 @@ def spring_mass_peak(ratio: float = 1e-3, dv: float = 2.0, n: int = 41) -> tuple
     below = np.cumsum(prob.m_node[::-1])[::-1]  # mass at and below each node
     T_seg = G * below[1:]  # segment j carries nodes j+1 .. n-1
     y = -np.concatenate([[0.0], np.cumsum(prob.l0 * (1 + T_seg / EA))])
-    prob = LM.with_changes(dataclasses.replace(prob, y0=y), GY=-G, DRIVE_DVY=dv)  # up, away from M
-    peak = float(LM.run_problem(prob).res[LM.K.R_SNATCH])
+    prob = LM.with_changes(dataclasses.replace(prob, y0=y), g_y_m_s2=-G, drive_dvy_m_s=dv)  # up, away from M
+    peak = float(LM.run_problem(prob).res["snatch_N"])
     T0 = G * M
     return peak, T0 + dv * math.sqrt(k * M), T0
 

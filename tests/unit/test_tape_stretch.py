@@ -127,7 +127,7 @@ def _series_half_period_s(cfg, l_m: float) -> float:
 def _lumped_pulse_s(stretch_m: float) -> float:
     """The lumped model: the pilot chute 10 m/s slower pays the line out onto the tape; the
     held line pulls the bodies for half a period of the series spring, then goes slack."""
-    prob = LM.with_changes(LM.build_problem(_pulse_case(stretch_m)), FT=0.0, FN=0.0)
+    prob = LM.with_changes(LM.build_problem(_pulse_case(stretch_m)), ft_kg_m2=0.0, fn_kg_m2=0.0)
     vy0 = prob.vy0.copy()
     vy0[-1] += 10.0
     res = LM.result_from_run(LM.run_problem(dataclasses.replace(prob, vy0=vy0)))

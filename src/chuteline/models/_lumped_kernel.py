@@ -1,4 +1,4 @@
-"""Compiled time loop of the lumped-mass line model (MODEL.md section 5).
+"""Compiled time loop of the lumped-mass line model: record layouts, step functions, monitors (MODEL.md section 5).
 
 Everything here works on plain arrays and floats; :mod:`chuteline.models.lumped` builds them
 from a :class:`~chuteline.config.Config` and documents the physics. Notation (SI):
@@ -22,7 +22,7 @@ tape breaks. Node 0 never leaves: its junction turning elastic is line stretch. 
 (``hold_k`` = k_t > 0, N/m) is a massless spring in series with the junction segment: its
 stretch d follows k_t d = k_j (c - l0 - d) + c_j (dc/dt - dd/dt) by backward Euler, the
 junction's tension is k_t d, and at the break node mi-1 is released d from the mouth and
-0.5 k_t d^2 is booked as lost (``TS_DTAPE``).
+0.5 k_t d^2 is booked as lost (budget ``tape_break_J``).
 
 One step of symplectic (semi-implicit) Euler, kick then drift, dt fixed:
 
@@ -39,11 +39,18 @@ node mi conserving momentum, so momentum changes only by the external impulse, t
 The work of each force is accumulated with the step-mean velocity (v_{n-1/2} + v_{n+1/2}) / 2,
 for which sum(work) = change of kinetic energy exactly (except the accretion, whose loss is
 booked as it happens); the springs' work is compared with the elastic energy 0.5 k (l - l0)^2.
+
+Layouts: every record the kernel reads or writes is declared once below as a table of
+(name, dtype or unit, meaning) rows and turned into a numpy structured dtype (:data:`PAR_DTYPE`,
+:data:`NODE_DTYPE`, :data:`TS_DTYPE`, :data:`RES_DTYPE`, :data:`TAPE_DTYPE`); the kernel's
+own float vectors (the junction's state, the energy budgets, the field output's planes) are
+tuples of names turned into index maps (:func:`index_map`). Code indexes by name only.
 """
 
 from __future__ import annotations
 
 import math
+from collections import namedtuple
 
 import numpy as np
 from numba import njit
@@ -54,119 +61,192 @@ from chuteline.pilot_chute import drag_area_scalar_m2
 # fast-math flags that keep NaN and inf semantics (the NaN / blow-up checks rely on them)
 _FM = {"contract", "arcp", "reassoc", "nsz"}
 
-# parameter vector
-P_GX = 0  # gravity, m/s^2 (x, y)
-P_GY = 1
-P_RHO = 2  # air density, kg/m^3
-P_EA = 3  # bundle axial stiffness, N
-P_BA = 4  # bundle internal damping, N s
-P_FT = 5  # tangential drag factor 0.5 rho Cd_t pi N d, kg/m^2
-P_FN = 6  # cross-flow drag factor 0.5 rho Cd_n N d, kg/m^2
-P_MBODY = 7  # payload + pack mass, kg (without the stowed line)
-P_CDSPAY = 8  # payload drag area, m^2
-P_CDS0 = 9  # pilot chute: steady drag area, m^2
-P_CDSPK = 10  # peak drag area, m^2
-P_RAMP = 11  # linear rise time, s
-P_SIGMA = 12  # Gaussian width, s
-P_TF = 13  # inflation time, s
-P_FRIC = 14  # pack friction, N
-P_FRICLAW = 15  # 0 constant, 1 proportional to the stowed length
-P_L = 16  # line length, m
-P_EX = 17  # unit vector of the initial flight direction (x, y)
-P_EY = 18
-P_DRIVE = 19  # 1: the body's velocity is prescribed (verification), 0: free
-P_DRIVE_DVX = 20  # prescribed velocity change of the body, m/s
-P_DRIVE_DVY = 21
-P_DRIVE_T = 22  # its smoothstep ramp time, s (0: a step at t = 0)
-P_TWIN = 23  # end of the inflation window, s
-P_BLOWUP = 24  # energy blow-up factor
-P_SNWIN = 25  # window after stretch for the first snatch peak, s
-P_TAUT0 = 26  # 1: the whole line is out and elastic at t = 0 (verification runs)
-P_STOP_AFTER = 27  # stop rule: end the run this long after line stretch, s (0: run to the end)
-N_PAR = 28
 
-# time-series columns
-TS_T = 0
-TS_BX = 1  # body (node 0) position and velocity, m, m/s
-TS_BY = 2
-TS_BVX = 3
-TS_BVY = 4
-TS_PX = 5  # pilot chute position and velocity
-TS_PY = 6
-TS_PVX = 7
-TS_PVY = 8
-TS_EXTR = 9  # extracted length, m
-TS_TTOP = 10  # tension at the pilot-chute end, N
-TS_TMOUTH = 11  # tension at the pack mouth, N
-TS_CDS = 12  # pilot-chute drag area, m^2
-TS_KE = 13  # kinetic energy, J
-TS_EEL = 14  # elastic energy, J
-TS_WG = 15  # work of gravity, J
-TS_DDAMP = 16  # dissipated by the dampers (and the tension-only clip), J
-TS_DDRAG = 17  # dissipated by drag (line, pilot chute, payload), J
-TS_DFRIC = 18  # dissipated by pack friction, J
-TS_WDRIVE = 19  # work of the prescribed motion, J
-TS_PMX = 20  # momentum, kg m/s
-TS_PMY = 21
-TS_IMPX = 22  # external impulse (gravity, drag, drive), N s
-TS_IMPY = 23
-TS_WSPR = 24  # work of the springs on the nodes (for the integrator's energy error), J
-TS_MI = 25  # index of the node in the mouth
-TS_DPICK = 26  # dissipated by the pickup of line at the mouth (inelastic accretion), J
-TS_DTAPE = 27  # lost at tape breaks: the elastic tapes' stored energy 0.5 k_t delta^2, J
-N_TS = 28
+def record_dtype(table: tuple[tuple[str, str, str], ...]) -> np.dtype:
+    """The numpy structured dtype of a layout table of (name, dtype, meaning) rows."""
+    return np.dtype([(name, kind) for name, kind, _ in table])
 
-# scalar results
-R_STATUS = 0  # 0 ok, 1 NaN, 2 energy blow-up
-R_TFAIL = 1
-R_TSTRETCH = 2  # line stretch time, s (nan if none)
-R_DV = 3  # payload minus pilot-chute speed along the line at stretch, m/s
-R_SNATCH = 4  # largest tension after stretch, N
-R_SNATCH_T = 5
-R_SNATCH_J = 6  # its segment
-R_SNATCH_PAY = 7  # largest tension of segment 0 after stretch
-R_SNATCH_TOP = 8  # largest tension of segment n-2 after stretch
-R_TMAX = 9  # largest tension anywhere, any time
-R_TMAX_T = 10
-R_TMAX_J = 11
-R_PINF = 12  # largest pilot-end tension in the inflation window before the first tape is reached
-R_PINF_T = 13
-R_NSTEPS = 14
-R_MI_END = 15
-R_SNATCH1 = 16  # largest tension within P_SNWIN after stretch, N
-R_SNATCH1_T = 17
-N_RES = 18
 
-# per-tape records
-TP_REACH = 0
-TP_BREAK = 1
-TP_PEAK = 2  # the tape's largest load, N (at most its F_break)
-TP_STOP = 3  # first time after reach that v_rel <= 0 while held
-N_TP = 4
+def index_map(name: str, names: tuple[str, ...]):
+    """A named tuple mapping each name to its index (compile-time constants in the kernel)."""
+    return namedtuple(name, names)(*range(len(names)))
+
+
+#: The physics of one run (what :func:`chuteline.models.lumped.with_changes` may change).
+PHYSICS = (
+    ("g_x_m_s2", "f8", "gravity, x"),
+    ("g_y_m_s2", "f8", "gravity, y (up)"),
+    ("rho_kg_m3", "f8", "air density"),
+    ("EA_N", "f8", "bundle axial stiffness"),
+    ("BA_Ns", "f8", "bundle internal damping"),
+    ("ft_kg_m2", "f8", "tangential drag factor 0.5 rho Cd_t pi N d"),
+    ("fn_kg_m2", "f8", "cross-flow drag factor 0.5 rho Cd_n N d"),
+    ("m_body_kg", "f8", "payload + pack mass, without the stowed line"),
+    ("cds_payload_m2", "f8", "payload drag area"),
+    ("cds_steady_m2", "f8", "pilot chute: steady drag area"),
+    ("cds_peak_m2", "f8", "pilot chute: peak drag area"),
+    ("ramp_s", "f8", "pilot chute: linear rise time"),
+    ("sigma_s", "f8", "pilot chute: Gaussian width"),
+    ("inflation_s", "f8", "pilot chute: inflation time"),
+    ("friction_N", "f8", "pack friction"),
+    ("friction_law", "f8", "pack friction law code (chuteline.pack.friction_law_code)"),
+    ("length_m", "f8", "line length"),
+    ("e_x", "f8", "unit vector of the initial flight direction, x"),
+    ("e_y", "f8", "unit vector of the initial flight direction, y"),
+    ("drive", "f8", "1: the body's velocity is prescribed (verification), 0: free"),
+    ("drive_dvx_m_s", "f8", "prescribed velocity change of the body, x"),
+    ("drive_dvy_m_s", "f8", "prescribed velocity change of the body, y"),
+    ("drive_ramp_s", "f8", "its smoothstep ramp time (0: a step at t = 0)"),
+    ("inflation_window_s", "f8", "end of the inflation window"),
+    ("blowup_factor", "f8", "energy blow-up factor"),
+    ("snatch_window_s", "f8", "window after stretch for the first snatch peak"),
+    ("taut_at_start", "f8", "1: the whole line is out and elastic at t = 0 (verification runs)"),
+    ("stop_after_s", "f8", "stop rule: end the run this long after line stretch (0: run to the end)"),
+)
+#: Run control, from the problem's step and initial state.
+RUN_CONTROL = (
+    ("dt_s", "f8", "time step"),
+    ("n_steps", "i8", "steps to run"),
+    ("ts_every", "i8", "steps between time-series samples"),
+    ("fd_every", "i8", "steps between field samples"),
+    ("mi0", "i8", "lowest free node at t = 0"),
+    ("body_vx0_m_s", "f8", "initial body velocity, x"),
+    ("body_vy0_m_s", "f8", "initial body velocity, y"),
+    ("alpha_ramp_s", "f8", "ramp of the output's deployment factor after a node's release"),
+)
+#: Parameters and run control of one run: one record of :data:`PAR_DTYPE`.
+PARAMS = PHYSICS + RUN_CONTROL
+PAR_DTYPE = record_dtype(PARAMS)
+
+#: Per node i (``l0_m``: segment i from node i to i + 1; unused at the last node).
+NODE = (
+    ("m_kg", "f8", "node mass (node 0's and the stowed ones belong to the body until drawn out)"),
+    ("l0_m", "f8", "rest length of segment i"),
+    ("hold_N", "f8", "F_break of a tape holding the node (0: plain line)"),
+    ("hold_k_N_m", "f8", "stiffness k_t of that tape (0: rigid tape)"),
+    ("tape", "i8", "index of the tape at the node, -1 if none"),
+)
+NODE_DTYPE = record_dtype(NODE)
+
+#: Time-series sample: (name in the output dataset, unit, meaning); one float64 record per sample.
+TIMESERIES = (
+    ("time_s", "s", "time"),
+    ("extracted_length_m", "m", "extracted (paid-out, unstretched) line length"),
+    ("tension_pilot_end_N", "N", "bundle tension at the pilot-chute end (last segment)"),
+    ("tension_pack_mouth_N", "N", "bundle tension just outside the pack mouth (payload end after stretch)"),
+    ("cds_m2", "m^2", "pilot-chute drag area"),
+    ("payload_x_m", "m", "payload (node 0) x, horizontal"),
+    ("payload_y_m", "m", "payload (node 0) y, up"),
+    ("payload_v_x_m_s", "m/s", "payload velocity, x"),
+    ("payload_v_y_m_s", "m/s", "payload velocity, y"),
+    ("pilot_chute_x_m", "m", "pilot-chute x, horizontal"),
+    ("pilot_chute_y_m", "m", "pilot-chute y, up"),
+    ("pilot_chute_v_x_m_s", "m/s", "pilot-chute velocity, x"),
+    ("pilot_chute_v_y_m_s", "m/s", "pilot-chute velocity, y"),
+    ("kinetic_J", "J", "kinetic energy of all masses"),
+    ("elastic_J", "J", "elastic energy of the segments"),
+    ("work_gravity_J", "J", "work of gravity since t = 0"),
+    ("damping_J", "J", "dissipated by the line's internal damping"),
+    ("drag_J", "J", "dissipated by drag (line, pilot chute, payload)"),
+    ("friction_J", "J", "dissipated by pack friction"),
+    ("work_drive_J", "J", "work of a prescribed payload motion (verification runs)"),
+    ("momentum_x_kg_m_s", "kg m/s", "total momentum, x"),
+    ("momentum_y_kg_m_s", "kg m/s", "total momentum, y"),
+    ("external_impulse_x_N_s", "N s", "impulse of the external forces since t = 0, x"),
+    ("external_impulse_y_N_s", "N s", "impulse of the external forces since t = 0, y"),
+    ("work_springs_J", "J", "work of the springs on the nodes since t = 0"),
+    ("pickup_J", "J", "dissipated by the pickup of line at the mouth (inelastic accretion)"),
+    ("tape_break_J", "J", "lost at tape breaks: the elastic tapes' stored energy"),
+    ("mouth_node", "1", "index of the lowest free node (the node in the mouth)"),
+)
+TS_DTYPE = np.dtype([(name, "f8") for name, _, _ in TIMESERIES])
+
+#: Scalar results of a run (one record).
+RESULTS = (
+    ("status", "i8", "0 ok, 1 NaN, 2 energy blow-up"),
+    ("t_fail_s", "f8", "time of the failure"),
+    ("t_stretch_s", "f8", "line stretch time (nan if none)"),
+    ("dv_stretch_m_s", "f8", "payload minus pilot-chute speed along the line at stretch"),
+    ("snatch_N", "f8", "largest tension after stretch"),
+    ("snatch_time_s", "f8", "its time"),
+    ("snatch_segment", "i8", "its segment"),
+    ("snatch_payload_end_N", "f8", "largest tension of segment 0 after stretch"),
+    ("snatch_pilot_end_N", "f8", "largest tension of segment n-2 after stretch"),
+    ("max_tension_N", "f8", "largest tension anywhere, any time"),
+    ("max_tension_time_s", "f8", "its time"),
+    ("max_tension_segment", "i8", "its segment"),
+    ("inflation_peak_N", "f8", "largest pilot-end tension in the inflation window before the first tape is reached"),
+    ("inflation_peak_time_s", "f8", "its time"),
+    ("steps_done", "i8", "the last step done"),
+    ("mouth_node_end", "i8", "the node in the mouth at the end"),
+    ("first_snatch_N", "f8", "largest tension within snatch_window_s after stretch"),
+    ("first_snatch_time_s", "f8", "its time"),
+)
+RES_DTYPE = record_dtype(RESULTS)
+
+#: Per-tape record.
+TAPE = (
+    ("reach_s", "f8", "time the line's pay-out reaches the tape"),
+    ("break_s", "f8", "time it breaks"),
+    ("peak_N", "f8", "its largest load (at most its F_break)"),
+    ("stop_s", "f8", "first time after reach that v_rel <= 0 while held"),
+)
+TAPE_DTYPE = record_dtype(TAPE)
+
+#: Planes of the field output (each n_fd x n; the segment planes use the first n - 1 columns).
+FIELD = index_map("Field", ("x", "y", "vx", "vy", "T", "Tmean", "alpha", "Tseg", "elastic"))
+#: The kernel's planes of per-node work (state, forces, step-mean velocities), each 1 x n.
+NODE_WORK = index_map("NodeWork", ("x", "y", "vx", "vy", "m", "inv_m", "fx", "fy", "dx", "dy", "vxm", "vym"))
+WN = NODE_WORK
+#: Per-segment planes (n - 1): tension (the friction on the junction being drawn), unit vector,
+#: stretch l - l0, elastic (1) or not, tension summed since the last field sample; constants.
+SEGMENT = index_map("Segment", ("tension", "ux", "uy", "stretch", "elastic", "tension_sum", "l0", "k", "inv_l0"))
+SG = SEGMENT
+#: Per-node constants: mass, rest length of line above the node, a tape's F_break and k_t.
+NODE_CONST = index_map("NodeConst", ("m", "arc_above", "hold", "hold_k"))
+NC = NODE_CONST
+#: The junction's state (a float vector in the kernel).
+JUNCTION = index_map(
+    "Junction",
+    (
+        "held",  # 1: the junction is elastic (a tape holds it, or the line is stretched)
+        "stretched",  # 1: line stretch has happened
+        "reached_any",  # 1: a tape has been reached (the inflation peak is sought before that)
+        "cmax",  # longest chord drawn of the junction so far, m
+        "c_prev",  # the chord at the last step, m
+        "d_tape",  # stretch of the holding elastic tape, m
+        "d_rate",  # its rate over the last step, m/s
+        "t_junc",  # the held junction's tension with an elastic tape, N
+        "k_tape",  # stiffness of the holding tape, N/m (0: rigid, or none holding)
+        "f_applied",  # friction force applied at the last step, N
+    ),
+)
+#: Energy and impulse budgets since t = 0 (a float vector in the kernel), J and N s.
+BUDGET = index_map("Budget", ("wg", "ddamp", "ddrag", "dfric", "dpick", "dtape", "wdrive", "wspr", "impx", "impy"))
 
 
 @njit(cache=True)
-def cds_pc(t: float, p: np.ndarray) -> float:
+def cds_pc(t: float, p) -> float:
     """Pilot-chute drag area CdS(t), m^2 (paper eq. 6, :func:`chuteline.pilot_chute.drag_area_scalar_m2`)."""
-    return drag_area_scalar_m2(p[P_CDS0], p[P_CDSPK], p[P_RAMP], p[P_SIGMA], p[P_TF], t)
+    return drag_area_scalar_m2(p.cds_steady_m2, p.cds_peak_m2, p.ramp_s, p.sigma_s, p.inflation_s, t)
 
 
 @njit(cache=True)
-def friction_N(extracted_m: float, p: np.ndarray) -> float:
+def friction_N(extracted_m: float, p) -> float:
     """Pack friction, N (:func:`chuteline.pack.friction_scalar_N`)."""
-    return friction_scalar_N(p[P_FRIC], p[P_FRICLAW], extracted_m, p[P_L])
+    return friction_scalar_N(p.friction_N, p.friction_law, extracted_m, p.length_m)
 
 
 @njit(cache=True)
-def drive_velocity(t: float, p: np.ndarray, v0x: float, v0y: float) -> tuple[float, float]:
+def drive_velocity(t: float, p) -> tuple[float, float]:
     """Prescribed body velocity: v0 + dv * smoothstep(t / t_ramp) (3 r^2 - 2 r^3), m/s."""
-    if p[P_DRIVE_T] <= 0.0:
+    if p.drive_ramp_s <= 0.0:
         r = 1.0 if t >= 0.0 else 0.0
     else:
-        q = t / p[P_DRIVE_T]
+        q = t / p.drive_ramp_s
         q = 0.0 if q < 0.0 else (1.0 if q > 1.0 else q)
         r = q * q * (3.0 - 2.0 * q)
-    return v0x + p[P_DRIVE_DVX] * r, v0y + p[P_DRIVE_DVY] * r
+    return p.body_vx0_m_s + p.drive_dvx_m_s * r, p.body_vy0_m_s + p.drive_dvy_m_s * r
 
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath=_FM)
@@ -193,630 +273,789 @@ def _tension(dx, dy, dvx, dvy, rest, ea, ba, inv_l0):
     return t, ux, uy, ln, stretch
 
 
+# ---------------------------------------------------------------- set-up
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FM)
+def _line_constants(p, nodes):
+    """The per-segment planes (:data:`SEGMENT`) and per-node constants (:data:`NODE_CONST`)."""
+    n = nodes.shape[0]
+    nseg = n - 1
+    S = np.zeros((len(SEGMENT), nseg))
+    C = np.zeros((len(NODE_CONST), n))
+    for j in range(nseg):
+        S[SG.l0, j] = nodes[j].l0_m
+        S[SG.k, j] = p.EA_N / nodes[j].l0_m
+        S[SG.inv_l0, j] = 1.0 / nodes[j].l0_m
+    for i in range(n):
+        C[NC.m, i] = nodes[i].m_kg
+        C[NC.hold, i] = nodes[i].hold_N
+        C[NC.hold_k, i] = nodes[i].hold_k_N_m
+    for j in range(nseg - 1, -1, -1):  # rest length of line above node j
+        C[NC.arc_above, j] = C[NC.arc_above, j + 1] + S[SG.l0, j]
+    return S, C, nodes.tape.copy()
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FM)
+def _initial_state(p, state, W, C, t_release, jn, res):
+    """Stow nodes 0..mi0-1 at the mouth; the body's mass and the initial kinetic energy."""
+    n = W.shape[1]
+    for q in range(4):
+        for i in range(n):
+            W[q, i] = state[q, i]
+    mi = p.mi0
+    bx = W[WN.x, 0]
+    by = W[WN.y, 0]
+    bvx = p.body_vx0_m_s
+    bvy = p.body_vy0_m_s
+    m_body = p.m_body_kg
+    for i in range(mi):
+        m_body += C[NC.m, i]
+        W[WN.x, i] = bx
+        W[WN.y, i] = by
+        W[WN.vx, i] = bvx
+        W[WN.vy, i] = bvy
+    for i in range(n):
+        t_release[i] = math.nan if i < mi else -1.0
+        W[WN.m, i] = C[NC.m, i]  # current node masses (node mi carries the line it has drawn)
+        W[WN.inv_m, i] = 1.0 / W[WN.m, i]
+    ke0 = 0.5 * m_body * (bvx * bvx + bvy * bvy)
+    for i in range(mi, n):
+        ke0 += 0.5 * W[WN.m, i] * (W[WN.vx, i] * W[WN.vx, i] + W[WN.vy, i] * W[WN.vy, i])
+    res.status = 0
+    res.t_fail_s = math.nan
+    res.t_stretch_s = math.nan
+    res.dv_stretch_m_s = math.nan
+    res.snatch_time_s = math.nan
+    res.first_snatch_time_s = math.nan
+    if p.taut_at_start != 0.0:
+        jn[JUNCTION.held] = 1.0
+        jn[JUNCTION.stretched] = 1.0
+        res.t_stretch_s = 0.0
+        t_release[0] = 0.0
+    return mi, bx, by, bvx, bvy, m_body, ke0
+
+
+# ---------------------------------------------------------------- the junction
+
+
 @njit(cache=True, inline="always", error_model="numpy", fastmath=_FM)
-def _spawn(j, xj, yj, t, bx, by, bvx, bvy, X, Y, VX, VY, M, IM, m_node, t_release):
+def _spawn(j, xj, yj, t, bx, by, bvx, bvy, W, C, t_release):
     """Release node j (= mi - 1) at (xj, yj) with node mi's velocity and the mass it accreted.
 
     Node mi gives back what it drew above its own mass; the next stowed node j - 1 sits at the
     mouth with the body. Momentum, position and tension stay continuous. Returns the new mi (j).
     """
     mi = j + 1
-    X[j] = xj
-    Y[j] = yj
-    VX[j] = VX[mi]
-    VY[j] = VY[mi]
-    M[j] = M[mi] - m_node[mi]
-    M[mi] = m_node[mi]
-    IM[j] = 1.0 / M[j]
-    IM[mi] = 1.0 / M[mi]
+    W[WN.x, j] = xj
+    W[WN.y, j] = yj
+    W[WN.vx, j] = W[WN.vx, mi]
+    W[WN.vy, j] = W[WN.vy, mi]
+    W[WN.m, j] = W[WN.m, mi] - C[NC.m, mi]
+    W[WN.m, mi] = C[NC.m, mi]
+    W[WN.inv_m, j] = 1.0 / W[WN.m, j]
+    W[WN.inv_m, mi] = 1.0 / W[WN.m, mi]
     t_release[j] = t
-    X[j - 1] = bx
-    Y[j - 1] = by
-    VX[j - 1] = bvx
-    VY[j - 1] = bvy
+    W[WN.x, j - 1] = bx
+    W[WN.y, j - 1] = by
+    W[WN.vx, j - 1] = bvx
+    W[WN.vy, j - 1] = bvy
     return j
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FM)
-def integrate(
-    p,
-    m_node,
-    l0,
-    hold,
-    hold_k,
-    tape_of_node,
-    X,
-    Y,
-    VX,
-    VY,
-    mi0,
-    bvx0,
-    bvy0,
-    dt,
-    n_steps,
-    ts_every,
-    fd_every,
-    ts_out,
-    f_x,
-    f_y,
-    f_vx,
-    f_vy,
-    f_T,
-    f_Tmean,
-    f_Tseg,
-    f_el,
-    f_alpha,
-    t_release,
-    alpha_ramp_s,
-    tape_rec,
-    res,
-):
-    """Run the lumped model for ``n_steps`` steps of ``dt``; write the outputs in place.
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_FM)
+def _arrive(t, dt, mi, c, dxj, dyj, c_hold, body, W, S, C, tape_of_node, t_release, tape_rec, jn, res):
+    """The drawn segment turns elastic at c_hold: spawn the next node, or a tape / stretch holds.
 
-    With ``p[P_STOP_AFTER]`` > 0 the run ends earlier, at the first time-series sample at or
-    after both t_stretch + P_STOP_AFTER and the end of the inflation window P_TWIN (a line
-    that does not stretch runs all ``n_steps``); ``res[R_NSTEPS]`` is the last step done.
-
-    ``m_node``: node masses, kg (node 0's and the stowed ones belong to the body until drawn
-    out; they are written at the mouth, where they act); ``hold``: > 0 where a tape holds the
-    node (its F_break, N); ``hold_k``: the stiffness k_t of that tape, N/m (0: a rigid tape,
-    the junction is the line segment alone); X, Y, VX, VY: initial states of the free nodes (overwritten with
-    the final ones). ``t_release`` gets each node's spawn time
-    (nan while stowed, -1 if free at t = 0; node 0: line stretch). ``res[R_STATUS]`` is 0 on
-    success, 1 on NaN, 2 on energy blow-up.
+    Returns (mi, c, dxj, dyj) after the event.
     """
-    n = X.shape[0]
-    nseg = n - 1
-    TS = np.zeros(nseg)  # segment tension, N (the junction: the friction force applied)
-    UX = np.zeros(nseg)
-    UY = np.zeros(nseg)
-    STR = np.zeros(nseg)  # stretch l - l0, m (elastic segments)
-    EL = np.zeros(nseg, dtype=np.bool_)  # elastic this step
-    SACC = np.zeros(nseg)  # sum of segment tension since the last field sample
-    FX = np.zeros(n)  # gravity + tension on free nodes
-    FY = np.zeros(n)
-    DX = np.zeros(n)  # drag on free nodes
-    DY = np.zeros(n)
-    VXM = np.zeros(n)  # step-mean velocities
-    VYM = np.zeros(n)
-    M = m_node.copy()  # current node masses (node mi carries the line it has drawn)
-    IM = 1.0 / M
-    kk = p[P_EA] / l0
-    inv_l0 = 1.0 / l0
-    arc_above = np.zeros(n)  # rest length of line above node i
-    for j in range(nseg - 1, -1, -1):
-        arc_above[j] = arc_above[j + 1] + l0[j]
-    ea = p[P_EA]
-    ba = p[P_BA]
-    gx = p[P_GX]
-    gy = p[P_GY]
-    ex = p[P_EX]
-    ey = p[P_EY]
-    ft = p[P_FT]
-    fn = p[P_FN]
-    rho = p[P_RHO]
-    drive = p[P_DRIVE] != 0.0
-    twin = p[P_TWIN]
-    snwin = p[P_SNWIN]
-    stop_after = p[P_STOP_AFTER]
-    stop_rule = stop_after > 0.0 and p[P_TAUT0] == 0.0
+    bx, by, bvx, bvy = body
+    j = mi - 1
+    tp = tape_of_node[j]
+    n = W.shape[1]
+    if j > 0 and tp < 0:
+        # spawn node j on the junction, its segment to node mi at c_hold
+        q = (c - c_hold) / c
+        mi = _spawn(j, bx + q * dxj, by + q * dyj, t, bx, by, bvx, bvy, W, C, t_release)
+        jn[JUNCTION.cmax] = 0.0
+        dxj = W[WN.x, mi] - bx
+        dyj = W[WN.y, mi] - by
+        c = math.sqrt(dxj * dxj + dyj * dyj)
+    else:
+        # a tape holds node j, or j = 0 (line stretch): the junction turns elastic at exactly
+        # c_hold. Node mi overshot it within the step by c - c_hold <= v_rel dt; it is set back
+        # onto the junction at c_hold (an arrival delayed by < dt, velocity kept), so the
+        # segment starts at tension F with its true rest length l0
+        q = c_hold / c
+        W[WN.x, mi] = bx + q * dxj
+        W[WN.y, mi] = by + q * dyj
+        dxj = W[WN.x, mi] - bx
+        dyj = W[WN.y, mi] - by
+    if j == 0:
+        jn[JUNCTION.stretched] = 1.0
+        jn[JUNCTION.held] = 1.0
+        frac = 1.0
+        c_prev = jn[JUNCTION.c_prev]
+        if c > c_prev and c_prev < c_hold:
+            frac = (c_hold - c_prev) / (c - c_prev)
+        t_stretch = t - dt + frac * dt
+        dxl = W[WN.x, 0] - W[WN.x, n - 1]
+        dyl = W[WN.y, 0] - W[WN.y, n - 1]
+        dl = math.sqrt(dxl * dxl + dyl * dyl)
+        res.t_stretch_s = t_stretch
+        res.dv_stretch_m_s = ((W[WN.vx, 0] - W[WN.vx, n - 1]) * dxl + (W[WN.vy, 0] - W[WN.vy, n - 1]) * dyl) / dl
+        t_release[0] = t_stretch
+    elif tp >= 0:
+        jn[JUNCTION.held] = 1.0
+        jn[JUNCTION.reached_any] = 1.0
+        tape_rec[tp].reach_s = t
+        jn[JUNCTION.k_tape] = C[NC.hold_k, j]
+        jn[JUNCTION.d_tape] = 0.0
+        jn[JUNCTION.d_rate] = 0.0
+    return mi, c, dxj, dyj
 
-    mi = mi0
-    bx = X[0]
-    by = Y[0]
-    bvx = bvx0
-    bvy = bvy0
-    m_body = p[P_MBODY]
-    for i in range(mi):
-        m_body += m_node[i]
-        X[i] = bx
-        Y[i] = by
-        VX[i] = bvx
-        VY[i] = bvy
-    for i in range(n):
-        t_release[i] = math.nan if i < mi else -1.0
-    ke0 = 0.5 * m_body * (bvx * bvx + bvy * bvy)
-    eel0 = 0.0
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_FM)
+def _held_tension(dt, mi, dxj, dyj, bvx, bvy, W, S, C, p, jn):
+    """Tension of the junction held by a tape, N (elastic tape: the series spring's, stepped)."""
+    j = mi - 1
+    k_tape = jn[JUNCTION.k_tape]
+    if k_tape > 0.0:
+        # the line segment (Kelvin-Voigt) in series with the massless tape spring:
+        # k_t d = k_j (c - l0 - d) + c_j (dc/dt - dd/dt), d stepped backward Euler
+        # (tension-only: d >= 0; the chord is taken after a set-back onto c_hold)
+        d_tape = jn[JUNCTION.d_tape]
+        cj = p.BA_Ns * S[SG.inv_l0, j]
+        cn = math.sqrt(dxj * dxj + dyj * dyj)
+        e_j = cn - S[SG.l0, j]
+        d_new = 0.0
+        if e_j > 0.0:
+            cdot = ((W[WN.vx, mi] - bvx) * dxj + (W[WN.vy, mi] - bvy) * dyj) / cn
+            d_new = (S[SG.k, j] * e_j + cj * cdot + cj * d_tape / dt) / (k_tape + S[SG.k, j] + cj / dt)
+            if d_new < 0.0:
+                d_new = 0.0
+        jn[JUNCTION.d_rate] = (d_new - d_tape) / dt
+        jn[JUNCTION.d_tape] = d_new
+        tj = k_tape * d_new
+        jn[JUNCTION.t_junc] = tj
+        return tj
+    tj, _, _, _, _ = _tension(
+        dxj, dyj, W[WN.vx, mi] - bvx, W[WN.vy, mi] - bvy, S[SG.l0, j], p.EA_N, p.BA_Ns, S[SG.inv_l0, j]
+    )
+    return tj
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_FM)
+def _held(t, dt, mi, c, dxj, dyj, body, W, S, C, tape_of_node, p, t_release, tape_rec, jn, bud):
+    """The junction held by a tape: its load, the break at F_break, the stop record.
+
+    From the step of contact on (a tape weaker than the contact load breaks on contact).
+    Returns (mi, c) after a break.
+    """
+    bx, by, bvx, bvy = body
+    j = mi - 1
+    tp = tape_of_node[j]
+    n = W.shape[1]
+    tj = _held_tension(dt, mi, dxj, dyj, bvx, bvy, W, S, C, p, jn)
+    # the tape's load: the junction's tension, up to F_break (there it breaks; the step-level
+    # excess belongs to the line, which the tape no longer holds)
+    rec = tape_rec[tp]
+    tl = tj if tj < C[NC.hold, j] else C[NC.hold, j]
+    if tl > rec.peak_N:
+        rec.peak_N = tl
+    if tj >= C[NC.hold, j]:
+        rec.break_s = t
+        k_tape = jn[JUNCTION.k_tape]
+        if k_tape > 0.0:
+            # the line's point where the tape held it is d from the mouth: node j is released
+            # there (the line segment keeps its stretch and tension); the tape's stored energy
+            # is lost with it
+            d_tape = jn[JUNCTION.d_tape]
+            bud[BUDGET.dtape] += 0.5 * k_tape * d_tape * d_tape
+            q = d_tape / math.sqrt(dxj * dxj + dyj * dyj)
+            mi = _spawn(j, bx + q * dxj, by + q * dyj, t, bx, by, bvx, bvy, W, C, t_release)
+            jn[JUNCTION.k_tape] = 0.0
+            jn[JUNCTION.d_tape] = 0.0
+            jn[JUNCTION.d_rate] = 0.0
+        else:
+            mi = _spawn(j, bx, by, t, bx, by, bvx, bvy, W, C, t_release)
+        jn[JUNCTION.cmax] = 0.0
+        jn[JUNCTION.held] = 0.0
+        c = 0.0
+    elif math.isnan(rec.stop_s):
+        if (bvx - W[WN.vx, n - 1]) * p.e_x + (bvy - W[WN.vy, n - 1]) * p.e_y <= 0.0:
+            rec.stop_s = t
+    return mi, c
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_FM)
+def _junction(t, dt, mi, body, W, S, C, tape_of_node, p, t_release, tape_rec, jn, bud, res):
+    """Step 1: the junction's spawn / tape / stretch decision (at most one event per step).
+
+    Returns (mi, c, dxj, dyj): the node in the mouth and the junction's chord, m.
+    """
+    bx, by, bvx, bvy = body
+    j = mi - 1
+    W[WN.x, j] = bx
+    W[WN.y, j] = by
+    W[WN.vx, j] = bvx
+    W[WN.vy, j] = bvy
+    dxj = W[WN.x, mi] - bx
+    dyj = W[WN.y, mi] - by
+    c = math.sqrt(dxj * dxj + dyj * dyj)
+    if jn[JUNCTION.stretched] == 0.0:
+        fr = friction_N(C[NC.arc_above, mi] + (c if c < S[SG.l0, j] else S[SG.l0, j]), p)
+        tp = tape_of_node[j]
+        if jn[JUNCTION.held] == 0.0:
+            c_hold = S[SG.l0, j] + fr / S[SG.k, j]
+            if c >= c_hold:
+                # the drawn segment turns elastic at tension F: half the friction work over
+                # its last F / k was elastic storage, not dissipation
+                bud[BUDGET.dfric] -= 0.5 * fr * fr / S[SG.k, j]
+                mi, c, dxj, dyj = _arrive(
+                    t, dt, mi, c, dxj, dyj, c_hold, body, W, S, C, tape_of_node, t_release, tape_rec, jn, res
+                )
+        if jn[JUNCTION.held] != 0.0 and tp >= 0:
+            mi, c = _held(t, dt, mi, c, dxj, dyj, body, W, S, C, tape_of_node, p, t_release, tape_rec, jn, bud)
+    jn[JUNCTION.c_prev] = c
+    return mi, c, dxj, dyj
+
+
+# ---------------------------------------------------------------- forces
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_FM)
+def _segment_drag(j, ln, ux, uy, W, ft, fn):
+    """Drag of deployed segment j, half to each end node: (hx, hy), N."""
+    vx = 0.5 * (W[WN.vx, j] + W[WN.vx, j + 1])
+    vy = 0.5 * (W[WN.vy, j] + W[WN.vy, j + 1])
+    vt = vx * ux + vy * uy
+    vnx = vx - vt * ux
+    vny = vy - vt * uy
+    vn = math.sqrt(vnx * vnx + vny * vny)
+    at = 0.5 * ln * ft * abs(vt) * vt
+    an = 0.5 * ln * fn * vn
+    return -(at * ux + an * vnx), -(at * uy + an * vny)
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_FM)
+def _junction_segment(mi, W, S, C, p, jn):
+    """Segment mi - 1 (from the mouth): friction only while drawn, else elastic on node mi.
+
+    Returns (tension, elastic energy, force on the body x, y, drag on the body x, y).
+    """
+    j = mi - 1
+    tj, ux, uy, ln, sj = _tension(
+        W[WN.x, mi] - W[WN.x, j],
+        W[WN.y, mi] - W[WN.y, j],
+        W[WN.vx, mi] - W[WN.vx, j],
+        W[WN.vy, mi] - W[WN.vy, j],
+        S[SG.l0, j],
+        p.EA_N,
+        p.BA_Ns,
+        S[SG.inv_l0, j],
+    )
+    S[SG.ux, j] = ux
+    S[SG.uy, j] = uy
+    if jn[JUNCTION.held] == 0.0:
+        # the junction being drawn out: only the friction acts (applied after the kick)
+        f_applied = jn[JUNCTION.f_applied]
+        S[SG.elastic, j] = 0.0
+        S[SG.tension, j] = f_applied
+        S[SG.stretch, j] = 0.0
+        S[SG.tension_sum, j] += f_applied
+        return f_applied, 0.0, 0.0, 0.0, 0.0, 0.0
+    e_el = 0.0
+    k_tape = jn[JUNCTION.k_tape]
+    if k_tape > 0.0:
+        # the junction held by an elastic tape: the series tension; the line segment's own
+        # stretch is the chord less the tape's stretch
+        d_tape = jn[JUNCTION.d_tape]
+        tj = jn[JUNCTION.t_junc]
+        sj = ln - S[SG.l0, j] - d_tape
+        e_el += 0.5 * k_tape * d_tape * d_tape
+    S[SG.elastic, j] = 1.0
+    S[SG.tension, j] = tj
+    S[SG.stretch, j] = sj
+    S[SG.tension_sum, j] += tj
+    if sj > 0.0:
+        e_el += 0.5 * S[SG.k, j] * sj * sj
+    fx = tj * ux
+    fy = tj * uy
+    W[WN.fx, mi] -= fx
+    W[WN.fy, mi] -= fy
+    hx = 0.0
+    hy = 0.0
+    if jn[JUNCTION.stretched] != 0.0:
+        hx, hy = _segment_drag(j, ln, ux, uy, W, p.ft_kg_m2, p.fn_kg_m2)
+        W[WN.dx, mi] += hx
+        W[WN.dy, mi] += hy
+    return tj, e_el, fx, fy, hx, hy
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_FM)
+def _free_segments(mi, W, S, C, p, e_el, tstep, jstep):
+    """Step 2 on the deployed segments mi..n-2: tension, forces on both ends, drag, energy.
+
+    Returns the elastic energy and the step's largest tension and its segment, carried on
+    from the junction's.
+    """
+    ea = p.EA_N
+    ba = p.BA_Ns
+    ft = p.ft_kg_m2
+    fn = p.fn_kg_m2
+    for j in range(mi, W.shape[1] - 1):
+        tj, ux, uy, ln, sj = _tension(
+            W[WN.x, j + 1] - W[WN.x, j],
+            W[WN.y, j + 1] - W[WN.y, j],
+            W[WN.vx, j + 1] - W[WN.vx, j],
+            W[WN.vy, j + 1] - W[WN.vy, j],
+            S[SG.l0, j],
+            ea,
+            ba,
+            S[SG.inv_l0, j],
+        )
+        S[SG.ux, j] = ux
+        S[SG.uy, j] = uy
+        S[SG.elastic, j] = 1.0
+        S[SG.tension, j] = tj
+        S[SG.stretch, j] = sj
+        S[SG.tension_sum, j] += tj
+        if sj > 0.0:
+            e_el += 0.5 * S[SG.k, j] * sj * sj
+        if tj > tstep:
+            tstep = tj
+            jstep = j
+        fx = tj * ux
+        fy = tj * uy
+        W[WN.fx, j + 1] -= fx
+        W[WN.fy, j + 1] -= fy
+        W[WN.fx, j] += fx
+        W[WN.fy, j] += fy
+        hx, hy = _segment_drag(j, ln, ux, uy, W, ft, fn)
+        W[WN.dx, j + 1] += hx
+        W[WN.dy, j + 1] += hy
+        W[WN.dx, j] += hx
+        W[WN.dy, j] += hy
+    return e_el, tstep, jstep
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_FM)
+def _forces(mi, W, S, C, p, jn):
+    """Step 2: gravity, every segment's tension and drag. Returns the body's share and peaks.
+
+    (e_el, tension on the body x, y, drag on the body x, y, largest tension, its segment).
+    """
+    gx = p.g_x_m_s2
+    gy = p.g_y_m_s2
+    for i in range(mi, W.shape[1]):
+        W[WN.fx, i] = W[WN.m, i] * gx
+        W[WN.fy, i] = W[WN.m, i] * gy
+        W[WN.dx, i] = 0.0
+        W[WN.dy, i] = 0.0
+    tj, e_el, fbx, fby, dbx, dby = _junction_segment(mi, W, S, C, p, jn)
+    tstep = tj if tj > 0.0 else 0.0
+    e_el, tstep, jstep = _free_segments(mi, W, S, C, p, e_el, tstep, mi - 1)
+    return e_el, fbx, fby, dbx, dby, tstep, jstep
+
+
+# ---------------------------------------------------------------- kick, drift, accretion
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_FM)
+def _kick_body(t, dt, body, m_body, fbx, fby, dbx, dby, p):
+    """Kick the body with its forces (or prescribe its velocity). Returns (bvx, bvy, jx, jy).
+
+    (jx, jy): the impulse the prescribed motion added, N s.
+    """
+    bx, by, bvx, bvy = body
+    fbex = m_body * p.g_x_m_s2 + dbx  # external force on the body
+    fbey = m_body * p.g_y_m_s2 + dby
+    if p.drive != 0.0:
+        nvx, nvy = drive_velocity(t + 0.5 * dt, p)
+        return nvx, nvy, m_body * (nvx - bvx) - dt * (fbex + fbx), m_body * (nvy - bvy) - dt * (fbey + fby)
+    return bvx + dt * (fbex + fbx) / m_body, bvy + dt * (fbey + fby) / m_body, 0.0, 0.0
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_FM)
+def _kick_mouth(dt, mi, c, dxj, dyj, kicked, m_body, extr, W, p, jn):
+    """Kick node mi, then the pack friction's implicit impulse on it (Coulomb, at most F dt)
+    with its reaction on the body (or on the prescribed motion's impulse).
+
+    ``kicked``: the body's velocity after its kick and the drive's impulse (bvx, bvy, jx, jy).
+    Returns node mi's old velocity, the friction impulse and ``kicked`` after the reaction.
+    """
+    bvx, bvy, jx, jy = kicked
+    drive = p.drive != 0.0
+    i = mi
+    vmo_x = W[WN.vx, i]
+    vmo_y = W[WN.vy, i]
+    W[WN.vx, i] += dt * (W[WN.fx, i] + W[WN.dx, i]) * W[WN.inv_m, i]
+    W[WN.vy, i] += dt * (W[WN.fy, i] + W[WN.dy, i]) * W[WN.inv_m, i]
+    jfx = 0.0
+    jfy = 0.0
+    f_applied = 0.0
+    if jn[JUNCTION.held] == 0.0 and p.friction_N > 0.0:
+        if c > 1e-9:
+            ux = dxj / c
+            uy = dyj / c
+        else:
+            ux = -p.e_x
+            uy = -p.e_y
+        crate = (W[WN.vx, i] - bvx) * ux + (W[WN.vy, i] - bvy) * uy
+        if crate > 0.0:
+            jmax = friction_N(extr, p) * dt
+            mr = W[WN.m, i] if drive else W[WN.m, i] * m_body / (W[WN.m, i] + m_body)
+            jm = mr * crate
+            if jm > jmax:
+                jm = jmax
+            f_applied = jm / dt
+            jfx = -jm * ux
+            jfy = -jm * uy
+            W[WN.vx, i] += jfx * W[WN.inv_m, i]
+            W[WN.vy, i] += jfy * W[WN.inv_m, i]
+            if drive:
+                jx += jfx
+                jy += jfy
+            else:
+                bvx -= jfx / m_body
+                bvy -= jfy / m_body
+    jn[JUNCTION.f_applied] = f_applied
+    return vmo_x, vmo_y, jfx, jfy, (bvx, bvy, jx, jy)
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_FM)
+def _drift(dt, mi, vmo_x, vmo_y, W, p, wg, ddrag, sdx, sdy):
+    """Step 3-4 on the free nodes: kick (node mi is kicked already), the budgets with the
+    step-mean velocity, drift. Returns the updated (wg, ddrag, sdx, sdy), J and N.
+    """
+    gx = p.g_x_m_s2
+    gy = p.g_y_m_s2
+    for i in range(mi, W.shape[1]):
+        if i == mi:
+            vox = vmo_x
+            voy = vmo_y
+        else:
+            vox = W[WN.vx, i]
+            voy = W[WN.vy, i]
+            W[WN.vx, i] = vox + dt * (W[WN.fx, i] + W[WN.dx, i]) * W[WN.inv_m, i]
+            W[WN.vy, i] = voy + dt * (W[WN.fy, i] + W[WN.dy, i]) * W[WN.inv_m, i]
+        vmx = 0.5 * (vox + W[WN.vx, i])
+        vmy = 0.5 * (voy + W[WN.vy, i])
+        W[WN.vxm, i] = vmx
+        W[WN.vym, i] = vmy
+        wg += dt * W[WN.m, i] * (gx * vmx + gy * vmy)
+        ddrag -= dt * (W[WN.dx, i] * vmx + W[WN.dy, i] * vmy)
+        sdx += W[WN.dx, i] + W[WN.m, i] * gx
+        sdy += W[WN.dy, i] + W[WN.m, i] * gy
+        W[WN.x, i] += dt * W[WN.vx, i]
+        W[WN.y, i] += dt * W[WN.vy, i]
+    return wg, ddrag, sdx, sdy
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_FM)
+def _damper_work(dt, mi, bmx, bmy, W, S, jn, ddamp, wspr):
+    """The dampers' dissipation and the springs' work with the step-mean stretch rate, J."""
+    stretched = jn[JUNCTION.stretched] != 0.0
+    elastic_tape = jn[JUNCTION.k_tape] > 0.0 and not stretched
+    d_rate = jn[JUNCTION.d_rate]
+    W[WN.vxm, mi - 1] = bmx
+    W[WN.vym, mi - 1] = bmy
+    if stretched:
+        W[WN.vxm, 0] = bmx
+        W[WN.vym, 0] = bmy
+    for j in range(mi - 1, S.shape[1]):
+        tj = S[SG.tension, j]
+        if S[SG.elastic, j] != 0.0 and tj > 0.0:
+            rate_m = (W[WN.vxm, j + 1] - W[WN.vxm, j]) * S[SG.ux, j] + (W[WN.vym, j + 1] - W[WN.vym, j]) * S[SG.uy, j]
+            tel = S[SG.k, j] * S[SG.stretch, j]
+            if elastic_tape and j == mi - 1:
+                # elastic tape: the line segment's stretch rate is the chord's less the tape's
+                ddamp += dt * (tj - tel) * (rate_m - d_rate)
+                wspr -= dt * (tel * (rate_m - d_rate) + tj * d_rate)
+            else:
+                ddamp += dt * (tj - tel) * rate_m
+                wspr -= dt * tel * rate_m
+    return ddamp, wspr
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_FM)
+def _accrete(mi, bx, by, bvx, bvy, m_body, W, S, C, jn, bud):
+    """Node mi takes up the line it has drawn, at the body's velocity (momentum conserved).
+
+    Returns the body's mass after it; the pickup loss goes to the budget.
+    """
+    if jn[JUNCTION.held] != 0.0 or mi < 2:
+        return m_body
+    dxa = W[WN.x, mi] - bx
+    dya = W[WN.y, mi] - by
+    ca = math.sqrt(dxa * dxa + dya * dya)
+    lj = S[SG.l0, mi - 1]
+    if ca > lj:
+        ca = lj
+    cmax = jn[JUNCTION.cmax]
+    if ca > cmax:
+        dm = C[NC.m, mi - 1] * (ca - cmax) / lj
+        jn[JUNCTION.cmax] = ca
+        mo = W[WN.m, mi]
+        wx = W[WN.vx, mi] - bvx
+        wy = W[WN.vy, mi] - bvy
+        bud[BUDGET.dpick] += 0.5 * mo * dm / (mo + dm) * (wx * wx + wy * wy)
+        W[WN.vx, mi] = (mo * W[WN.vx, mi] + dm * bvx) / (mo + dm)
+        W[WN.vy, mi] = (mo * W[WN.vy, mi] + dm * bvy) / (mo + dm)
+        W[WN.m, mi] = mo + dm
+        W[WN.inv_m, mi] = 1.0 / W[WN.m, mi]
+        m_body -= dm
+    return m_body
+
+
+# ---------------------------------------------------------------- monitors and output
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_FM)
+def _watch_peaks(t, tstep, jstep, t_mouth_seg, t_top, p, jn, res):
+    """The largest tensions: anywhere, at inflation (before a tape), after stretch (snatch)."""
+    if tstep > res.max_tension_N:
+        res.max_tension_N = tstep
+        res.max_tension_time_s = t
+        res.max_tension_segment = jstep
+    if t <= p.inflation_window_s and jn[JUNCTION.reached_any] == 0.0 and t_top > res.inflation_peak_N:
+        res.inflation_peak_N = t_top
+        res.inflation_peak_time_s = t
+    if jn[JUNCTION.stretched] != 0.0:
+        if tstep > res.snatch_N:
+            res.snatch_N = tstep
+            res.snatch_time_s = t
+            res.snatch_segment = jstep
+        if t - res.t_stretch_s <= p.snatch_window_s and tstep > res.first_snatch_N:
+            res.first_snatch_N = tstep
+            res.first_snatch_time_s = t
+        if t_mouth_seg > res.snatch_payload_end_N:
+            res.snatch_payload_end_N = t_mouth_seg
+        if t_top > res.snatch_pilot_end_N:
+            res.snatch_pilot_end_N = t_top
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_FM)
+def _record_ts(row, t, extr, e_el, mi, body, m_body, W, S, p, jn, bud):
+    """Write one time-series sample; returns the kinetic energy, J."""
+    bx, by, bvx, bvy = body
+    n = W.shape[1]
+    ke = 0.5 * m_body * (bvx * bvx + bvy * bvy)
+    pmx = m_body * bvx
+    pmy = m_body * bvy
     for i in range(mi, n):
-        ke0 += 0.5 * M[i] * (VX[i] * VX[i] + VY[i] * VY[i])
+        ke += 0.5 * W[WN.m, i] * (W[WN.vx, i] * W[WN.vx, i] + W[WN.vy, i] * W[WN.vy, i])
+        pmx += W[WN.m, i] * W[WN.vx, i]
+        pmy += W[WN.m, i] * W[WN.vy, i]
+    row.time_s = t
+    row.payload_x_m = bx
+    row.payload_y_m = by
+    row.payload_v_x_m_s = bvx
+    row.payload_v_y_m_s = bvy
+    row.pilot_chute_x_m = W[WN.x, n - 1]
+    row.pilot_chute_y_m = W[WN.y, n - 1]
+    row.pilot_chute_v_x_m_s = W[WN.vx, n - 1]
+    row.pilot_chute_v_y_m_s = W[WN.vy, n - 1]
+    row.extracted_length_m = extr
+    row.tension_pilot_end_N = S[SG.tension, n - 2]
+    row.tension_pack_mouth_N = S[SG.tension, 0] if jn[JUNCTION.stretched] != 0.0 else S[SG.tension, mi - 1]
+    row.cds_m2 = cds_pc(t, p)
+    row.kinetic_J = ke
+    row.elastic_J = e_el
+    row.work_gravity_J = bud[BUDGET.wg]
+    row.damping_J = bud[BUDGET.ddamp]
+    row.drag_J = bud[BUDGET.ddrag]
+    row.friction_J = bud[BUDGET.dfric]
+    row.pickup_J = bud[BUDGET.dpick]
+    row.tape_break_J = bud[BUDGET.dtape]
+    row.work_drive_J = bud[BUDGET.wdrive]
+    row.momentum_x_kg_m_s = pmx
+    row.momentum_y_kg_m_s = pmy
+    row.external_impulse_x_N_s = bud[BUDGET.impx]
+    row.external_impulse_y_N_s = bud[BUDGET.impy]
+    row.work_springs_J = bud[BUDGET.wspr]
+    row.mouth_node = mi
+    return ke
 
-    # junction state: elastic (held by a tape, or line stretched) or being drawn out
-    held = False
-    stretched = False
-    cmax = 0.0  # longest chord drawn of the junction so far, m
-    c_prev = 0.0
-    d_tape = 0.0  # stretch of the holding elastic tape, m
-    d_rate = 0.0  # its rate over the last step, m/s
-    t_junc = 0.0  # the held junction's tension with an elastic tape, N
-    k_tape = 0.0  # stiffness of the holding tape, N/m (0: rigid, or none holding)
-    f_applied = 0.0  # friction force applied at the last step, N
-    t_stretch = math.nan
-    dv_stretch = math.nan
-    if p[P_TAUT0] != 0.0:
-        held = True
-        stretched = True
-        t_stretch = 0.0
-        t_release[0] = 0.0
-    snatch = 0.0
-    snatch_t = math.nan
-    snatch_j = 0.0
-    snatch1 = 0.0
-    snatch1_t = math.nan
-    snatch_pay = 0.0
-    snatch_top = 0.0
-    tmax = 0.0
-    tmax_t = 0.0
-    tmax_j = 0.0
-    pinf = 0.0
-    pinf_t = 0.0
-    reached_any = False  # a tape has been reached (the inflation peak is sought before that)
-    wg = 0.0
-    ddamp = 0.0
-    ddrag = 0.0
-    dfric = 0.0
-    dpick = 0.0
-    dtape = 0.0
-    wdrive = 0.0
-    wspr = 0.0
-    impx = 0.0
-    impy = 0.0
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_FM)
+def _blown_up(ke, e_el, e0, p, bud):
+    """Status of the run after a sample: 0 ok, 1 NaN, 2 kinetic + elastic above the supply."""
+    if not (math.isfinite(ke) and math.isfinite(e_el)):
+        return 1
+    allowed = e0 + bud[BUDGET.wg] + bud[BUDGET.wdrive]
+    if allowed < e0:
+        allowed = e0
+    if ke + e_el > p.blowup_factor * allowed + 1.0:
+        return 2
+    return 0
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_FM)
+def _record_fields(f, ifd, t, n_acc, mi, body, W, S, t_release, p):
+    """Write one field sample (the node and segment planes of :data:`FIELD`)."""
+    bx, by, bvx, bvy = body
+    n = W.shape[1]
+    nseg = n - 1
+    ramp = p.alpha_ramp_s
+    for i in range(n):
+        stowed = i < mi - 1
+        f[FIELD.x, ifd, i] = bx if stowed else W[WN.x, i]
+        f[FIELD.y, ifd, i] = by if stowed else W[WN.y, i]
+        f[FIELD.vx, ifd, i] = bvx if stowed else W[WN.vx, i]
+        f[FIELD.vy, ifd, i] = bvy if stowed else W[WN.vy, i]
+        if i == 0:
+            f[FIELD.T, ifd, i] = S[SG.tension, 0]
+            f[FIELD.Tmean, ifd, i] = S[SG.tension_sum, 0] / n_acc
+        elif i == n - 1:
+            f[FIELD.T, ifd, i] = S[SG.tension, nseg - 1]
+            f[FIELD.Tmean, ifd, i] = S[SG.tension_sum, nseg - 1] / n_acc
+        else:
+            f[FIELD.T, ifd, i] = 0.5 * (S[SG.tension, i - 1] + S[SG.tension, i])
+            f[FIELD.Tmean, ifd, i] = 0.5 * (S[SG.tension_sum, i - 1] + S[SG.tension_sum, i]) / n_acc
+        tr = t_release[i]
+        if math.isnan(tr):
+            f[FIELD.alpha, ifd, i] = 0.0
+        elif ramp <= 0.0:
+            f[FIELD.alpha, ifd, i] = 1.0
+        else:
+            a = (t - tr) / ramp
+            f[FIELD.alpha, ifd, i] = 1.0 if a > 1.0 else (0.0 if a < 0.0 else a)
+    for j in range(nseg):
+        f[FIELD.Tseg, ifd, j] = S[SG.tension, j]
+        f[FIELD.elastic, ifd, j] = 1.0 if (j >= mi - 1 and S[SG.elastic, j] != 0.0) else 0.0
+        S[SG.tension_sum, j] = 0.0
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_FM)
+def _finish(k, mi, body, W, jn, res):
+    """The scalar results at the end; the stowed nodes written at the mouth."""
+    bx, by, bvx, bvy = body
+    if jn[JUNCTION.stretched] == 0.0:
+        res.snatch_N = math.nan
+        res.snatch_payload_end_N = math.nan
+        res.snatch_pilot_end_N = math.nan
+        res.first_snatch_N = math.nan
+    res.steps_done = k
+    res.mouth_node_end = mi
+    for i in range(mi):
+        W[WN.x, i] = bx
+        W[WN.y, i] = by
+        W[WN.vx, i] = bvx
+        W[WN.vy, i] = bvy
+
+
+# ---------------------------------------------------------------- the time loop
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FM)
+def integrate(par, nodes, state, ts_out, fields_out, t_release, tape_rec, result):
+    """Run the lumped model for ``par.n_steps`` steps of ``par.dt_s``; write the outputs in place.
+
+    ``par``: one :data:`PAR_DTYPE` record (an array of length 1); ``nodes``: :data:`NODE_DTYPE` array (n); ``state``:
+    (4, n) x, y, vx, vy of the free nodes at t = 0, overwritten with the final ones;
+    ``ts_out``: :data:`TS_DTYPE` array; ``fields_out``: (planes of :data:`FIELD`, n_fd, n);
+    ``t_release``: each node's spawn time (nan while stowed, -1 if free at t = 0; node 0: line
+    stretch); ``tape_rec``: :data:`TAPE_DTYPE` array; ``result``: one :data:`RES_DTYPE` record, an array of
+    length 1 (``status`` 0 on success, 1 on NaN, 2 on energy blow-up). With ``stop_after_s`` > 0 the run
+    ends at the first time-series sample at or after both t_stretch + stop_after_s and the end
+    of the inflation window (a line that does not stretch runs all ``n_steps``).
+    """
+    p = par[0]
+    res = result[0]
+    n = state.shape[1]
+    nseg = n - 1
+    S, C, tape_of_node = _line_constants(p, nodes)
+    W = np.zeros((len(NODE_WORK), n))
+    jn = np.zeros(len(JUNCTION))
+    bud = np.zeros(len(BUDGET))
+    mi, bx, by, bvx, bvy, m_body, ke0 = _initial_state(p, state, W, C, t_release, jn, res)
+    dt = p.dt_s
+    n_steps = p.n_steps
+    stop_rule = p.stop_after_s > 0.0 and p.taut_at_start == 0.0
+    e0 = ke0  # kinetic + elastic energy at t = 0 (the elastic part from the first sample)
     n_acc = 0
     its = 0
     ifd = 0
-    res[R_STATUS] = 0.0
-    res[R_TFAIL] = math.nan
     k = 0
-    extr = 0.0
     for k in range(n_steps + 1):
         t = k * dt
-        j0 = mi - 1
-        X[j0] = bx
-        Y[j0] = by
-        VX[j0] = bvx
-        VY[j0] = bvy
-        # ---- the junction: spawn, tape, stretch (at most one event per step)
-        j = mi - 1
-        dxj = X[mi] - bx
-        dyj = Y[mi] - by
-        c = math.sqrt(dxj * dxj + dyj * dyj)
-        if not stretched:
-            fr = friction_N(arc_above[mi] + (c if c < l0[j] else l0[j]), p)
-            tp = tape_of_node[j]
-            if not held:
-                c_hold = l0[j] + fr / kk[j]
-                if c >= c_hold:
-                    # the drawn segment turns elastic at tension F: half the friction work
-                    # over its last F / k was elastic storage, not dissipation
-                    dfric -= 0.5 * fr * fr / kk[j]
-                    if j > 0 and tp < 0:
-                        # spawn node j on the junction, its segment to node mi at c_hold
-                        q = (c - c_hold) / c
-                        mi = _spawn(
-                            j, bx + q * dxj, by + q * dyj, t, bx, by, bvx, bvy, X, Y, VX, VY, M, IM, m_node, t_release
-                        )
-                        cmax = 0.0
-                        dxj = X[mi] - bx
-                        dyj = Y[mi] - by
-                        c = math.sqrt(dxj * dxj + dyj * dyj)
-                    else:
-                        # a tape holds node j, or j = 0 (line stretch): the junction turns
-                        # elastic at exactly c_hold. Node mi overshot it within the step by
-                        # c - c_hold <= v_rel dt; it is set back onto the junction at c_hold
-                        # (an arrival delayed by < dt, velocity kept), so the segment starts
-                        # at tension F with its true rest length l0
-                        q = c_hold / c
-                        X[mi] = bx + q * dxj
-                        Y[mi] = by + q * dyj
-                        dxj = X[mi] - bx
-                        dyj = Y[mi] - by
-                    if j == 0:
-                        stretched = True
-                        held = True
-                        frac = 1.0
-                        if c > c_prev and c_prev < c_hold:
-                            frac = (c_hold - c_prev) / (c - c_prev)
-                        t_stretch = t - dt + frac * dt
-                        dxl = X[0] - X[n - 1]
-                        dyl = Y[0] - Y[n - 1]
-                        dl = math.sqrt(dxl * dxl + dyl * dyl)
-                        dv_stretch = ((VX[0] - VX[n - 1]) * dxl + (VY[0] - VY[n - 1]) * dyl) / dl
-                        t_release[0] = t_stretch
-                    elif tp >= 0:
-                        held = True
-                        reached_any = True
-                        tape_rec[tp, TP_REACH] = t
-                        k_tape = hold_k[j]
-                        d_tape = 0.0
-                        d_rate = 0.0
-            if held and tp >= 0:
-                # the held junction (from the step of contact on: a tape weaker than the
-                # contact load breaks on contact)
-                if k_tape > 0.0:
-                    # the line segment (Kelvin-Voigt) in series with the massless tape spring:
-                    # k_t d = k_j (c - l0 - d) + c_j (dc/dt - dd/dt), d stepped backward Euler
-                    # (tension-only: d >= 0; the chord is taken after a set-back onto c_hold)
-                    cj = ba * inv_l0[j]
-                    cn = math.sqrt(dxj * dxj + dyj * dyj)
-                    e_j = cn - l0[j]
-                    d_new = 0.0
-                    if e_j > 0.0:
-                        cdot = ((VX[mi] - bvx) * dxj + (VY[mi] - bvy) * dyj) / cn
-                        d_new = (kk[j] * e_j + cj * cdot + cj * d_tape / dt) / (k_tape + kk[j] + cj / dt)
-                        if d_new < 0.0:
-                            d_new = 0.0
-                    d_rate = (d_new - d_tape) / dt
-                    d_tape = d_new
-                    tj = k_tape * d_new
-                    t_junc = tj
-                else:
-                    tj, _, _, _, _ = _tension(dxj, dyj, VX[mi] - bvx, VY[mi] - bvy, l0[j], ea, ba, inv_l0[j])
-                # the tape's load: the junction's tension, up to F_break (there it breaks; the
-                # step-level excess belongs to the line, which the tape no longer holds)
-                tl = tj if tj < hold[j] else hold[j]
-                if tl > tape_rec[tp, TP_PEAK]:
-                    tape_rec[tp, TP_PEAK] = tl
-                if tj >= hold[j]:
-                    tape_rec[tp, TP_BREAK] = t
-                    if k_tape > 0.0:
-                        # the line's point where the tape held it is d from the mouth: node j is
-                        # released there (the line segment keeps its stretch and tension); the
-                        # tape's stored energy is lost with it
-                        dtape += 0.5 * k_tape * d_tape * d_tape
-                        q = d_tape / math.sqrt(dxj * dxj + dyj * dyj)
-                        mi = _spawn(
-                            j, bx + q * dxj, by + q * dyj, t, bx, by, bvx, bvy, X, Y, VX, VY, M, IM, m_node, t_release
-                        )
-                        k_tape = 0.0
-                        d_tape = 0.0
-                        d_rate = 0.0
-                    else:
-                        mi = _spawn(j, bx, by, t, bx, by, bvx, bvy, X, Y, VX, VY, M, IM, m_node, t_release)
-                    cmax = 0.0
-                    held = False
-                    c = 0.0
-                elif math.isnan(tape_rec[tp, TP_STOP]):
-                    if (bvx - VX[n - 1]) * ex + (bvy - VY[n - 1]) * ey <= 0.0:
-                        tape_rec[tp, TP_STOP] = t
-        c_prev = c
-        jlo = mi - 1
-        # ---- pass A: segments -> tensions, forces, drag, elastic energy, peaks
-        for i in range(mi, n):
-            FX[i] = M[i] * gx
-            FY[i] = M[i] * gy
-            DX[i] = 0.0
-            DY[i] = 0.0
-        fbx = 0.0  # tension on the body
-        fby = 0.0
-        dbx = 0.0  # drag on the body
-        dby = 0.0
-        e_el = 0.0
-        tstep = 0.0
-        jstep = jlo
-        for j in range(jlo, nseg):
-            tj, ux, uy, ln, sj = _tension(
-                X[j + 1] - X[j], Y[j + 1] - Y[j], VX[j + 1] - VX[j], VY[j + 1] - VY[j], l0[j], ea, ba, inv_l0[j]
-            )
-            UX[j] = ux
-            UY[j] = uy
-            free_lo = j >= mi
-            if not free_lo and not held:
-                # the junction being drawn out: only the friction acts (applied after the kick)
-                EL[j] = False
-                TS[j] = f_applied
-                STR[j] = 0.0
-                SACC[j] += f_applied
-                if f_applied > tstep:
-                    tstep = f_applied
-                    jstep = j
-                continue
-            if k_tape > 0.0 and not free_lo:
-                # the junction held by an elastic tape: the series tension; the line
-                # segment's own stretch is the chord less the tape's stretch
-                tj = t_junc
-                sj = ln - l0[j] - d_tape
-                e_el += 0.5 * k_tape * d_tape * d_tape
-            EL[j] = True
-            TS[j] = tj
-            STR[j] = sj
-            SACC[j] += tj
-            if sj > 0.0:
-                e_el += 0.5 * kk[j] * sj * sj
-            if tj > tstep:
-                tstep = tj
-                jstep = j
-            fx = tj * ux
-            fy = tj * uy
-            FX[j + 1] -= fx
-            FY[j + 1] -= fy
-            if free_lo:
-                FX[j] += fx
-                FY[j] += fy
-            else:
-                fbx += fx
-                fby += fy
-            if free_lo or stretched:
-                vx = 0.5 * (VX[j] + VX[j + 1])
-                vy = 0.5 * (VY[j] + VY[j + 1])
-                vt = vx * ux + vy * uy
-                vnx = vx - vt * ux
-                vny = vy - vt * uy
-                vn = math.sqrt(vnx * vnx + vny * vny)
-                at = 0.5 * ln * ft * abs(vt) * vt
-                an = 0.5 * ln * fn * vn
-                hx = -(at * ux + an * vnx)
-                hy = -(at * uy + an * vny)
-                DX[j + 1] += hx
-                DY[j + 1] += hy
-                if free_lo:
-                    DX[j] += hx
-                    DY[j] += hy
-                else:
-                    dbx += hx
-                    dby += hy
+        body = (bx, by, bvx, bvy)
+        mi, c, dxj, dyj = _junction(t, dt, mi, body, W, S, C, tape_of_node, p, t_release, tape_rec, jn, bud, res)
+        e_el, fbx, fby, dbx, dby, tstep, jstep = _forces(mi, W, S, C, p, jn)
         n_acc += 1
-        if tstep > tmax:
-            tmax = tstep
-            tmax_t = t
-            tmax_j = jstep
-        if t <= twin and not reached_any and TS[nseg - 1] > pinf:
-            pinf = TS[nseg - 1]
-            pinf_t = t
-        if stretched:
-            if tstep > snatch:
-                snatch = tstep
-                snatch_t = t
-                snatch_j = jstep
-            if t - t_stretch <= snwin and tstep > snatch1:
-                snatch1 = tstep
-                snatch1_t = t
-            if TS[0] > snatch_pay:
-                snatch_pay = TS[0]
-            if TS[nseg - 1] > snatch_top:
-                snatch_top = TS[nseg - 1]
-            extr = arc_above[0]
-        else:
-            extr = arc_above[mi] + (c if c < l0[mi - 1] else l0[mi - 1])
-        # ---- outputs at time t (positions x_k, velocities v_{k-1/2})
-        if k % ts_every == 0 and its < ts_out.shape[0]:
-            ke = 0.5 * m_body * (bvx * bvx + bvy * bvy)
-            pmx = m_body * bvx
-            pmy = m_body * bvy
-            for i in range(mi, n):
-                ke += 0.5 * M[i] * (VX[i] * VX[i] + VY[i] * VY[i])
-                pmx += M[i] * VX[i]
-                pmy += M[i] * VY[i]
-            row = ts_out[its]
-            row[TS_T] = t
-            row[TS_BX] = bx
-            row[TS_BY] = by
-            row[TS_BVX] = bvx
-            row[TS_BVY] = bvy
-            row[TS_PX] = X[n - 1]
-            row[TS_PY] = Y[n - 1]
-            row[TS_PVX] = VX[n - 1]
-            row[TS_PVY] = VY[n - 1]
-            row[TS_EXTR] = extr
-            row[TS_TTOP] = TS[nseg - 1]
-            row[TS_TMOUTH] = TS[0] if stretched else TS[mi - 1]
-            row[TS_CDS] = cds_pc(t, p)
-            row[TS_KE] = ke
-            row[TS_EEL] = e_el
-            row[TS_WG] = wg
-            row[TS_DDAMP] = ddamp
-            row[TS_DDRAG] = ddrag
-            row[TS_DFRIC] = dfric
-            row[TS_DPICK] = dpick
-            row[TS_DTAPE] = dtape
-            row[TS_WDRIVE] = wdrive
-            row[TS_PMX] = pmx
-            row[TS_PMY] = pmy
-            row[TS_IMPX] = impx
-            row[TS_IMPY] = impy
-            row[TS_WSPR] = wspr
-            row[TS_MI] = mi
+        _watch_peaks(t, tstep, jstep, S[SG.tension, 0], S[SG.tension, nseg - 1], p, jn, res)
+        stretched = jn[JUNCTION.stretched] != 0.0
+        extr = (
+            C[NC.arc_above, 0] if stretched else C[NC.arc_above, mi] + (c if c < S[SG.l0, mi - 1] else S[SG.l0, mi - 1])
+        )
+        sample = k % p.ts_every == 0
+        if sample and its < ts_out.shape[0]:
+            ke = _record_ts(ts_out[its], t, extr, e_el, mi, body, m_body, W, S, p, jn, bud)
             its += 1
-            if not (math.isfinite(ke) and math.isfinite(e_el)):
-                res[R_STATUS] = 1.0
-                res[R_TFAIL] = t
-                break
             if its == 1:
-                eel0 = e_el  # elastic energy at t = 0 (a pre-stretched verification line)
-            allowed = ke0 + eel0 + wg + wdrive
-            if allowed < ke0 + eel0:
-                allowed = ke0 + eel0
-            if ke + e_el > p[P_BLOWUP] * allowed + 1.0:
-                res[R_STATUS] = 2.0
-                res[R_TFAIL] = t
+                e0 = ke0 + e_el  # a pre-stretched verification line stores energy at t = 0
+            status = _blown_up(ke, e_el, e0, p, bud)
+            if status != 0:
+                res.status = status
+                res.t_fail_s = t
                 break
-        if k % fd_every == 0 and ifd < f_x.shape[0]:
-            for i in range(n):
-                if i < mi - 1:
-                    f_x[ifd, i] = bx
-                    f_y[ifd, i] = by
-                    f_vx[ifd, i] = bvx
-                    f_vy[ifd, i] = bvy
-                else:
-                    f_x[ifd, i] = X[i]
-                    f_y[ifd, i] = Y[i]
-                    f_vx[ifd, i] = VX[i]
-                    f_vy[ifd, i] = VY[i]
-                if i == 0:
-                    f_T[ifd, i] = TS[0]
-                    f_Tmean[ifd, i] = SACC[0] / n_acc
-                elif i == n - 1:
-                    f_T[ifd, i] = TS[nseg - 1]
-                    f_Tmean[ifd, i] = SACC[nseg - 1] / n_acc
-                else:
-                    f_T[ifd, i] = 0.5 * (TS[i - 1] + TS[i])
-                    f_Tmean[ifd, i] = 0.5 * (SACC[i - 1] + SACC[i]) / n_acc
-                tr = t_release[i]
-                if math.isnan(tr):
-                    f_alpha[ifd, i] = 0.0
-                elif alpha_ramp_s <= 0.0:
-                    f_alpha[ifd, i] = 1.0
-                else:
-                    a = (t - tr) / alpha_ramp_s
-                    f_alpha[ifd, i] = 1.0 if a > 1.0 else (0.0 if a < 0.0 else a)
-            for j in range(nseg):
-                f_Tseg[ifd, j] = TS[j]
-                f_el[ifd, j] = 1.0 if (j >= jlo and EL[j]) else 0.0
-                SACC[j] = 0.0
+        if k % p.fd_every == 0 and ifd < fields_out.shape[1]:
+            _record_fields(fields_out, ifd, t, n_acc, mi, body, W, S, t_release, p)
             n_acc = 0
             ifd += 1
         if k == n_steps:
             break
-        # ---- stop rule: the snatch's ring-down window is over (and the inflation window);
+        # the stop rule: the snatch's ring-down window is over (and the inflation window);
         # only at a time-series sample, so the last sample is the window's end
-        if stop_rule and stretched and k % ts_every == 0 and t >= t_stretch + stop_after and t >= twin:
+        if stop_rule and stretched and sample and t >= res.t_stretch_s + p.stop_after_s and t >= p.inflation_window_s:
             break
-        # ---- pilot-chute drag on node n-1, payload drag on the body
-        ip = n - 1
-        sp = math.sqrt(VX[ip] * VX[ip] + VY[ip] * VY[ip])
-        qd = 0.5 * rho * sp * cds_pc(t, p)
-        DX[ip] -= qd * VX[ip]
-        DY[ip] -= qd * VY[ip]
-        sb = math.sqrt(bvx * bvx + bvy * bvy)
-        qb = 0.5 * rho * sb * p[P_CDSPAY]
-        dbx -= qb * bvx
-        dby -= qb * bvy
-        # ---- kick: the body, then the node in the mouth with the pack friction
-        bvxo = bvx
-        bvyo = bvy
-        fbex = m_body * gx + dbx  # external force on the body
-        fbey = m_body * gy + dby
-        jx = 0.0
-        jy = 0.0
-        if drive:
-            nvx, nvy = drive_velocity(t + 0.5 * dt, p, bvx0, bvy0)
-            jx = m_body * (nvx - bvx) - dt * (fbex + fbx)
-            jy = m_body * (nvy - bvy) - dt * (fbey + fby)
-            bvx = nvx
-            bvy = nvy
-        else:
-            bvx += dt * (fbex + fbx) / m_body
-            bvy += dt * (fbey + fby) / m_body
-        i = mi
-        vmo_x = VX[i]
-        vmo_y = VY[i]
-        VX[i] += dt * (FX[i] + DX[i]) * IM[i]
-        VY[i] += dt * (FY[i] + DY[i]) * IM[i]
-        jfx = 0.0
-        jfy = 0.0
-        f_applied = 0.0
-        if not held and p[P_FRIC] > 0.0:
-            if c > 1e-9:
-                ux = dxj / c
-                uy = dyj / c
-            else:
-                ux = -ex
-                uy = -ey
-            crate = (VX[i] - bvx) * ux + (VY[i] - bvy) * uy
-            if crate > 0.0:
-                jmax = friction_N(extr, p) * dt
-                mr = M[i] if drive else M[i] * m_body / (M[i] + m_body)
-                jm = mr * crate
-                if jm > jmax:
-                    jm = jmax
-                f_applied = jm / dt
-                jfx = -jm * ux
-                jfy = -jm * uy
-                VX[i] += jfx * IM[i]
-                VY[i] += jfy * IM[i]
-                if drive:
-                    jx += jfx
-                    jy += jfy
-                else:
-                    bvx -= jfx / m_body
-                    bvy -= jfy / m_body
-        bmx = 0.5 * (bvx + bvxo)
-        bmy = 0.5 * (bvy + bvyo)
-        wg += dt * m_body * (gx * bmx + gy * bmy)
-        ddrag -= dt * (dbx * bmx + dby * bmy)
-        wdrive += jx * bmx + jy * bmy
-        sdx = dbx
-        sdy = dby
-        # ---- pass B: kick, budgets with the step-mean velocity, drift
-        for i in range(mi, n):
-            if i == mi:
-                vox = vmo_x
-                voy = vmo_y
-            else:
-                vox = VX[i]
-                voy = VY[i]
-                VX[i] = vox + dt * (FX[i] + DX[i]) * IM[i]
-                VY[i] = voy + dt * (FY[i] + DY[i]) * IM[i]
-            vmx = 0.5 * (vox + VX[i])
-            vmy = 0.5 * (voy + VY[i])
-            VXM[i] = vmx
-            VYM[i] = vmy
-            wg += dt * M[i] * (gx * vmx + gy * vmy)
-            ddrag -= dt * (DX[i] * vmx + DY[i] * vmy)
-            sdx += DX[i] + M[i] * gx
-            sdy += DY[i] + M[i] * gy
-            X[i] += dt * VX[i]
-            Y[i] += dt * VY[i]
-        if jfx != 0.0 or jfy != 0.0:
-            dfric -= jfx * (VXM[mi] - bmx) + jfy * (VYM[mi] - bmy)
-        # ---- pass C: the dampers' dissipation with the step-mean stretch rate
-        VXM[mi - 1] = bmx
-        VYM[mi - 1] = bmy
-        if stretched:
-            VXM[0] = bmx
-            VYM[0] = bmy
-        for j in range(mi - 1, nseg):
-            tj = TS[j]
-            if EL[j] and tj > 0.0:
-                rate_m = (VXM[j + 1] - VXM[j]) * UX[j] + (VYM[j + 1] - VYM[j]) * UY[j]
-                tel = kk[j] * STR[j]
-                if k_tape > 0.0 and j == mi - 1 and not stretched:
-                    # elastic tape: the line segment's stretch rate is the chord's less the tape's
-                    ddamp += dt * (tj - tel) * (rate_m - d_rate)
-                    wspr -= dt * (tel * (rate_m - d_rate) + tj * d_rate)
-                else:
-                    ddamp += dt * (tj - tel) * rate_m
-                    wspr -= dt * tel * rate_m
-        impx += dt * (sdx + m_body * gx) + jx
-        impy += dt * (sdy + m_body * gy) + jy
-        bx += dt * bvx
-        by += dt * bvy
-        # ---- accretion: node mi takes up the line it has drawn, at the body's velocity
-        if not held and mi >= 2:
-            dxa = X[mi] - bx
-            dya = Y[mi] - by
-            ca = math.sqrt(dxa * dxa + dya * dya)
-            lj = l0[mi - 1]
-            if ca > lj:
-                ca = lj
-            if ca > cmax:
-                dm = m_node[mi - 1] * (ca - cmax) / lj
-                cmax = ca
-                mo = M[mi]
-                wx = VX[mi] - bvx
-                wy = VY[mi] - bvy
-                dpick += 0.5 * mo * dm / (mo + dm) * (wx * wx + wy * wy)
-                VX[mi] = (mo * VX[mi] + dm * bvx) / (mo + dm)
-                VY[mi] = (mo * VY[mi] + dm * bvy) / (mo + dm)
-                M[mi] = mo + dm
-                IM[mi] = 1.0 / M[mi]
-                m_body -= dm
-    res[R_TSTRETCH] = t_stretch
-    res[R_DV] = dv_stretch
-    res[R_SNATCH] = snatch if stretched else math.nan
-    res[R_SNATCH_T] = snatch_t
-    res[R_SNATCH_J] = snatch_j
-    res[R_SNATCH_PAY] = snatch_pay if stretched else math.nan
-    res[R_SNATCH_TOP] = snatch_top if stretched else math.nan
-    res[R_TMAX] = tmax
-    res[R_TMAX_T] = tmax_t
-    res[R_TMAX_J] = tmax_j
-    res[R_PINF] = pinf
-    res[R_PINF_T] = pinf_t
-    res[R_NSTEPS] = k
-    res[R_MI_END] = mi
-    res[R_SNATCH1] = snatch1 if stretched else math.nan
-    res[R_SNATCH1_T] = snatch1_t
-    for i in range(mi):
-        X[i] = bx
-        Y[i] = by
-        VX[i] = bvx
-        VY[i] = bvy
+        bx, by, bvx, bvy, m_body = _step(
+            t, dt, mi, c, dxj, dyj, body, m_body, extr, fbx, fby, dbx, dby, W, S, C, p, jn, bud
+        )
+    _finish(k, mi, (bx, by, bvx, bvy), W, jn, res)
+    for q in range(4):
+        for i in range(n):
+            state[q, i] = W[q, i]
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_FM)
+def _step(t, dt, mi, c, dxj, dyj, body, m_body, extr, fbx, fby, dbx, dby, W, S, C, p, jn, bud):
+    """Steps 3-4: end drags, kick, friction, budgets, drift, accretion. Returns the body."""
+    bx, by, bvxo, bvyo = body
+    rho = p.rho_kg_m3
+    gx = p.g_x_m_s2
+    gy = p.g_y_m_s2
+    # pilot-chute drag on node n-1, payload drag on the body
+    ip = W.shape[1] - 1
+    sp = math.sqrt(W[WN.vx, ip] * W[WN.vx, ip] + W[WN.vy, ip] * W[WN.vy, ip])
+    qd = 0.5 * rho * sp * cds_pc(t, p)
+    W[WN.dx, ip] -= qd * W[WN.vx, ip]
+    W[WN.dy, ip] -= qd * W[WN.vy, ip]
+    sb = math.sqrt(bvxo * bvxo + bvyo * bvyo)
+    qb = 0.5 * rho * sb * p.cds_payload_m2
+    dbx -= qb * bvxo
+    dby -= qb * bvyo
+    kicked = _kick_body(t, dt, body, m_body, fbx, fby, dbx, dby, p)
+    vmo_x, vmo_y, jfx, jfy, kicked = _kick_mouth(dt, mi, c, dxj, dyj, kicked, m_body, extr, W, p, jn)
+    bvx, bvy, jx, jy = kicked
+    bmx = 0.5 * (bvx + bvxo)
+    bmy = 0.5 * (bvy + bvyo)
+    bud[BUDGET.wg] += dt * m_body * (gx * bmx + gy * bmy)
+    bud[BUDGET.ddrag] -= dt * (dbx * bmx + dby * bmy)
+    bud[BUDGET.wdrive] += jx * bmx + jy * bmy
+    wg, ddrag, sdx, sdy = _drift(dt, mi, vmo_x, vmo_y, W, p, bud[BUDGET.wg], bud[BUDGET.ddrag], dbx, dby)
+    bud[BUDGET.wg] = wg
+    bud[BUDGET.ddrag] = ddrag
+    if jfx != 0.0 or jfy != 0.0:
+        bud[BUDGET.dfric] -= jfx * (W[WN.vxm, mi] - bmx) + jfy * (W[WN.vym, mi] - bmy)
+    ddamp, wspr = _damper_work(dt, mi, bmx, bmy, W, S, jn, bud[BUDGET.ddamp], bud[BUDGET.wspr])
+    bud[BUDGET.ddamp] = ddamp
+    bud[BUDGET.wspr] = wspr
+    bud[BUDGET.impx] += dt * (sdx + m_body * gx) + jx
+    bud[BUDGET.impy] += dt * (sdy + m_body * gy) + jy
+    bx += dt * bvx
+    by += dt * bvy
+    m_body = _accrete(mi, bx, by, bvx, bvy, m_body, W, S, C, jn, bud)
+    return bx, by, bvx, bvy, m_body

@@ -107,7 +107,7 @@ class LumpedProblem:
     """
 
     config: Config
-    p: np.ndarray  # kernel parameter vector (see _lumped_kernel.P_*)
+    p: np.ndarray  # kernel parameters: one record of _lumped_kernel.PAR_DTYPE (0-d), by name
     s: np.ndarray  # normalised arc length of the nodes
     m_node: np.ndarray  # node masses, kg (node 0's is part of the body)
     l0: np.ndarray  # segment rest lengths, m
@@ -263,45 +263,29 @@ def tape_nodes(config: Config, n: int) -> list[int]:
     return node_grid(config, n)[1]
 
 
-def build_problem(config: Config) -> LumpedProblem:
-    """Nodes, masses, stowed geometry, holding forces, the step and the kernel parameters."""
-    lines, pc, fl, pack = config.lines, config.pilot_chute, config.flight, config.pack
-    n = default_n_nodes(config)
-    if n < 10:
-        raise ConfigError(f"lumped.n_nodes = {n}: allowed >= 10")
-    L = lines.length_m
-    bundle = BundleProperties.from_config(config)
-    mu = bundle.mass_per_length_kg_m
-    EA = bundle.axial_stiffness_N
-    s, tape_node = node_grid(config, n)
-    l0 = np.diff(s) * L
-    BA = effective_damping_Ns(config, L / (n - 1))
-    m_node = np.zeros(n)
-    m_node[:-1] += 0.5 * mu * l0
-    m_node[1:] += 0.5 * mu * l0
-    m_node[-1] += pc.mass_kg
-
-    # directions: e along the initial flight path, a out of the mouth (= -e)
+def _initial_line(config: Config, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
+    """The line extracted at t = 0, straight behind the mouth (node 0's point): (free, x0, y0, mi0)."""
+    fl, L = config.flight, config.lines.length_m
     gam = math.radians(fl.flight_path_angle_deg)
-    ex, ey = math.cos(gam), -math.sin(gam)
-    ax, ay = -ex, -ey
-    # initially extracted line: straight behind the mouth (node 0's point)
+    ax, ay = -math.cos(gam), math.sin(gam)  # out of the mouth, against the flight path
     l_init = fl.initial_extracted_length_m
     dist_pc = (1.0 - s) * L
     free0 = dist_pc < l_init - 1e-12
     free0[-1] = True
     free0[0] = False
     a_free = np.where(free0, l_init - dist_pc, 0.0)
-    x0 = a_free * ax
-    y0 = a_free * ay
     mi0 = int(np.argmax(free0))
     if not free0[mi0:].all():
         raise ConfigError("flight.initial_extracted_length_m: the extracted line must be one piece")
     if mi0 < 1:
         raise ConfigError(f"flight.initial_extracted_length_m = {l_init} m leaves no line in the pack: allowed < {L} m")
+    return free0, a_free * ax, a_free * ay, mi0
 
-    hold = np.zeros(n)
-    hold_k = np.zeros(n)
+
+def _tape_holds(config: Config, tape_node: list[int], free0: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Per node: a tape's F_break (hold), its stiffness k_t (hold_k), its index (-1: none)."""
+    n = len(free0)
+    hold, hold_k = np.zeros(n), np.zeros(n)
     tape_of_node = np.full(n, -1, dtype=np.int64)
     for i, j in enumerate(tape_node):
         if free0[j]:
@@ -312,11 +296,11 @@ def build_problem(config: Config) -> LumpedProblem:
         hold[j] = config.tapes.break_strength_N[i]
         hold_k[j] = tape_stiffness_N_m(config.tapes.break_strength_N[i], config.tapes.stretch_m(i))
         tape_of_node[j] = i
+    return hold, hold_k, tape_of_node
 
-    v0 = fl.v0_m_s
-    vx0 = np.full(n, v0 * ex)
-    vy0 = np.full(n, v0 * ey)
 
+def _time_step(config: Config, m_node: np.ndarray, l0: np.ndarray, EA: float, BA: float, mu: float):
+    """(dt, stability limit, steps): ``lumped.dt_s`` checked against the limit, or the safety times it."""
     dt_lim = stability_limit_s(m_node, l0, EA, BA)
     if config.lumped.dt_s is not None:
         if config.lumped.dt_s > dt_lim:
@@ -331,37 +315,67 @@ def build_problem(config: Config) -> LumpedProblem:
         dt_req = config.lumped.dt_safety * dt_lim
     t_end = config.solver.t_end_s
     n_steps = max(1, math.ceil(t_end / dt_req - 1e-9))
-    dt = t_end / n_steps
+    return t_end / n_steps, dt_lim
 
-    p = np.zeros(K.N_PAR)
-    p[K.P_GX] = 0.0
-    p[K.P_GY] = -fl.g_m_s2
-    p[K.P_RHO] = fl.air_density_kg_m3
-    p[K.P_EA] = EA
-    p[K.P_BA] = BA
-    p[K.P_FT] = bundle.tangential_drag_factor_kg_m2
-    p[K.P_FN] = bundle.normal_drag_factor_kg_m2
-    p[K.P_MBODY] = config.payload.mass_kg + pack.mass_kg
-    p[K.P_CDSPAY] = config.payload.cds_m2
-    p[K.P_CDS0] = pc.cds_steady_m2
-    p[K.P_CDSPK] = pc.cds_peak_m2
-    p[K.P_RAMP] = pc.ramp_s
-    p[K.P_SIGMA] = pc.sigma_s
-    t_f = inflation_time_s(pc, v0)
-    p[K.P_TF] = t_f
-    p[K.P_FRIC] = pack.friction_N
-    p[K.P_FRICLAW] = friction_law_code(pack)
-    p[K.P_L] = L
-    p[K.P_EX] = ex
-    p[K.P_EY] = ey
-    p[K.P_TWIN] = inflation_window_s(pc, t_f)[1]
-    p[K.P_BLOWUP] = BLOWUP_FACTOR
-    m_d = pc.mass_kg + mu * L
-    m_p = p[K.P_MBODY]
-    p[K.P_SNWIN] = math.pi * math.sqrt(reduced_mass_kg(m_p, m_d) / (EA / L))
-    ringdown = ringdown_window_s(config)
-    p[K.P_STOP_AFTER] = ringdown if config.lumped.stop_after_ringdown else 0.0
 
+def kernel_parameters(config: Config, bundle: BundleProperties, BA: float) -> np.ndarray:
+    """The kernel's physics record (:data:`chuteline.models._lumped_kernel.PHYSICS`, by name)."""
+    lines, pc, fl, pack = config.lines, config.pilot_chute, config.flight, config.pack
+    L, mu, EA = lines.length_m, bundle.mass_per_length_kg_m, bundle.axial_stiffness_N
+    gam = math.radians(fl.flight_path_angle_deg)
+    t_f = inflation_time_s(pc, fl.v0_m_s)
+    m_p = config.payload.mass_kg + pack.mass_kg
+    values = {
+        "g_x_m_s2": 0.0,
+        "g_y_m_s2": -fl.g_m_s2,
+        "rho_kg_m3": fl.air_density_kg_m3,
+        "EA_N": EA,
+        "BA_Ns": BA,
+        "ft_kg_m2": bundle.tangential_drag_factor_kg_m2,
+        "fn_kg_m2": bundle.normal_drag_factor_kg_m2,
+        "m_body_kg": m_p,
+        "cds_payload_m2": config.payload.cds_m2,
+        "cds_steady_m2": pc.cds_steady_m2,
+        "cds_peak_m2": pc.cds_peak_m2,
+        "ramp_s": pc.ramp_s,
+        "sigma_s": pc.sigma_s,
+        "inflation_s": t_f,
+        "friction_N": pack.friction_N,
+        "friction_law": friction_law_code(pack),
+        "length_m": L,
+        "e_x": math.cos(gam),
+        "e_y": -math.sin(gam),
+        "inflation_window_s": inflation_window_s(pc, t_f)[1],
+        "blowup_factor": BLOWUP_FACTOR,
+        "snatch_window_s": math.pi * math.sqrt(reduced_mass_kg(m_p, pc.mass_kg + mu * L) / (EA / L)),
+        "stop_after_s": ringdown_window_s(config) if config.lumped.stop_after_ringdown else 0.0,
+    }
+    p = np.zeros((), K.PAR_DTYPE)
+    for name, v in values.items():
+        p[name] = v
+    return p
+
+
+def build_problem(config: Config) -> LumpedProblem:
+    """Nodes, masses, stowed geometry, holding forces, the step and the kernel parameters."""
+    n = default_n_nodes(config)
+    if n < 10:
+        raise ConfigError(f"lumped.n_nodes = {n}: allowed >= 10")
+    L = config.lines.length_m
+    bundle = BundleProperties.from_config(config)
+    mu, EA = bundle.mass_per_length_kg_m, bundle.axial_stiffness_N
+    s, tape_node = node_grid(config, n)
+    l0 = np.diff(s) * L
+    BA = effective_damping_Ns(config, L / (n - 1))
+    m_node = np.zeros(n)
+    m_node[:-1] += 0.5 * mu * l0
+    m_node[1:] += 0.5 * mu * l0
+    m_node[-1] += config.pilot_chute.mass_kg
+    free0, x0, y0, mi0 = _initial_line(config, s)
+    hold, hold_k, tape_of_node = _tape_holds(config, tape_node, free0)
+    p = kernel_parameters(config, bundle, BA)
+    v0, ex, ey = config.flight.v0_m_s, float(p["e_x"]), float(p["e_y"])
+    dt, dt_lim = _time_step(config, m_node, l0, EA, BA, mu)
     return LumpedProblem(
         config=config,
         p=p,
@@ -373,16 +387,16 @@ def build_problem(config: Config) -> LumpedProblem:
         tape_of_node=tape_of_node,
         x0=x0,
         y0=y0,
-        vx0=vx0,
-        vy0=vy0,
+        vx0=np.full(n, v0 * ex),
+        vy0=np.full(n, v0 * ey),
         body_v0=(v0 * ex, v0 * ey),
         mi0=mi0,
         dt_s=dt,
         dt_limit_s=dt_lim,
-        t_end_s=t_end,
+        t_end_s=config.solver.t_end_s,
         ts_dt_s=config.solver.output_dt_s,
         field_dt_s=config.lumped.output_dt_s,
-        ringdown_s=ringdown,
+        ringdown_s=ringdown_window_s(config),
     )
 
 
@@ -391,79 +405,109 @@ class LumpedRun:
     """Raw outputs of the kernel for one problem."""
 
     problem: LumpedProblem
-    ts: np.ndarray  # (n_ts, N_TS)
+    ts: np.ndarray  # time-series records (n_ts) of _lumped_kernel.TS_DTYPE; nan after the last sample
     fields: dict[str, np.ndarray]  # (n_f, n) each
     t_field: np.ndarray
     t_release: np.ndarray
-    tape_rec: np.ndarray
-    res: np.ndarray
+    tape_rec: np.ndarray  # per-tape records of _lumped_kernel.TAPE_DTYPE
+    res: np.void  # the scalar results: one record of _lumped_kernel.RES_DTYPE
     x_end: np.ndarray
     y_end: np.ndarray
     vx_end: np.ndarray
     vy_end: np.ndarray
     wall_s: float
 
+    @property
+    def steps_done(self) -> int:
+        """Steps the kernel took (fewer than the problem's when the stop rule ended the run)."""
+        return int(self.res["steps_done"])
+
+
+def kernel_inputs(prob: LumpedProblem) -> tuple[np.ndarray, np.ndarray]:
+    """The kernel's parameter record (with the run control) and node table of a problem."""
+    dt = prob.dt_s
+    par = np.zeros(1, K.PAR_DTYPE)
+    par[0] = prob.p
+    par["dt_s"] = dt
+    par["n_steps"] = prob.n_steps
+    par["ts_every"] = max(1, int(round(prob.ts_dt_s / dt)))
+    par["fd_every"] = max(1, int(round(prob.field_dt_s / dt)))
+    par["mi0"] = prob.mi0
+    par["body_vx0_m_s"], par["body_vy0_m_s"] = prob.body_v0
+    par["alpha_ramp_s"] = prob.alpha_ramp_s
+    nodes = np.zeros(prob.n, K.NODE_DTYPE)
+    nodes["m_kg"] = prob.m_node
+    nodes["l0_m"][:-1] = prob.l0
+    nodes["hold_N"] = prob.hold
+    nodes["hold_k_N_m"] = prob.hold_k
+    nodes["tape"] = prob.tape_of_node
+    return par, nodes
+
+
+def _nan_records(count: int, dtype: np.dtype) -> np.ndarray:
+    """``count`` records of ``dtype`` with every field nan."""
+    out = np.empty(count, dtype)
+    for name in dtype.names:
+        out[name] = np.nan
+    return out
+
 
 def run_problem(prob: LumpedProblem) -> LumpedRun:
     """Integrate a problem; raise :class:`SimulationError` if it went unstable."""
     n = prob.n
     dt = prob.dt_s
-    n_steps = prob.n_steps
-    ts_every = max(1, int(round(prob.ts_dt_s / dt)))
-    fd_every = max(1, int(round(prob.field_dt_s / dt)))
-    n_ts = n_steps // ts_every + 1
+    par, nodes = kernel_inputs(prob)
+    n_steps, fd_every = int(par["n_steps"][0]), int(par["fd_every"][0])
+    n_ts = n_steps // int(par["ts_every"][0]) + 1
     n_fd = n_steps // fd_every + 1
-    ts = np.full((n_ts, K.N_TS), np.nan)
-    names = ("x", "y", "vx", "vy", "T", "Tmean", "alpha")
-    fields = {k: np.full((n_fd, n), np.nan) for k in names}
-    fields["Tseg"] = np.full((n_fd, n - 1), np.nan)
-    fields["elastic"] = np.full((n_fd, n - 1), np.nan)
-    tape_rec = np.full((max(1, int(prob.tape_of_node.max()) + 1), K.N_TP), np.nan)
-    tape_rec[:, K.TP_PEAK] = 0.0
-    res = np.zeros(K.N_RES)
+    ts = _nan_records(n_ts, K.TS_DTYPE)
+    planes = np.full((len(K.FIELD), n_fd, n), np.nan)
+    n_tapes = max(1, int(prob.tape_of_node.max()) + 1)
+    tape_rec = _nan_records(n_tapes, K.TAPE_DTYPE)
+    tape_rec["peak_N"] = 0.0
+    res = np.zeros(1, K.RES_DTYPE)
     t_release = np.empty(n)
-    X, Y = prob.x0.astype(float).copy(), prob.y0.astype(float).copy()
-    VX, VY = prob.vx0.astype(float).copy(), prob.vy0.astype(float).copy()
+    state = np.array([prob.x0, prob.y0, prob.vx0, prob.vy0], dtype=float)
     t0 = _time.perf_counter()
-    K.integrate(
-        prob.p, prob.m_node, prob.l0, prob.hold, prob.hold_k, prob.tape_of_node,
-        X, Y, VX, VY, prob.mi0, float(prob.body_v0[0]), float(prob.body_v0[1]), dt, n_steps,
-        ts_every, fd_every, ts, fields["x"], fields["y"], fields["vx"], fields["vy"], fields["T"],
-        fields["Tmean"], fields["Tseg"], fields["elastic"], fields["alpha"], t_release, prob.alpha_ramp_s,
-        tape_rec, res,
-    )  # fmt: skip
+    K.integrate(par, nodes, state, ts, planes, t_release, tape_rec, res)
     wall = _time.perf_counter() - t0
-    status = int(res[K.R_STATUS])
+    res = res[0]
+    status = int(res["status"])
     if status != 0:
         why = "NaN in the state" if status == 1 else "kinetic + elastic energy grew beyond the energy supplied"
         raise SimulationError(
-            f"lumped model went unstable at t = {res[K.R_TFAIL]:.5f} s ({why}) with dt = {dt:.4g} s "
+            f"lumped model went unstable at t = {res['t_fail_s']:.5f} s ({why}) with dt = {dt:.4g} s "
             f"(stability limit {prob.dt_limit_s:.4g} s): set a smaller lumped.dt_safety (now "
             f"{prob.config.lumped.dt_safety}) or lumped.dt_s, or check the line and pilot-chute "
             "parameters; no result was written"
         )
-    n_fd_done = min(n_fd, int(res[K.R_NSTEPS]) // fd_every + 1)  # fewer when the stop rule ended it
-    fields = {k: v[:n_fd_done] for k, v in fields.items()}
+    n_fd_done = min(n_fd, int(res["steps_done"]) // fd_every + 1)  # fewer when the stop rule ended it
+    segment_planes = ("Tseg", "elastic")
+    fields = {
+        name: planes[i, :n_fd_done, : n - 1 if name in segment_planes else n] for name, i in K.FIELD._asdict().items()
+    }
     t_field = np.arange(n_fd_done) * fd_every * dt
     return LumpedRun(
         problem=prob, ts=ts, fields=fields, t_field=t_field, t_release=t_release,
         tape_rec=tape_rec[: max(0, int(prob.tape_of_node.max()) + 1)], res=res,
-        x_end=X, y_end=Y, vx_end=VX, vy_end=VY, wall_s=wall,
+        x_end=state[0], y_end=state[1], vx_end=state[2], vy_end=state[3], wall_s=wall,
     )  # fmt: skip
 
 
 # ---------------------------------------------------------------------- outputs
 
-_TS_UNITS = {
+#: the along-path time series derived from the kernel's 2-D samples (the reduced model's names)
+_ALONG_PATH = {
     "payload_along_path_m": ("m", "payload position along the initial flight path"),
     "payload_v_along_path_m_s": ("m/s", "payload velocity along the initial flight path"),
     "pilot_chute_along_path_m": ("m", "pilot-chute position along the initial flight path"),
     "pilot_chute_v_along_path_m_s": ("m/s", "pilot-chute velocity along the initial flight path"),
-    "extracted_length_m": ("m", "extracted (paid-out, unstretched) line length"),
-    "tension_pilot_end_N": ("N", "bundle tension at the pilot-chute end (last segment)"),
-    "tension_pack_mouth_N": ("N", "bundle tension just outside the pack mouth (payload end after stretch)"),
-    "cds_m2": ("m^2", "pilot-chute drag area"),
 }
+
+
+def samples(run: LumpedRun) -> np.ndarray:
+    """The time-series records the run wrote (those up to its last sample)."""
+    return run.ts[~np.isnan(run.ts["time_s"])]
 
 
 def nan_to_none(v: float) -> float | None:
@@ -472,54 +516,27 @@ def nan_to_none(v: float) -> float | None:
 
 
 def timeseries_dataset(run: LumpedRun) -> xr.Dataset:
-    """Time series (dim time): the reduced model's variables plus 2-D states and budgets."""
+    """Time series (dim time): the reduced model's variables plus 2-D states and budgets.
+
+    Every field of :data:`chuteline.models._lumped_kernel.TIMESERIES` (its unit and meaning
+    from there), after the along-path coordinates measured from the pilot chute's start.
+    """
     prob = run.problem
-    ts = run.ts[~np.isnan(run.ts[:, K.TS_T])]
-    p = prob.p
-    ex, ey = p[K.P_EX], p[K.P_EY]
-    # along-path coordinates measured from the pilot chute's start, as the reduced model
+    ts = samples(run)
+    ex, ey = float(prob.p["e_x"]), float(prob.p["e_y"])
     x_pc0 = prob.x0[-1] * ex + prob.y0[-1] * ey
-    data = {
-        "payload_along_path_m": ts[:, K.TS_BX] * ex + ts[:, K.TS_BY] * ey - x_pc0,
-        "payload_v_along_path_m_s": ts[:, K.TS_BVX] * ex + ts[:, K.TS_BVY] * ey,
-        "pilot_chute_along_path_m": ts[:, K.TS_PX] * ex + ts[:, K.TS_PY] * ey - x_pc0,
-        "pilot_chute_v_along_path_m_s": ts[:, K.TS_PVX] * ex + ts[:, K.TS_PVY] * ey,
-        "extracted_length_m": ts[:, K.TS_EXTR],
-        "tension_pilot_end_N": ts[:, K.TS_TTOP],
-        "tension_pack_mouth_N": ts[:, K.TS_TMOUTH],
-        "cds_m2": ts[:, K.TS_CDS],
+    along = {
+        "payload_along_path_m": ts["payload_x_m"] * ex + ts["payload_y_m"] * ey - x_pc0,
+        "payload_v_along_path_m_s": ts["payload_v_x_m_s"] * ex + ts["payload_v_y_m_s"] * ey,
+        "pilot_chute_along_path_m": ts["pilot_chute_x_m"] * ex + ts["pilot_chute_y_m"] * ey - x_pc0,
+        "pilot_chute_v_along_path_m_s": ts["pilot_chute_v_x_m_s"] * ex + ts["pilot_chute_v_y_m_s"] * ey,
     }
-    dv = {k: ("time", data[k], {"units": unit, "long_name": name}) for k, (unit, name) in _TS_UNITS.items()}
-    extra = {
-        "payload_x_m": (K.TS_BX, "m", "payload (node 0) x, horizontal"),
-        "payload_y_m": (K.TS_BY, "m", "payload (node 0) y, up"),
-        "payload_v_x_m_s": (K.TS_BVX, "m/s", "payload velocity, x"),
-        "payload_v_y_m_s": (K.TS_BVY, "m/s", "payload velocity, y"),
-        "pilot_chute_x_m": (K.TS_PX, "m", "pilot-chute x, horizontal"),
-        "pilot_chute_y_m": (K.TS_PY, "m", "pilot-chute y, up"),
-        "pilot_chute_v_x_m_s": (K.TS_PVX, "m/s", "pilot-chute velocity, x"),
-        "pilot_chute_v_y_m_s": (K.TS_PVY, "m/s", "pilot-chute velocity, y"),
-        "kinetic_J": (K.TS_KE, "J", "kinetic energy of all masses"),
-        "elastic_J": (K.TS_EEL, "J", "elastic energy of the segments"),
-        "work_gravity_J": (K.TS_WG, "J", "work of gravity since t = 0"),
-        "damping_J": (K.TS_DDAMP, "J", "dissipated by the line's internal damping"),
-        "drag_J": (K.TS_DDRAG, "J", "dissipated by drag (line, pilot chute, payload)"),
-        "friction_J": (K.TS_DFRIC, "J", "dissipated by pack friction"),
-        "work_drive_J": (K.TS_WDRIVE, "J", "work of a prescribed payload motion (verification runs)"),
-        "momentum_x_kg_m_s": (K.TS_PMX, "kg m/s", "total momentum, x"),
-        "momentum_y_kg_m_s": (K.TS_PMY, "kg m/s", "total momentum, y"),
-        "external_impulse_x_N_s": (K.TS_IMPX, "N s", "impulse of the external forces since t = 0, x"),
-        "external_impulse_y_N_s": (K.TS_IMPY, "N s", "impulse of the external forces since t = 0, y"),
-        "work_springs_J": (K.TS_WSPR, "J", "work of the springs on the nodes since t = 0"),
-        "pickup_J": (K.TS_DPICK, "J", "dissipated by the pickup of line at the mouth (inelastic accretion)"),
-        "tape_break_J": (K.TS_DTAPE, "J", "lost at tape breaks: the elastic tapes' stored energy"),
-        "mouth_node": (K.TS_MI, "1", "index of the lowest free node (the node in the mouth)"),
-    }
-    for k, (col, unit, name) in extra.items():
-        dv[k] = ("time", ts[:, col], {"units": unit, "long_name": name})
+    dv = {k: ("time", along[k], {"units": unit, "long_name": name}) for k, (unit, name) in _ALONG_PATH.items()}
+    for name, unit, long_name in K.TIMESERIES[1:]:
+        dv[name] = ("time", np.ascontiguousarray(ts[name]), {"units": unit, "long_name": long_name})
     return xr.Dataset(
         dv,
-        coords={"time": ("time", ts[:, K.TS_T], {"units": "s", "long_name": "time"})},
+        coords={"time": ("time", np.ascontiguousarray(ts["time_s"]), {"units": "s", "long_name": "time"})},
         attrs={"model": "lumped", "title": "chuteline lumped-mass line model"},
     )
 
@@ -586,8 +603,8 @@ def fields_dataset(run: LumpedRun) -> xr.Dataset:
     attrs = {
         "model": "lumped",
         "title": "chuteline lumped-mass line field",
-        "axial_stiffness_N": float(run.problem.p[K.P_EA]),
-        "damping_BA_N_s": float(run.problem.p[K.P_BA]),
+        "axial_stiffness_N": float(run.problem.p["EA_N"]),
+        "damping_BA_N_s": float(run.problem.p["BA_Ns"]),
     }
     return xr.Dataset(dv, coords=coords, attrs=attrs)
 
@@ -604,76 +621,125 @@ def budget_row(run: LumpedRun) -> np.ndarray:
     end (where the stop rule ends a run, :func:`ringdown_window_s`), else the last sample: the
     same row whether or not the run was stopped there.
     """
-    ts = run.ts[~np.isnan(run.ts[:, K.TS_T])]
-    t_st = run.res[K.R_TSTRETCH]
+    ts = samples(run)
+    t_st = float(run.res["t_stretch_s"])
     if math.isfinite(t_st):
-        t = ts[:, K.TS_T]
-        after = np.flatnonzero((t >= t_st + run.problem.ringdown_s) & (t >= run.problem.p[K.P_TWIN]))
+        t = ts["time_s"]
+        after = np.flatnonzero((t >= t_st + run.problem.ringdown_s) & (t >= float(run.problem.p["inflation_window_s"])))
         if after.size:
             return ts[after[0]]
     return ts[-1]
 
 
-def _summary(run: LumpedRun, fields: xr.Dataset) -> Summary:
-    prob = run.problem
-    cfg = prob.config
-    res = run.res
-    tapes = cfg.tapes
-    lines = cfg.lines
+def _tape_events(run: LumpedRun) -> tuple[list[TapeEvent], bool, float | None]:
+    """Each tape's record as a :class:`TapeEvent`; whether one holds the line, and since when."""
+    tapes = run.problem.config.tapes
     events = []
     for i in range(tapes.count):
         r = run.tape_rec[i]
-        reached = math.isfinite(r[K.TP_REACH])
+        reached = math.isfinite(r["reach_s"])
         events.append(
             TapeEvent(
                 position_m=tapes.positions_m[i],
                 break_strength_N=tapes.break_strength_N[i],
-                t_reach_s=nan_to_none(r[K.TP_REACH]),
-                t_break_s=nan_to_none(r[K.TP_BREAK]),
-                peak_tension_N=float(r[K.TP_PEAK]) if reached else None,
+                t_reach_s=nan_to_none(r["reach_s"]),
+                t_break_s=nan_to_none(r["break_s"]),
+                peak_tension_N=float(r["peak_N"]) if reached else None,
             )
         )
-    broken = sum(1 for e in events if e.t_break_s is not None)
     held = [i for i, e in enumerate(events) if e.t_reach_s is not None and e.t_break_s is None]
-    stagnated = bool(held)
     stag_time = None
-    if stagnated:
+    if held:
         r = run.tape_rec[held[0]]
-        stag_time = nan_to_none(r[K.TP_STOP]) or nan_to_none(r[K.TP_REACH])
-    t_st = nan_to_none(res[K.R_TSTRETCH])
-    dv = nan_to_none(res[K.R_DV])
+        stag_time = nan_to_none(r["stop_s"]) or nan_to_none(r["reach_s"])
+    return events, bool(held), stag_time
+
+
+def _snatch(run: LumpedRun, dv: float) -> tuple[dict, dict]:
+    """The snatch's loads, the closed form and the paper's eq. 9 beside them; its extra keys."""
+    prob, res = run.problem, run.res
+    cfg, lines = prob.config, prob.config.lines
     bundle = BundleProperties.from_lines(lines)
     mu = bundle.mass_per_length_kg_m
     EA, BA, L = bundle.axial_stiffness_N, bundle.internal_damping_Ns, lines.length_m
+    m_eff = reduced_mass_kg(cfg.payload.mass_kg + cfg.pack.mass_kg, cfg.pilot_chute.mass_kg + mu * L)
+    k_l, c_l = EA / L, BA / L
+    closed = peak_total_force_N(dv, k_l, c_l, m_eff)
+    loads = {
+        "snatch_load_N": float(res["snatch_N"]),
+        "snatch_time_s": float(res["snatch_time_s"]),
+        "snatch_load_payload_end_N": float(res["snatch_payload_end_N"]),
+        "snatch_load_pilot_end_N": float(res["snatch_pilot_end_N"]),
+        "snatch_closed_form_N": closed,
+        "snatch_paper_eq9_N": paper_eq9_snatch_N(
+            dv, lines.n_lines, k_l / lines.n_lines, m_eff, damping_ratio(k_l, c_l, m_eff)
+        ),
+    }
+    extra = {
+        "first_snatch_peak_N": float(res["first_snatch_N"]),
+        "first_snatch_peak_time_s": float(res["first_snatch_time_s"]),
+        "snatch_over_closed_form": float(res["first_snatch_N"]) / closed if closed else None,
+        "snatch_location_s_norm": _segment_mid_s_norm(prob, int(res["snatch_segment"])),
+    }
+    return loads, extra
+
+
+def _largest_rate(fields: xr.Dataset, s: np.ndarray) -> dict:
+    """The largest loading rate in the field, with its s and time."""
+    rate = fields["dT_dt_N_per_s"].values
+    if not np.isfinite(rate).any():
+        return {}
+    it, js = np.unravel_index(int(np.nanargmax(rate)), rate.shape)
+    return {
+        "max_dT_dt_N_per_s": float(rate[it, js]),
+        "max_dT_dt_s_norm": float(s[js]),
+        "max_dT_dt_time_s": float(fields["time"].values[it]),
+    }
+
+
+def _energy_budget(run: LumpedRun) -> dict:
+    """The energy budget at :func:`budget_row`: its residual, time and what was dissipated, J."""
+    last = budget_row(run)
+    first = samples(run)[0]
+    e_in = first["kinetic_J"] + first["elastic_J"] + last["work_gravity_J"] + last["work_drive_J"]
+    e_out = last["kinetic_J"] + last["elastic_J"] + last["damping_J"] + last["drag_J"] + last["friction_J"]
+    e_out += last["pickup_J"]
+    e_out += last["tape_break_J"]
+    out = {
+        "energy_residual_J": float(e_out - e_in),
+        "budget_time_s": float(last["time_s"]),
+        "dissipated_J": {
+            "damping": float(last["damping_J"]),
+            "drag": float(last["drag_J"]),
+            "friction": float(last["friction_J"]),
+            "pickup": float(last["pickup_J"]),
+        },
+    }
+    if run.problem.hold_k.any():  # elastic tapes: their stored energy, lost at the breaks
+        out["dissipated_J"]["tape_break"] = float(last["tape_break_J"])
+    return out
+
+
+def _summary(run: LumpedRun, fields: xr.Dataset) -> Summary:
+    prob, cfg, res = run.problem, run.problem.config, run.res
+    events, stagnated, stag_time = _tape_events(run)
+    t_st = nan_to_none(res["t_stretch_s"])
+    dv = nan_to_none(res["dv_stretch_m_s"])
     warns: list[str] = []
-    snatch = snatch_t = s_pay = s_top = closed = eq9 = None
+    loads: dict = dict.fromkeys(
+        ("snatch_load_N", "snatch_time_s", "snatch_load_payload_end_N", "snatch_load_pilot_end_N",
+         "snatch_closed_form_N", "snatch_paper_eq9_N")
+    )  # fmt: skip
     extra: dict = {}
     if t_st is not None and not stagnated and dv is not None:
-        snatch = float(res[K.R_SNATCH])
-        snatch_t = float(res[K.R_SNATCH_T])
-        s_pay, s_top = float(res[K.R_SNATCH_PAY]), float(res[K.R_SNATCH_TOP])
-        m_eff = reduced_mass_kg(cfg.payload.mass_kg + cfg.pack.mass_kg, cfg.pilot_chute.mass_kg + mu * L)
-        k_l, c_l = EA / L, BA / L
-        closed = peak_total_force_N(dv, k_l, c_l, m_eff)
-        eq9 = paper_eq9_snatch_N(dv, lines.n_lines, k_l / lines.n_lines, m_eff, damping_ratio(k_l, c_l, m_eff))
-        extra["first_snatch_peak_N"] = float(res[K.R_SNATCH1])
-        extra["first_snatch_peak_time_s"] = float(res[K.R_SNATCH1_T])
-        extra["snatch_over_closed_form"] = float(res[K.R_SNATCH1]) / closed if closed else None
-        extra["snatch_location_s_norm"] = _segment_mid_s_norm(prob, int(res[K.R_SNATCH_J]))
+        loads, extra = _snatch(run, dv)
     elif t_st is None and not stagnated:
         warns.append(
             f"the line did not stretch by solver.t_end_s = {cfg.solver.t_end_s} s and no tape holds "
             "it: extraction is stalled or slow (pack.friction_N against the pilot-chute drag)"
         )
-    # largest loading rate in the field
-    rate = fields["dT_dt_N_per_s"].values
-    if np.isfinite(rate).any():
-        q = int(np.nanargmax(rate))
-        it, js = np.unravel_index(q, rate.shape)
-        extra["max_dT_dt_N_per_s"] = float(rate[it, js])
-        extra["max_dT_dt_s_norm"] = float(prob.s[js])
-        extra["max_dT_dt_time_s"] = float(fields["time"].values[it])
-    t_max = float(res[K.R_TMAX])
+    extra.update(_largest_rate(fields, prob.s))
+    t_max = float(res["max_tension_N"])
     t_line, strain, margin, w2 = strength_checks(cfg, t_max)
     warns += w2
     extra.update(
@@ -681,41 +747,22 @@ def _summary(run: LumpedRun, fields: xr.Dataset) -> Summary:
             "n_nodes": prob.n,
             "dt_s": prob.dt_s,
             "dt_limit_s": prob.dt_limit_s,
-            "max_tension_time_s": float(res[K.R_TMAX_T]),
-            "max_tension_s_norm": _segment_mid_s_norm(prob, int(res[K.R_TMAX_J])),
+            "max_tension_time_s": float(res["max_tension_time_s"]),
+            "max_tension_s_norm": _segment_mid_s_norm(prob, int(res["max_tension_segment"])),
         }
     )
-    last = budget_row(run)
-    ts = run.ts[~np.isnan(run.ts[:, K.TS_T])]
-    e_in = ts[0, K.TS_KE] + ts[0, K.TS_EEL] + last[K.TS_WG] + last[K.TS_WDRIVE]
-    e_out = last[K.TS_KE] + last[K.TS_EEL] + last[K.TS_DDAMP] + last[K.TS_DDRAG] + last[K.TS_DFRIC] + last[K.TS_DPICK]
-    e_out += last[K.TS_DTAPE]
-    extra["energy_residual_J"] = float(e_out - e_in)
-    extra["budget_time_s"] = float(last[K.TS_T])
-    extra["dissipated_J"] = {
-        "damping": float(last[K.TS_DDAMP]),
-        "drag": float(last[K.TS_DDRAG]),
-        "friction": float(last[K.TS_DFRIC]),
-        "pickup": float(last[K.TS_DPICK]),
-    }
-    if prob.hold_k.any():  # elastic tapes: their stored energy, lost at the breaks
-        extra["dissipated_J"]["tape_break"] = float(last[K.TS_DTAPE])
+    extra.update(_energy_budget(run))
     return Summary(
         model="lumped",
         extraction_time_s=None if stagnated else t_st,
         straightening_dv_m_s=None if stagnated else dv,
-        snatch_load_N=snatch,
-        snatch_time_s=snatch_t,
-        snatch_load_payload_end_N=s_pay,
-        snatch_load_pilot_end_N=s_top,
-        snatch_closed_form_N=closed,
-        snatch_paper_eq9_N=eq9,
-        peak_inflation_tension_N=float(res[K.R_PINF]),
-        peak_inflation_time_s=float(res[K.R_PINF_T]),
+        **loads,
+        peak_inflation_tension_N=float(res["inflation_peak_N"]),
+        peak_inflation_time_s=float(res["inflation_peak_time_s"]),
         stagnated=stagnated,
         stagnation_time_s=stag_time,
-        tapes_total=tapes.count,
-        tapes_broken=broken,
+        tapes_total=cfg.tapes.count,
+        tapes_broken=sum(1 for e in events if e.t_break_s is not None),
         tapes=tuple(events),
         max_tension_N=t_max,
         max_line_tension_N=t_line,
@@ -765,10 +812,17 @@ def simulate_lumped(config: Config, *, record: bool = True) -> SimulationResult:
 
 
 def with_changes(prob: LumpedProblem, **params: float) -> LumpedProblem:
-    """A copy of a problem with kernel parameters changed by name (e.g. ``RHO=0.0``)."""
+    """A copy of a problem with kernel parameters changed by name (e.g. ``rho_kg_m3=0.0``).
+
+    The names are the fields of :data:`chuteline.models._lumped_kernel.PARAMS`; run control
+    (the step, the node states) is set from the problem's own fields, not here.
+    """
+    physics = {name for name, _, _ in K.PHYSICS}
     p = prob.p.copy()
     for k, v in params.items():
-        p[getattr(K, "P_" + k)] = v
+        if k not in physics:
+            raise KeyError(f"with_changes: unknown kernel parameter {k!r}: allowed {', '.join(sorted(physics))}")
+        p[k] = v
     return dataclasses.replace(prob, p=p)
 
 

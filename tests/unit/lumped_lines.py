@@ -11,6 +11,7 @@ import math
 import numpy as np
 
 from chuteline.config import Config, Lumped
+from chuteline.models import _common
 from chuteline.models import _lumped_kernel as K
 from chuteline.models import lumped as LM
 
@@ -52,10 +53,6 @@ def taut_line_problem(
     p["EA_N"] = EA_N
     p["BA_Ns"] = BA_Ns
     p["m_body_kg"] = 1.0 if drive else m_body_kg
-    p["ramp_s"] = 1.0
-    p["sigma_s"] = 1.0
-    p["inflation_s"] = 1.0
-    p["length_m"] = length_m
     p["e_x"] = 0.0
     p["e_y"] = -1.0
     p["inflation_window_s"] = -1.0
@@ -66,6 +63,9 @@ def taut_line_problem(
         p["drive"] = 1.0
         p["drive_dvy_m_s"] = -dv_m_s
         p["drive_ramp_s"] = onset_s
+    common = np.zeros(_common.N_BLOCK)  # no pilot-chute drag, no pack friction
+    for name, v in (("ramp_s", 1.0), ("sigma_s", 1.0), ("t_f_s", 1.0), ("length_m", length_m)):
+        common[_common.BLOCK_FIELDS.index(name)] = v
     lim = LM.stability_limit_s(m_node, l0, EA_N, BA_Ns)
     n_steps = max(1, math.ceil(t_end_s / (dt_safety * lim)))
     dt = t_end_s / n_steps
@@ -73,6 +73,7 @@ def taut_line_problem(
     return LM.LumpedProblem(
         config=cfg,
         p=p,
+        common=common,
         s=s,
         m_node=m_node,
         l0=l0,

@@ -55,8 +55,7 @@ from collections import namedtuple
 import numpy as np
 from numba import njit
 
-from chuteline.pack import friction_scalar_N
-from chuteline.pilot_chute import drag_area_scalar_m2
+from chuteline.models._common import B_FRIC, pack_friction_N, pilot_cds_m2
 
 # fast-math flags that keep NaN and inf semantics (the NaN / blow-up checks rely on them)
 _FM = {"contract", "arcp", "reassoc", "nsz"}
@@ -83,14 +82,6 @@ PHYSICS = (
     ("fn_kg_m2", "f8", "cross-flow drag factor 0.5 rho Cd_n N d"),
     ("m_body_kg", "f8", "payload + pack mass, without the stowed line"),
     ("cds_payload_m2", "f8", "payload drag area"),
-    ("cds_steady_m2", "f8", "pilot chute: steady drag area"),
-    ("cds_peak_m2", "f8", "pilot chute: peak drag area"),
-    ("ramp_s", "f8", "pilot chute: linear rise time"),
-    ("sigma_s", "f8", "pilot chute: Gaussian width"),
-    ("inflation_s", "f8", "pilot chute: inflation time"),
-    ("friction_N", "f8", "pack friction"),
-    ("friction_law", "f8", "pack friction law code (chuteline.pack.friction_law_code)"),
-    ("length_m", "f8", "line length"),
     ("e_x", "f8", "unit vector of the initial flight direction, x"),
     ("e_y", "f8", "unit vector of the initial flight direction, y"),
     ("drive", "f8", "1: the body's velocity is prescribed (verification), 0: free"),
@@ -223,18 +214,6 @@ JUNCTION = index_map(
 )
 #: Energy and impulse budgets since t = 0 (a float vector in the kernel), J and N s.
 BUDGET = index_map("Budget", ("wg", "ddamp", "ddrag", "dfric", "dpick", "dtape", "wdrive", "wspr", "impx", "impy"))
-
-
-@njit(cache=True)
-def cds_pc(t: float, p) -> float:
-    """Pilot-chute drag area CdS(t), m^2 (paper eq. 6, :func:`chuteline.pilot_chute.drag_area_scalar_m2`)."""
-    return drag_area_scalar_m2(p.cds_steady_m2, p.cds_peak_m2, p.ramp_s, p.sigma_s, p.inflation_s, t)
-
-
-@njit(cache=True)
-def friction_N(extracted_m: float, p) -> float:
-    """Pack friction, N (:func:`chuteline.pack.friction_scalar_N`)."""
-    return friction_scalar_N(p.friction_N, p.friction_law, extracted_m, p.length_m)
 
 
 @njit(cache=True)
@@ -489,7 +468,7 @@ def _held(t, dt, mi, c, dxj, dyj, body, W, S, C, tape_of_node, p, t_release, tap
 
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath=_FM)
-def _junction(t, dt, mi, body, W, S, C, tape_of_node, p, t_release, tape_rec, jn, bud, res):
+def _junction(t, dt, mi, body, W, S, C, tape_of_node, p, common, t_release, tape_rec, jn, bud, res):
     """Step 1: the junction's spawn / tape / stretch decision (at most one event per step).
 
     Returns (mi, c, dxj, dyj): the node in the mouth and the junction's chord, m.
@@ -504,7 +483,7 @@ def _junction(t, dt, mi, body, W, S, C, tape_of_node, p, t_release, tape_rec, jn
     dyj = W[WN.y, mi] - by
     c = math.sqrt(dxj * dxj + dyj * dyj)
     if jn[JUNCTION.stretched] == 0.0:
-        fr = friction_N(C[NC.arc_above, mi] + (c if c < S[SG.l0, j] else S[SG.l0, j]), p)
+        fr = pack_friction_N(C[NC.arc_above, mi] + (c if c < S[SG.l0, j] else S[SG.l0, j]), common, 0)
         tp = tape_of_node[j]
         if jn[JUNCTION.held] == 0.0:
             c_hold = S[SG.l0, j] + fr / S[SG.k, j]
@@ -678,7 +657,7 @@ def _kick_body(t, dt, body, m_body, fbx, fby, dbx, dby, p):
 
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath=_FM)
-def _kick_mouth(dt, mi, c, dxj, dyj, kicked, m_body, extr, W, p, jn):
+def _kick_mouth(dt, mi, c, dxj, dyj, kicked, m_body, extr, W, p, common, jn):
     """Kick node mi, then the pack friction's implicit impulse on it (Coulomb, at most F dt)
     with its reaction on the body (or on the prescribed motion's impulse).
 
@@ -695,7 +674,7 @@ def _kick_mouth(dt, mi, c, dxj, dyj, kicked, m_body, extr, W, p, jn):
     jfx = 0.0
     jfy = 0.0
     f_applied = 0.0
-    if jn[JUNCTION.held] == 0.0 and p.friction_N > 0.0:
+    if jn[JUNCTION.held] == 0.0 and common[B_FRIC] > 0.0:
         if c > 1e-9:
             ux = dxj / c
             uy = dyj / c
@@ -704,7 +683,7 @@ def _kick_mouth(dt, mi, c, dxj, dyj, kicked, m_body, extr, W, p, jn):
             uy = -p.e_y
         crate = (W[WN.vx, i] - bvx) * ux + (W[WN.vy, i] - bvy) * uy
         if crate > 0.0:
-            jmax = friction_N(extr, p) * dt
+            jmax = pack_friction_N(extr, common, 0) * dt
             mr = W[WN.m, i] if drive else W[WN.m, i] * m_body / (W[WN.m, i] + m_body)
             jm = mr * crate
             if jm > jmax:
@@ -837,7 +816,7 @@ def _watch_peaks(t, tstep, jstep, t_mouth_seg, t_top, p, jn, res):
 
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath=_FM)
-def _record_ts(row, t, extr, e_el, mi, body, m_body, W, S, p, jn, bud):
+def _record_ts(row, t, extr, e_el, mi, body, m_body, W, S, p, common, jn, bud):
     """Write one time-series sample; returns the kinetic energy, J."""
     bx, by, bvx, bvy = body
     n = W.shape[1]
@@ -860,7 +839,7 @@ def _record_ts(row, t, extr, e_el, mi, body, m_body, W, S, p, jn, bud):
     row.extracted_length_m = extr
     row.tension_pilot_end_N = S[SG.tension, n - 2]
     row.tension_pack_mouth_N = S[SG.tension, 0] if jn[JUNCTION.stretched] != 0.0 else S[SG.tension, mi - 1]
-    row.cds_m2 = cds_pc(t, p)
+    row.cds_m2 = pilot_cds_m2(t, common, 0)
     row.kinetic_J = ke
     row.elastic_J = e_el
     row.work_gravity_J = bud[BUDGET.wg]
@@ -950,17 +929,19 @@ def _finish(k, mi, body, W, jn, res):
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FM)
-def integrate(par, nodes, state, ts_out, fields_out, t_release, tape_rec, result):
+def integrate(par, common, nodes, state, ts_out, fields_out, t_release, tape_rec, result):
     """Run the lumped model for ``par.n_steps`` steps of ``par.dt_s``; write the outputs in place.
 
-    ``par``: one :data:`PAR_DTYPE` record (an array of length 1); ``nodes``: :data:`NODE_DTYPE` array (n); ``state``:
-    (4, n) x, y, vx, vy of the free nodes at t = 0, overwritten with the final ones;
-    ``ts_out``: :data:`TS_DTYPE` array; ``fields_out``: (planes of :data:`FIELD`, n_fd, n);
-    ``t_release``: each node's spawn time (nan while stowed, -1 if free at t = 0; node 0: line
-    stretch); ``tape_rec``: :data:`TAPE_DTYPE` array; ``result``: one :data:`RES_DTYPE` record, an array of
-    length 1 (``status`` 0 on success, 1 on NaN, 2 on energy blow-up). With ``stop_after_s`` > 0 the run
-    ends at the first time-series sample at or after both t_stretch + stop_after_s and the end
-    of the inflation window (a line that does not stretch runs all ``n_steps``).
+    ``par``: one :data:`PAR_DTYPE` record (an array of length 1); ``common``: the pilot-chute
+    and pack block of :mod:`chuteline.models._common` (``BLOCK_FIELDS``); ``nodes``: a
+    :data:`NODE_DTYPE` array (n); ``state``: (4, n) x, y, vx, vy of the free nodes at t = 0,
+    overwritten with the final ones; ``ts_out``: :data:`TS_DTYPE` array; ``fields_out``: (planes
+    of :data:`FIELD`, n_fd, n); ``t_release``: each node's spawn time (nan while stowed, -1 if
+    free at t = 0; node 0: line stretch); ``tape_rec``: :data:`TAPE_DTYPE` array; ``result``:
+    one :data:`RES_DTYPE` record, an array of length 1 (``status`` 0 on success, 1 on NaN, 2 on
+    energy blow-up). With ``stop_after_s`` > 0 the run ends at the first time-series sample at
+    or after both t_stretch + stop_after_s and the end of the inflation window (a line that
+    does not stretch runs all ``n_steps``).
     """
     p = par[0]
     res = result[0]
@@ -982,7 +963,9 @@ def integrate(par, nodes, state, ts_out, fields_out, t_release, tape_rec, result
     for k in range(n_steps + 1):
         t = k * dt
         body = (bx, by, bvx, bvy)
-        mi, c, dxj, dyj = _junction(t, dt, mi, body, W, S, C, tape_of_node, p, t_release, tape_rec, jn, bud, res)
+        mi, c, dxj, dyj = _junction(
+            t, dt, mi, body, W, S, C, tape_of_node, p, common, t_release, tape_rec, jn, bud, res
+        )
         e_el, fbx, fby, dbx, dby, tstep, jstep = _forces(mi, W, S, C, p, jn)
         n_acc += 1
         _watch_peaks(t, tstep, jstep, S[SG.tension, 0], S[SG.tension, nseg - 1], p, jn, res)
@@ -992,7 +975,7 @@ def integrate(par, nodes, state, ts_out, fields_out, t_release, tape_rec, result
         )
         sample = k % p.ts_every == 0
         if sample and its < ts_out.shape[0]:
-            ke = _record_ts(ts_out[its], t, extr, e_el, mi, body, m_body, W, S, p, jn, bud)
+            ke = _record_ts(ts_out[its], t, extr, e_el, mi, body, m_body, W, S, p, common, jn, bud)
             its += 1
             if its == 1:
                 e0 = ke0 + e_el  # a pre-stretched verification line stores energy at t = 0
@@ -1012,7 +995,7 @@ def integrate(par, nodes, state, ts_out, fields_out, t_release, tape_rec, result
         if stop_rule and stretched and sample and t >= res.t_stretch_s + p.stop_after_s and t >= p.inflation_window_s:
             break
         bx, by, bvx, bvy, m_body = _step(
-            t, dt, mi, c, dxj, dyj, body, m_body, extr, fbx, fby, dbx, dby, W, S, C, p, jn, bud
+            t, dt, mi, c, dxj, dyj, body, m_body, extr, fbx, fby, dbx, dby, W, S, C, p, common, jn, bud
         )
     _finish(k, mi, (bx, by, bvx, bvy), W, jn, res)
     for q in range(4):
@@ -1021,7 +1004,7 @@ def integrate(par, nodes, state, ts_out, fields_out, t_release, tape_rec, result
 
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath=_FM)
-def _step(t, dt, mi, c, dxj, dyj, body, m_body, extr, fbx, fby, dbx, dby, W, S, C, p, jn, bud):
+def _step(t, dt, mi, c, dxj, dyj, body, m_body, extr, fbx, fby, dbx, dby, W, S, C, p, common, jn, bud):
     """Steps 3-4: end drags, kick, friction, budgets, drift, accretion. Returns the body."""
     bx, by, bvxo, bvyo = body
     rho = p.rho_kg_m3
@@ -1030,7 +1013,7 @@ def _step(t, dt, mi, c, dxj, dyj, body, m_body, extr, fbx, fby, dbx, dby, W, S, 
     # pilot-chute drag on node n-1, payload drag on the body
     ip = W.shape[1] - 1
     sp = math.sqrt(W[WN.vx, ip] * W[WN.vx, ip] + W[WN.vy, ip] * W[WN.vy, ip])
-    qd = 0.5 * rho * sp * cds_pc(t, p)
+    qd = 0.5 * rho * sp * pilot_cds_m2(t, common, 0)
     W[WN.dx, ip] -= qd * W[WN.vx, ip]
     W[WN.dy, ip] -= qd * W[WN.vy, ip]
     sb = math.sqrt(bvxo * bvxo + bvyo * bvyo)
@@ -1038,7 +1021,7 @@ def _step(t, dt, mi, c, dxj, dyj, body, m_body, extr, fbx, fby, dbx, dby, W, S, 
     dbx -= qb * bvxo
     dby -= qb * bvyo
     kicked = _kick_body(t, dt, body, m_body, fbx, fby, dbx, dby, p)
-    vmo_x, vmo_y, jfx, jfy, kicked = _kick_mouth(dt, mi, c, dxj, dyj, kicked, m_body, extr, W, p, jn)
+    vmo_x, vmo_y, jfx, jfy, kicked = _kick_mouth(dt, mi, c, dxj, dyj, kicked, m_body, extr, W, p, common, jn)
     bvx, bvy, jx, jy = kicked
     bmx = 0.5 * (bvx + bvxo)
     bmy = 0.5 * (bvy + bvyo)

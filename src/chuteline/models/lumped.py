@@ -78,10 +78,10 @@ import xarray as xr
 from chuteline.config import Config
 from chuteline.errors import ConfigError, SimulationError
 from chuteline.line_bundle import BundleProperties
+from chuteline.models import _common
 from chuteline.models import _lumped_kernel as K
 from chuteline.models._registry import Capabilities
 from chuteline.naming import ARC_LONG_NAME
-from chuteline.pack import friction_law_code
 from chuteline.pilot_chute import inflation_time_s, inflation_window_s
 from chuteline.results import SimulationResult, Summary, TapeEvent, strength_checks
 from chuteline.snatch import damping_ratio, paper_eq9_snatch_N, peak_total_force_N, reduced_mass_kg
@@ -108,6 +108,7 @@ class LumpedProblem:
 
     config: Config
     p: np.ndarray  # kernel parameters: one record of _lumped_kernel.PAR_DTYPE (0-d), by name
+    common: np.ndarray  # the pilot-chute and pack block of models._common (BLOCK_FIELDS)
     s: np.ndarray  # normalised arc length of the nodes
     m_node: np.ndarray  # node masses, kg (node 0's is part of the body)
     l0: np.ndarray  # segment rest lengths, m
@@ -335,14 +336,6 @@ def kernel_parameters(config: Config, bundle: BundleProperties, BA: float) -> np
         "fn_kg_m2": bundle.normal_drag_factor_kg_m2,
         "m_body_kg": m_p,
         "cds_payload_m2": config.payload.cds_m2,
-        "cds_steady_m2": pc.cds_steady_m2,
-        "cds_peak_m2": pc.cds_peak_m2,
-        "ramp_s": pc.ramp_s,
-        "sigma_s": pc.sigma_s,
-        "inflation_s": t_f,
-        "friction_N": pack.friction_N,
-        "friction_law": friction_law_code(pack),
-        "length_m": L,
         "e_x": math.cos(gam),
         "e_y": -math.sin(gam),
         "inflation_window_s": inflation_window_s(pc, t_f)[1],
@@ -374,11 +367,14 @@ def build_problem(config: Config) -> LumpedProblem:
     free0, x0, y0, mi0 = _initial_line(config, s)
     hold, hold_k, tape_of_node = _tape_holds(config, tape_node, free0)
     p = kernel_parameters(config, bundle, BA)
+    common = np.zeros(_common.N_BLOCK)
+    _common.fill_block(common, 0, config)
     v0, ex, ey = config.flight.v0_m_s, float(p["e_x"]), float(p["e_y"])
     dt, dt_lim = _time_step(config, m_node, l0, EA, BA, mu)
     return LumpedProblem(
         config=config,
         p=p,
+        common=common,
         s=s,
         m_node=m_node,
         l0=l0,
@@ -469,7 +465,7 @@ def run_problem(prob: LumpedProblem) -> LumpedRun:
     t_release = np.empty(n)
     state = np.array([prob.x0, prob.y0, prob.vx0, prob.vy0], dtype=float)
     t0 = _time.perf_counter()
-    K.integrate(par, nodes, state, ts, planes, t_release, tape_rec, res)
+    K.integrate(par, prob.common, nodes, state, ts, planes, t_release, tape_rec, res)
     wall = _time.perf_counter() - t0
     res = res[0]
     status = int(res["status"])
@@ -496,13 +492,9 @@ def run_problem(prob: LumpedProblem) -> LumpedRun:
 
 # ---------------------------------------------------------------------- outputs
 
-#: the along-path time series derived from the kernel's 2-D samples (the reduced model's names)
-_ALONG_PATH = {
-    "payload_along_path_m": ("m", "payload position along the initial flight path"),
-    "payload_v_along_path_m_s": ("m/s", "payload velocity along the initial flight path"),
-    "pilot_chute_along_path_m": ("m", "pilot-chute position along the initial flight path"),
-    "pilot_chute_v_along_path_m_s": ("m/s", "pilot-chute velocity along the initial flight path"),
-}
+#: the models' common time-series variables (:func:`chuteline.models._common.timeseries_units`)
+#: with the lumped model's readings of those it writes directly
+_UNITS = _common.timeseries_units("the initial flight path", **{name: text for name, _, text in K.TIMESERIES[1:5]})
 
 
 def samples(run: LumpedRun) -> np.ndarray:
@@ -531,7 +523,7 @@ def timeseries_dataset(run: LumpedRun) -> xr.Dataset:
         "pilot_chute_along_path_m": ts["pilot_chute_x_m"] * ex + ts["pilot_chute_y_m"] * ey - x_pc0,
         "pilot_chute_v_along_path_m_s": ts["pilot_chute_v_x_m_s"] * ex + ts["pilot_chute_v_y_m_s"] * ey,
     }
-    dv = {k: ("time", along[k], {"units": unit, "long_name": name}) for k, (unit, name) in _ALONG_PATH.items()}
+    dv = {k: ("time", v, {"units": _UNITS[k][0], "long_name": _UNITS[k][1]}) for k, v in along.items()}
     for name, unit, long_name in K.TIMESERIES[1:]:
         dv[name] = ("time", np.ascontiguousarray(ts[name]), {"units": unit, "long_name": long_name})
     return xr.Dataset(
@@ -647,12 +639,12 @@ def _tape_events(run: LumpedRun) -> tuple[list[TapeEvent], bool, float | None]:
                 peak_tension_N=float(r["peak_N"]) if reached else None,
             )
         )
-    held = [i for i, e in enumerate(events) if e.t_reach_s is not None and e.t_break_s is None]
+    _, held = _common.tape_outcome(events)
     stag_time = None
-    if held:
-        r = run.tape_rec[held[0]]
+    if held is not None:
+        r = run.tape_rec[held]
         stag_time = nan_to_none(r["stop_s"]) or nan_to_none(r["reach_s"])
-    return events, bool(held), stag_time
+    return events, held is not None, stag_time
 
 
 def _snatch(run: LumpedRun, dv: float) -> tuple[dict, dict]:
@@ -762,7 +754,7 @@ def _summary(run: LumpedRun, fields: xr.Dataset) -> Summary:
         stagnated=stagnated,
         stagnation_time_s=stag_time,
         tapes_total=cfg.tapes.count,
-        tapes_broken=sum(1 for e in events if e.t_break_s is not None),
+        tapes_broken=_common.tape_outcome(events)[0],
         tapes=tuple(events),
         max_tension_N=t_max,
         max_line_tension_N=t_line,
@@ -814,16 +806,21 @@ def simulate_lumped(config: Config, *, record: bool = True) -> SimulationResult:
 def with_changes(prob: LumpedProblem, **params: float) -> LumpedProblem:
     """A copy of a problem with kernel parameters changed by name (e.g. ``rho_kg_m3=0.0``).
 
-    The names are the fields of :data:`chuteline.models._lumped_kernel.PARAMS`; run control
-    (the step, the node states) is set from the problem's own fields, not here.
+    The names are the fields of :data:`chuteline.models._lumped_kernel.PHYSICS` and of the
+    pilot-chute and pack block, :data:`chuteline.models._common.BLOCK_FIELDS`; run control (the
+    step, the node states) is set from the problem's own fields, not here.
     """
     physics = {name for name, _, _ in K.PHYSICS}
-    p = prob.p.copy()
+    p, common = prob.p.copy(), prob.common.copy()
     for k, v in params.items():
-        if k not in physics:
-            raise KeyError(f"with_changes: unknown kernel parameter {k!r}: allowed {', '.join(sorted(physics))}")
-        p[k] = v
-    return dataclasses.replace(prob, p=p)
+        if k in physics:
+            p[k] = v
+        elif k in _common.BLOCK_FIELDS:
+            common[_common.BLOCK_FIELDS.index(k)] = v
+        else:
+            allowed = ", ".join(sorted(physics | set(_common.BLOCK_FIELDS)))
+            raise KeyError(f"with_changes: unknown kernel parameter {k!r}: allowed {allowed}")
+    return dataclasses.replace(prob, p=p, common=common)
 
 
 class LumpedModel:

@@ -186,12 +186,14 @@ TAPE_DTYPE = record_dtype(TAPE)
 
 #: Planes of the field output (each n_fd x n; the segment planes use the first n - 1 columns).
 FIELD = index_map("Field", ("x", "y", "vx", "vy", "T", "Tmean", "alpha", "Tseg", "elastic"))
-#: The kernel's planes of per-node work (state, forces, step-mean velocities), each 1 x n.
-NODE_WORK = index_map("NodeWork", ("x", "y", "vx", "vy", "m", "inv_m", "fx", "fy", "dx", "dy", "vxm", "vym"))
+#: The kernel's planes of per-node work (state, mass and its inverse, gravity m g, tension
+#: force, drag), each 1 x n.
+NODE_WORK = index_map("NodeWork", ("x", "y", "vx", "vy", "m", "inv_m", "mgx", "mgy", "fx", "fy", "dx", "dy"))
 WN = NODE_WORK
 #: Per-segment planes (n - 1): tension (the friction on the junction being drawn), unit vector,
-#: stretch l - l0, elastic (1) or not, tension summed since the last field sample; constants.
-SEGMENT = index_map("Segment", ("tension", "ux", "uy", "stretch", "elastic", "tension_sum", "l0", "k", "inv_l0"))
+#: stretch l - l0, tension summed since the last field sample; constants. Segments mi..n-2
+#: are elastic; the junction mi - 1 is elastic while held.
+SEGMENT = index_map("Segment", ("tension", "ux", "uy", "stretch", "tension_sum", "l0", "k", "inv_l0"))
 SG = SEGMENT
 #: Per-node constants: mass, rest length of line above the node, a tape's F_break and k_t.
 NODE_CONST = index_map("NodeConst", ("m", "arc_above", "hold", "hold_k"))
@@ -296,8 +298,7 @@ def _initial_state(p, state, W, C, t_release, jn, res):
         W[WN.vy, i] = bvy
     for i in range(n):
         t_release[i] = math.nan if i < mi else -1.0
-        W[WN.m, i] = C[NC.m, i]  # current node masses (node mi carries the line it has drawn)
-        W[WN.inv_m, i] = 1.0 / W[WN.m, i]
+        _set_mass(W, i, C[NC.m, i], p)  # current node masses (node mi carries the line it has drawn)
     ke0 = 0.5 * m_body * (bvx * bvx + bvy * bvy)
     for i in range(mi, n):
         ke0 += 0.5 * W[WN.m, i] * (W[WN.vx, i] * W[WN.vx, i] + W[WN.vy, i] * W[WN.vy, i])
@@ -319,7 +320,16 @@ def _initial_state(p, state, W, C, t_release, jn, res):
 
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath=_FM)
-def _spawn(j, xj, yj, t, bx, by, bvx, bvy, W, C, t_release):
+def _set_mass(W, i, m, p):
+    """Node i's mass, its inverse and its weight m g."""
+    W[WN.m, i] = m
+    W[WN.inv_m, i] = 1.0 / m
+    W[WN.mgx, i] = m * p.g_x_m_s2
+    W[WN.mgy, i] = m * p.g_y_m_s2
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_FM)
+def _spawn(j, xj, yj, t, bx, by, bvx, bvy, W, C, p, t_release):
     """Release node j (= mi - 1) at (xj, yj) with node mi's velocity and the mass it accreted.
 
     Node mi gives back what it drew above its own mass; the next stowed node j - 1 sits at the
@@ -330,10 +340,8 @@ def _spawn(j, xj, yj, t, bx, by, bvx, bvy, W, C, t_release):
     W[WN.y, j] = yj
     W[WN.vx, j] = W[WN.vx, mi]
     W[WN.vy, j] = W[WN.vy, mi]
-    W[WN.m, j] = W[WN.m, mi] - C[NC.m, mi]
-    W[WN.m, mi] = C[NC.m, mi]
-    W[WN.inv_m, j] = 1.0 / W[WN.m, j]
-    W[WN.inv_m, mi] = 1.0 / W[WN.m, mi]
+    _set_mass(W, j, W[WN.m, mi] - C[NC.m, mi], p)
+    _set_mass(W, mi, C[NC.m, mi], p)
     t_release[j] = t
     W[WN.x, j - 1] = bx
     W[WN.y, j - 1] = by
@@ -343,7 +351,7 @@ def _spawn(j, xj, yj, t, bx, by, bvx, bvy, W, C, t_release):
 
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath=_FM)
-def _arrive(t, dt, mi, c, dxj, dyj, c_hold, body, W, S, C, tape_of_node, t_release, tape_rec, jn, res):
+def _arrive(t, dt, mi, c, dxj, dyj, c_hold, body, W, S, C, tape_of_node, p, t_release, tape_rec, jn, res):
     """The drawn segment turns elastic at c_hold: spawn the next node, or a tape / stretch holds.
 
     Returns (mi, c, dxj, dyj) after the event.
@@ -355,7 +363,7 @@ def _arrive(t, dt, mi, c, dxj, dyj, c_hold, body, W, S, C, tape_of_node, t_relea
     if j > 0 and tp < 0:
         # spawn node j on the junction, its segment to node mi at c_hold
         q = (c - c_hold) / c
-        mi = _spawn(j, bx + q * dxj, by + q * dyj, t, bx, by, bvx, bvy, W, C, t_release)
+        mi = _spawn(j, bx + q * dxj, by + q * dyj, t, bx, by, bvx, bvy, W, C, p, t_release)
         jn[JUNCTION.cmax] = 0.0
         dxj = W[WN.x, mi] - bx
         dyj = W[WN.y, mi] - by
@@ -452,12 +460,12 @@ def _held(t, dt, mi, c, dxj, dyj, body, W, S, C, tape_of_node, p, t_release, tap
             d_tape = jn[JUNCTION.d_tape]
             bud[BUDGET.dtape] += 0.5 * k_tape * d_tape * d_tape
             q = d_tape / math.sqrt(dxj * dxj + dyj * dyj)
-            mi = _spawn(j, bx + q * dxj, by + q * dyj, t, bx, by, bvx, bvy, W, C, t_release)
+            mi = _spawn(j, bx + q * dxj, by + q * dyj, t, bx, by, bvx, bvy, W, C, p, t_release)
             jn[JUNCTION.k_tape] = 0.0
             jn[JUNCTION.d_tape] = 0.0
             jn[JUNCTION.d_rate] = 0.0
         else:
-            mi = _spawn(j, bx, by, t, bx, by, bvx, bvy, W, C, t_release)
+            mi = _spawn(j, bx, by, t, bx, by, bvx, bvy, W, C, p, t_release)
         jn[JUNCTION.cmax] = 0.0
         jn[JUNCTION.held] = 0.0
         c = 0.0
@@ -492,7 +500,7 @@ def _junction(t, dt, mi, body, W, S, C, tape_of_node, p, common, t_release, tape
                 # its last F / k was elastic storage, not dissipation
                 bud[BUDGET.dfric] -= 0.5 * fr * fr / S[SG.k, j]
                 mi, c, dxj, dyj = _arrive(
-                    t, dt, mi, c, dxj, dyj, c_hold, body, W, S, C, tape_of_node, t_release, tape_rec, jn, res
+                    t, dt, mi, c, dxj, dyj, c_hold, body, W, S, C, tape_of_node, p, t_release, tape_rec, jn, res
                 )
         if jn[JUNCTION.held] != 0.0 and tp >= 0:
             mi, c = _held(t, dt, mi, c, dxj, dyj, body, W, S, C, tape_of_node, p, t_release, tape_rec, jn, bud)
@@ -521,7 +529,8 @@ def _segment_drag(j, ln, ux, uy, W, ft, fn):
 def _junction_segment(mi, W, S, C, p, jn):
     """Segment mi - 1 (from the mouth): friction only while drawn, else elastic on node mi.
 
-    Returns (tension, elastic energy, force on the body x, y, drag on the body x, y).
+    Returns (tension, elastic energy, force on the body x, y, drag on the body x, y, node mi's
+    force x, y and drag x, y so far); node mi's start from its gravity.
     """
     j = mi - 1
     tj, ux, uy, ln, sj = _tension(
@@ -539,11 +548,10 @@ def _junction_segment(mi, W, S, C, p, jn):
     if jn[JUNCTION.held] == 0.0:
         # the junction being drawn out: only the friction acts (applied after the kick)
         f_applied = jn[JUNCTION.f_applied]
-        S[SG.elastic, j] = 0.0
         S[SG.tension, j] = f_applied
         S[SG.stretch, j] = 0.0
         S[SG.tension_sum, j] += f_applied
-        return f_applied, 0.0, 0.0, 0.0, 0.0, 0.0
+        return f_applied, 0.0, 0.0, 0.0, 0.0, 0.0, W[WN.mgx, mi], W[WN.mgy, mi], 0.0, 0.0
     e_el = 0.0
     k_tape = jn[JUNCTION.k_tape]
     if k_tape > 0.0:
@@ -553,7 +561,6 @@ def _junction_segment(mi, W, S, C, p, jn):
         tj = jn[JUNCTION.t_junc]
         sj = ln - S[SG.l0, j] - d_tape
         e_el += 0.5 * k_tape * d_tape * d_tape
-    S[SG.elastic, j] = 1.0
     S[SG.tension, j] = tj
     S[SG.stretch, j] = sj
     S[SG.tension_sum, j] += tj
@@ -561,24 +568,24 @@ def _junction_segment(mi, W, S, C, p, jn):
         e_el += 0.5 * S[SG.k, j] * sj * sj
     fx = tj * ux
     fy = tj * uy
-    W[WN.fx, mi] -= fx
-    W[WN.fy, mi] -= fy
+    ax = W[WN.mgx, mi] - fx
+    ay = W[WN.mgy, mi] - fy
     hx = 0.0
     hy = 0.0
     if jn[JUNCTION.stretched] != 0.0:
         hx, hy = _segment_drag(j, ln, ux, uy, W, p.ft_kg_m2, p.fn_kg_m2)
-        W[WN.dx, mi] += hx
-        W[WN.dy, mi] += hy
-    return tj, e_el, fx, fy, hx, hy
+    return tj, e_el, fx, fy, hx, hy, ax, ay, hx, hy
 
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath=_FM)
-def _free_segments(mi, W, S, C, p, e_el, tstep, jstep):
+def _free_segments(mi, W, S, p, e_el, tstep, jstep, acc):
     """Step 2 on the deployed segments mi..n-2: tension, forces on both ends, drag, energy.
 
-    Returns the elastic energy and the step's largest tension and its segment, carried on
-    from the junction's.
+    Each node's force and drag is written once: ``acc`` carries node j's sums from segment
+    j - 1 (gravity less its tension; its drag) to segment j. Returns the elastic energy and the
+    step's largest tension and its segment, carried on from the junction's.
     """
+    ax, ay, adx, ady = acc
     ea = p.EA_N
     ba = p.BA_Ns
     ft = p.ft_kg_m2
@@ -596,7 +603,6 @@ def _free_segments(mi, W, S, C, p, e_el, tstep, jstep):
         )
         S[SG.ux, j] = ux
         S[SG.uy, j] = uy
-        S[SG.elastic, j] = 1.0
         S[SG.tension, j] = tj
         S[SG.stretch, j] = sj
         S[SG.tension_sum, j] += tj
@@ -607,15 +613,20 @@ def _free_segments(mi, W, S, C, p, e_el, tstep, jstep):
             jstep = j
         fx = tj * ux
         fy = tj * uy
-        W[WN.fx, j + 1] -= fx
-        W[WN.fy, j + 1] -= fy
-        W[WN.fx, j] += fx
-        W[WN.fy, j] += fy
         hx, hy = _segment_drag(j, ln, ux, uy, W, ft, fn)
-        W[WN.dx, j + 1] += hx
-        W[WN.dy, j + 1] += hy
-        W[WN.dx, j] += hx
-        W[WN.dy, j] += hy
+        W[WN.fx, j] = ax + fx
+        W[WN.fy, j] = ay + fy
+        W[WN.dx, j] = adx + hx
+        W[WN.dy, j] = ady + hy
+        ax = W[WN.mgx, j + 1] - fx
+        ay = W[WN.mgy, j + 1] - fy
+        adx = hx
+        ady = hy
+    ip = W.shape[1] - 1
+    W[WN.fx, ip] = ax
+    W[WN.fy, ip] = ay
+    W[WN.dx, ip] = adx
+    W[WN.dy, ip] = ady
     return e_el, tstep, jstep
 
 
@@ -625,16 +636,9 @@ def _forces(mi, W, S, C, p, jn):
 
     (e_el, tension on the body x, y, drag on the body x, y, largest tension, its segment).
     """
-    gx = p.g_x_m_s2
-    gy = p.g_y_m_s2
-    for i in range(mi, W.shape[1]):
-        W[WN.fx, i] = W[WN.m, i] * gx
-        W[WN.fy, i] = W[WN.m, i] * gy
-        W[WN.dx, i] = 0.0
-        W[WN.dy, i] = 0.0
-    tj, e_el, fbx, fby, dbx, dby = _junction_segment(mi, W, S, C, p, jn)
+    tj, e_el, fbx, fby, dbx, dby, ax, ay, adx, ady = _junction_segment(mi, W, S, C, p, jn)
     tstep = tj if tj > 0.0 else 0.0
-    e_el, tstep, jstep = _free_segments(mi, W, S, C, p, e_el, tstep, mi - 1)
+    e_el, tstep, jstep = _free_segments(mi, W, S, p, e_el, tstep, mi - 1, (ax, ay, adx, ady))
     return e_el, fbx, fby, dbx, dby, tstep, jstep
 
 
@@ -704,62 +708,78 @@ def _kick_mouth(dt, mi, c, dxj, dyj, kicked, m_body, extr, W, p, common, jn):
 
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath=_FM)
-def _drift(dt, mi, vmo_x, vmo_y, W, p, wg, ddrag, sdx, sdy):
-    """Step 3-4 on the free nodes: kick (node mi is kicked already), the budgets with the
-    step-mean velocity, drift. Returns the updated (wg, ddrag, sdx, sdy), J and N.
+def _damper(dt, tj, j, vax, vay, vbx, vby, S, d_rate, series_tape, ddamp, wspr):
+    """One segment's damper dissipation and spring work over the step, with the step-mean
+    stretch rate from its ends' step-mean velocities (a at node j, b at node j + 1), J."""
+    rate_m = (vbx - vax) * S[SG.ux, j] + (vby - vay) * S[SG.uy, j]
+    tel = S[SG.k, j] * S[SG.stretch, j]
+    if series_tape:
+        # elastic tape: the line segment's stretch rate is the chord's less the tape's
+        ddamp += dt * (tj - tel) * (rate_m - d_rate)
+        wspr -= dt * (tel * (rate_m - d_rate) + tj * d_rate)
+    else:
+        ddamp += dt * (tj - tel) * rate_m
+        wspr -= dt * tel * rate_m
+    return ddamp, wspr
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_FM)
+def _drift(dt, mi, vmo_x, vmo_y, bmx, bmy, sdx, sdy, W, S, p, jn, bud):
+    """Steps 3-4 on the free nodes: kick (node mi is kicked already), drift, and the budgets
+    with the step-mean velocity: gravity's work, drag, the dampers, the springs' work.
+
+    Returns node mi's step-mean velocity and the external force summed over the nodes, N.
     """
     gx = p.g_x_m_s2
     gy = p.g_y_m_s2
-    for i in range(mi, W.shape[1]):
-        if i == mi:
-            vox = vmo_x
-            voy = vmo_y
-        else:
-            vox = W[WN.vx, i]
-            voy = W[WN.vy, i]
-            W[WN.vx, i] = vox + dt * (W[WN.fx, i] + W[WN.dx, i]) * W[WN.inv_m, i]
-            W[WN.vy, i] = voy + dt * (W[WN.fy, i] + W[WN.dy, i]) * W[WN.inv_m, i]
+    wg = bud[BUDGET.wg]
+    ddrag = bud[BUDGET.ddrag]
+    ddamp = bud[BUDGET.ddamp]
+    wspr = bud[BUDGET.wspr]
+    series_tape = jn[JUNCTION.k_tape] > 0.0 and jn[JUNCTION.stretched] == 0.0
+    d_rate = jn[JUNCTION.d_rate]
+    # node mi (kicked with the friction) and the junction behind it, from the body's velocity
+    i = mi
+    vmx = 0.5 * (vmo_x + W[WN.vx, i])
+    vmy = 0.5 * (vmo_y + W[WN.vy, i])
+    vm_mouth_x = vmx
+    vm_mouth_y = vmy
+    wg += dt * W[WN.m, i] * (gx * vmx + gy * vmy)
+    ddrag -= dt * (W[WN.dx, i] * vmx + W[WN.dy, i] * vmy)
+    sdx += W[WN.dx, i] + W[WN.m, i] * gx
+    sdy += W[WN.dy, i] + W[WN.m, i] * gy
+    W[WN.x, i] += dt * W[WN.vx, i]
+    W[WN.y, i] += dt * W[WN.vy, i]
+    tj = S[SG.tension, i - 1]
+    if jn[JUNCTION.held] != 0.0 and tj > 0.0:
+        ddamp, wspr = _damper(dt, tj, i - 1, bmx, bmy, vmx, vmy, S, d_rate, series_tape, ddamp, wspr)
+    for i in range(mi + 1, W.shape[1]):
+        pvx = vmx
+        pvy = vmy
+        vox = W[WN.vx, i]
+        voy = W[WN.vy, i]
+        W[WN.vx, i] = vox + dt * (W[WN.fx, i] + W[WN.dx, i]) * W[WN.inv_m, i]
+        W[WN.vy, i] = voy + dt * (W[WN.fy, i] + W[WN.dy, i]) * W[WN.inv_m, i]
         vmx = 0.5 * (vox + W[WN.vx, i])
         vmy = 0.5 * (voy + W[WN.vy, i])
-        W[WN.vxm, i] = vmx
-        W[WN.vym, i] = vmy
         wg += dt * W[WN.m, i] * (gx * vmx + gy * vmy)
         ddrag -= dt * (W[WN.dx, i] * vmx + W[WN.dy, i] * vmy)
         sdx += W[WN.dx, i] + W[WN.m, i] * gx
         sdy += W[WN.dy, i] + W[WN.m, i] * gy
         W[WN.x, i] += dt * W[WN.vx, i]
         W[WN.y, i] += dt * W[WN.vy, i]
-    return wg, ddrag, sdx, sdy
+        tj = S[SG.tension, i - 1]
+        if tj > 0.0:
+            ddamp, wspr = _damper(dt, tj, i - 1, pvx, pvy, vmx, vmy, S, d_rate, False, ddamp, wspr)
+    bud[BUDGET.wg] = wg
+    bud[BUDGET.ddrag] = ddrag
+    bud[BUDGET.ddamp] = ddamp
+    bud[BUDGET.wspr] = wspr
+    return vm_mouth_x, vm_mouth_y, sdx, sdy
 
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath=_FM)
-def _damper_work(dt, mi, bmx, bmy, W, S, jn, ddamp, wspr):
-    """The dampers' dissipation and the springs' work with the step-mean stretch rate, J."""
-    stretched = jn[JUNCTION.stretched] != 0.0
-    elastic_tape = jn[JUNCTION.k_tape] > 0.0 and not stretched
-    d_rate = jn[JUNCTION.d_rate]
-    W[WN.vxm, mi - 1] = bmx
-    W[WN.vym, mi - 1] = bmy
-    if stretched:
-        W[WN.vxm, 0] = bmx
-        W[WN.vym, 0] = bmy
-    for j in range(mi - 1, S.shape[1]):
-        tj = S[SG.tension, j]
-        if S[SG.elastic, j] != 0.0 and tj > 0.0:
-            rate_m = (W[WN.vxm, j + 1] - W[WN.vxm, j]) * S[SG.ux, j] + (W[WN.vym, j + 1] - W[WN.vym, j]) * S[SG.uy, j]
-            tel = S[SG.k, j] * S[SG.stretch, j]
-            if elastic_tape and j == mi - 1:
-                # elastic tape: the line segment's stretch rate is the chord's less the tape's
-                ddamp += dt * (tj - tel) * (rate_m - d_rate)
-                wspr -= dt * (tel * (rate_m - d_rate) + tj * d_rate)
-            else:
-                ddamp += dt * (tj - tel) * rate_m
-                wspr -= dt * tel * rate_m
-    return ddamp, wspr
-
-
-@njit(cache=True, inline="always", error_model="numpy", fastmath=_FM)
-def _accrete(mi, bx, by, bvx, bvy, m_body, W, S, C, jn, bud):
+def _accrete(mi, bx, by, bvx, bvy, m_body, W, S, C, p, jn, bud):
     """Node mi takes up the line it has drawn, at the body's velocity (momentum conserved).
 
     Returns the body's mass after it; the pickup loss goes to the budget.
@@ -782,8 +802,7 @@ def _accrete(mi, bx, by, bvx, bvy, m_body, W, S, C, jn, bud):
         bud[BUDGET.dpick] += 0.5 * mo * dm / (mo + dm) * (wx * wx + wy * wy)
         W[WN.vx, mi] = (mo * W[WN.vx, mi] + dm * bvx) / (mo + dm)
         W[WN.vy, mi] = (mo * W[WN.vy, mi] + dm * bvy) / (mo + dm)
-        W[WN.m, mi] = mo + dm
-        W[WN.inv_m, mi] = 1.0 / W[WN.m, mi]
+        _set_mass(W, mi, mo + dm, p)
         m_body -= dm
     return m_body
 
@@ -872,7 +891,7 @@ def _blown_up(ke, e_el, e0, p, bud):
 
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath=_FM)
-def _record_fields(f, ifd, t, n_acc, mi, body, W, S, t_release, p):
+def _record_fields(f, ifd, t, n_acc, mi, body, W, S, t_release, p, jn):
     """Write one field sample (the node and segment planes of :data:`FIELD`)."""
     bx, by, bvx, bvy = body
     n = W.shape[1]
@@ -903,7 +922,7 @@ def _record_fields(f, ifd, t, n_acc, mi, body, W, S, t_release, p):
             f[FIELD.alpha, ifd, i] = 1.0 if a > 1.0 else (0.0 if a < 0.0 else a)
     for j in range(nseg):
         f[FIELD.Tseg, ifd, j] = S[SG.tension, j]
-        f[FIELD.elastic, ifd, j] = 1.0 if (j >= mi - 1 and S[SG.elastic, j] != 0.0) else 0.0
+        f[FIELD.elastic, ifd, j] = 1.0 if (j >= mi or (j == mi - 1 and jn[JUNCTION.held] != 0.0)) else 0.0
         S[SG.tension_sum, j] = 0.0
 
 
@@ -985,7 +1004,7 @@ def integrate(par, common, nodes, state, ts_out, fields_out, t_release, tape_rec
                 res.t_fail_s = t
                 break
         if k % p.fd_every == 0 and ifd < fields_out.shape[1]:
-            _record_fields(fields_out, ifd, t, n_acc, mi, body, W, S, t_release, p)
+            _record_fields(fields_out, ifd, t, n_acc, mi, body, W, S, t_release, p, jn)
             n_acc = 0
             ifd += 1
         if k == n_steps:
@@ -1028,17 +1047,12 @@ def _step(t, dt, mi, c, dxj, dyj, body, m_body, extr, fbx, fby, dbx, dby, W, S, 
     bud[BUDGET.wg] += dt * m_body * (gx * bmx + gy * bmy)
     bud[BUDGET.ddrag] -= dt * (dbx * bmx + dby * bmy)
     bud[BUDGET.wdrive] += jx * bmx + jy * bmy
-    wg, ddrag, sdx, sdy = _drift(dt, mi, vmo_x, vmo_y, W, p, bud[BUDGET.wg], bud[BUDGET.ddrag], dbx, dby)
-    bud[BUDGET.wg] = wg
-    bud[BUDGET.ddrag] = ddrag
+    vmx, vmy, sdx, sdy = _drift(dt, mi, vmo_x, vmo_y, bmx, bmy, dbx, dby, W, S, p, jn, bud)
     if jfx != 0.0 or jfy != 0.0:
-        bud[BUDGET.dfric] -= jfx * (W[WN.vxm, mi] - bmx) + jfy * (W[WN.vym, mi] - bmy)
-    ddamp, wspr = _damper_work(dt, mi, bmx, bmy, W, S, jn, bud[BUDGET.ddamp], bud[BUDGET.wspr])
-    bud[BUDGET.ddamp] = ddamp
-    bud[BUDGET.wspr] = wspr
+        bud[BUDGET.dfric] -= jfx * (vmx - bmx) + jfy * (vmy - bmy)
     bud[BUDGET.impx] += dt * (sdx + m_body * gx) + jx
     bud[BUDGET.impy] += dt * (sdy + m_body * gy) + jy
     bx += dt * bvx
     by += dt * bvy
-    m_body = _accrete(mi, bx, by, bvx, bvy, m_body, W, S, C, jn, bud)
+    m_body = _accrete(mi, bx, by, bvx, bvy, m_body, W, S, C, p, jn, bud)
     return bx, by, bvx, bvy, m_body

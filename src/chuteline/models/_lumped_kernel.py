@@ -56,6 +56,7 @@ import numpy as np
 from numba import njit
 
 from chuteline.models._common import B_FRIC, pack_friction_N, pilot_cds_m2
+from chuteline.tapes import LAW_SLIP
 
 # fast-math flags that keep NaN and inf semantics (the NaN / blow-up checks rely on them)
 _FM = {"contract", "arcp", "reassoc", "nsz"}
@@ -116,6 +117,8 @@ NODE = (
     ("hold_N", "f8", "F_break of a tape holding the node (0: plain line)"),
     ("hold_k_N_m", "f8", "stiffness k_t of that tape (0: rigid tape)"),
     ("tape", "i8", "index of the tape at the node, -1 if none"),
+    ("law", "i8", "its law (chuteline.tapes.LAW_BREAK or LAW_SLIP)"),
+    ("slip_m", "f8", "a slip tie's slip length"),
 )
 NODE_DTYPE = record_dtype(NODE)
 
@@ -148,6 +151,7 @@ TIMESERIES = (
     ("work_springs_J", "J", "work of the springs on the nodes since t = 0"),
     ("pickup_J", "J", "dissipated by the pickup of line at the mouth (inelastic accretion)"),
     ("tape_break_J", "J", "lost at tape breaks: the elastic tapes' stored energy"),
+    ("tie_J", "J", "dissipated by the slip ties the line slid through"),
     ("mouth_node", "1", "index of the lowest free node (the node in the mouth)"),
 )
 TS_DTYPE = np.dtype([(name, "f8") for name, _, _ in TIMESERIES])
@@ -181,6 +185,7 @@ TAPE = (
     ("break_s", "f8", "time it breaks"),
     ("peak_N", "f8", "its largest load (at most its F_break)"),
     ("stop_s", "f8", "first time after reach that v_rel <= 0 while held"),
+    ("release_s", "f8", "time the line is free of it (a slip tie: its slip length has slid through)"),
 )
 TAPE_DTYPE = record_dtype(TAPE)
 
@@ -195,8 +200,9 @@ WN = NODE_WORK
 #: are elastic; the junction mi - 1 is elastic while held.
 SEGMENT = index_map("Segment", ("tension", "ux", "uy", "stretch", "tension_sum", "l0", "k", "inv_l0"))
 SG = SEGMENT
-#: Per-node constants: mass, rest length of line above the node, a tape's F_break and k_t.
-NODE_CONST = index_map("NodeConst", ("m", "arc_above", "hold", "hold_k"))
+#: Per-node constants: mass, rest length of line above the node, a tape's F_break and k_t, a
+#: slip tie's slip length (-1: a break tape or none).
+NODE_CONST = index_map("NodeConst", ("m", "arc_above", "hold", "hold_k", "slip"))
 NC = NODE_CONST
 #: The junction's state (a float vector in the kernel).
 JUNCTION = index_map(
@@ -212,10 +218,16 @@ JUNCTION = index_map(
         "t_junc",  # the held junction's tension with an elastic tape, N
         "k_tape",  # stiffness of the holding tape, N/m (0: rigid, or none holding)
         "f_applied",  # friction force applied at the last step, N
+        "slip_N",  # the slip tie the line slides through: its resisting force, N (0: none)
+        "slip_end_m",  # the extracted length at which it lets go, m
+        "slip_tape",  # its index
+        "gripped",  # 1: the line stopped in the slip tie, which holds it up to its strength alone
     ),
 )
 #: Energy and impulse budgets since t = 0 (a float vector in the kernel), J and N s.
-BUDGET = index_map("Budget", ("wg", "ddamp", "ddrag", "dfric", "dpick", "dtape", "wdrive", "wspr", "impx", "impy"))
+BUDGET = index_map(
+    "Budget", ("wg", "ddamp", "ddrag", "dfric", "dpick", "dtape", "dtie", "wdrive", "wspr", "impx", "impy")
+)
 
 
 @njit(cache=True)
@@ -269,6 +281,7 @@ def _line_constants(p, nodes):
         S[SG.k, j] = p.EA_N / nodes[j].l0_m
         S[SG.inv_l0, j] = 1.0 / nodes[j].l0_m
     for i in range(n):
+        C[NC.slip, i] = nodes[i].slip_m if nodes[i].law == LAW_SLIP else -1.0
         C[NC.m, i] = nodes[i].m_kg
         C[NC.hold, i] = nodes[i].hold_N
         C[NC.hold_k, i] = nodes[i].hold_k_N_m
@@ -452,6 +465,13 @@ def _held(t, dt, mi, c, dxj, dyj, body, W, S, C, tape_of_node, p, t_release, tap
         rec.peak_N = tl
     if tj >= C[NC.hold, j]:
         rec.break_s = t
+        if C[NC.slip, j] > 0.0:
+            # a slip tie: the line slides through it, resisted by its strength, up to its release
+            jn[JUNCTION.slip_N] = C[NC.hold, j]
+            jn[JUNCTION.slip_end_m] = C[NC.arc_above, j] + C[NC.slip, j]
+            jn[JUNCTION.slip_tape] = tp
+        else:
+            rec.release_s = t  # a tape (or a slip tie of no slip length) frees the line at once
         k_tape = jn[JUNCTION.k_tape]
         if k_tape > 0.0:
             # the line's point where the tape held it is d from the mouth: node j is released
@@ -646,6 +666,14 @@ def _forces(mi, W, S, C, p, jn):
 
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath=_FM)
+def _slip_release(t, extr, jn, tape_rec):
+    """The slip tie the line slides through lets go once its slip length is out (at t, s)."""
+    if jn[JUNCTION.slip_N] > 0.0 and extr >= jn[JUNCTION.slip_end_m]:
+        tape_rec[int(jn[JUNCTION.slip_tape])].release_s = t
+        jn[JUNCTION.slip_N] = 0.0
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_FM)
 def _kick_body(t, dt, body, m_body, fbx, fby, dbx, dby, p):
     """Kick the body with its forces (or prescribe its velocity). Returns (bvx, bvy, jx, jy).
 
@@ -666,7 +694,8 @@ def _kick_mouth(dt, mi, c, dxj, dyj, kicked, m_body, extr, W, p, common, jn):
     with its reaction on the body (or on the prescribed motion's impulse).
 
     ``kicked``: the body's velocity after its kick and the drive's impulse (bvx, bvy, jx, jy).
-    Returns node mi's old velocity, the friction impulse and ``kicked`` after the reaction.
+    Returns node mi's old velocity, the friction impulse, the slip tie's share of it and
+    ``kicked`` after the reaction.
     """
     bvx, bvy, jx, jy = kicked
     drive = p.drive != 0.0
@@ -678,7 +707,9 @@ def _kick_mouth(dt, mi, c, dxj, dyj, kicked, m_body, extr, W, p, common, jn):
     jfx = 0.0
     jfy = 0.0
     f_applied = 0.0
-    if jn[JUNCTION.held] == 0.0 and common[B_FRIC] > 0.0:
+    slip_N = jn[JUNCTION.slip_N]
+    tie_share = 0.0
+    if jn[JUNCTION.held] == 0.0 and (common[B_FRIC] > 0.0 or slip_N > 0.0):
         if c > 1e-9:
             ux = dxj / c
             uy = dyj / c
@@ -687,9 +718,17 @@ def _kick_mouth(dt, mi, c, dxj, dyj, kicked, m_body, extr, W, p, common, jn):
             uy = -p.e_y
         crate = (W[WN.vx, i] - bvx) * ux + (W[WN.vy, i] - bvy) * uy
         if crate > 0.0:
-            jmax = pack_friction_N(extr, common, 0) * dt
+            fr = pack_friction_N(extr, common, 0)
+            if slip_N > 0.0:
+                # the slip tie: gripping the stopped line up to its strength, or resisting the
+                # sliding line with it on top of the pack's friction
+                fr = slip_N if jn[JUNCTION.gripped] != 0.0 else fr + slip_N
+                tie_share = slip_N / fr
+            jmax = fr * dt
             mr = W[WN.m, i] if drive else W[WN.m, i] * m_body / (W[WN.m, i] + m_body)
             jm = mr * crate
+            if slip_N > 0.0:
+                jn[JUNCTION.gripped] = 1.0 if jm < jmax else 0.0
             if jm > jmax:
                 jm = jmax
             f_applied = jm / dt
@@ -704,7 +743,7 @@ def _kick_mouth(dt, mi, c, dxj, dyj, kicked, m_body, extr, W, p, common, jn):
                 bvx -= jfx / m_body
                 bvy -= jfy / m_body
     jn[JUNCTION.f_applied] = f_applied
-    return vmo_x, vmo_y, jfx, jfy, (bvx, bvy, jx, jy)
+    return vmo_x, vmo_y, jfx, jfy, tie_share, (bvx, bvy, jx, jy)
 
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath=_FM)
@@ -867,6 +906,7 @@ def _record_ts(row, t, extr, e_el, mi, body, m_body, W, S, p, common, jn, bud):
     row.friction_J = bud[BUDGET.dfric]
     row.pickup_J = bud[BUDGET.dpick]
     row.tape_break_J = bud[BUDGET.dtape]
+    row.tie_J = bud[BUDGET.dtie]
     row.work_drive_J = bud[BUDGET.wdrive]
     row.momentum_x_kg_m_s = pmx
     row.momentum_y_kg_m_s = pmy
@@ -1014,7 +1054,7 @@ def integrate(par, common, nodes, state, ts_out, fields_out, t_release, tape_rec
         if stop_rule and stretched and sample and t >= res.t_stretch_s + p.stop_after_s and t >= p.inflation_window_s:
             break
         bx, by, bvx, bvy, m_body = _step(
-            t, dt, mi, c, dxj, dyj, body, m_body, extr, fbx, fby, dbx, dby, W, S, C, p, common, jn, bud
+            t, dt, mi, c, dxj, dyj, body, m_body, extr, fbx, fby, dbx, dby, W, S, C, p, common, tape_rec, jn, bud
         )
     _finish(k, mi, (bx, by, bvx, bvy), W, jn, res)
     for q in range(4):
@@ -1023,7 +1063,7 @@ def integrate(par, common, nodes, state, ts_out, fields_out, t_release, tape_rec
 
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath=_FM)
-def _step(t, dt, mi, c, dxj, dyj, body, m_body, extr, fbx, fby, dbx, dby, W, S, C, p, common, jn, bud):
+def _step(t, dt, mi, c, dxj, dyj, body, m_body, extr, fbx, fby, dbx, dby, W, S, C, p, common, tape_rec, jn, bud):
     """Steps 3-4: end drags, kick, friction, budgets, drift, accretion. Returns the body."""
     bx, by, bvxo, bvyo = body
     rho = p.rho_kg_m3
@@ -1039,8 +1079,9 @@ def _step(t, dt, mi, c, dxj, dyj, body, m_body, extr, fbx, fby, dbx, dby, W, S, 
     qb = 0.5 * rho * sb * p.cds_payload_m2
     dbx -= qb * bvxo
     dby -= qb * bvyo
+    _slip_release(t, extr, jn, tape_rec)
     kicked = _kick_body(t, dt, body, m_body, fbx, fby, dbx, dby, p)
-    vmo_x, vmo_y, jfx, jfy, kicked = _kick_mouth(dt, mi, c, dxj, dyj, kicked, m_body, extr, W, p, common, jn)
+    vmo_x, vmo_y, jfx, jfy, tie_share, kicked = _kick_mouth(dt, mi, c, dxj, dyj, kicked, m_body, extr, W, p, common, jn)
     bvx, bvy, jx, jy = kicked
     bmx = 0.5 * (bvx + bvxo)
     bmy = 0.5 * (bvy + bvyo)
@@ -1049,7 +1090,11 @@ def _step(t, dt, mi, c, dxj, dyj, body, m_body, extr, fbx, fby, dbx, dby, W, S, 
     bud[BUDGET.wdrive] += jx * bmx + jy * bmy
     vmx, vmy, sdx, sdy = _drift(dt, mi, vmo_x, vmo_y, bmx, bmy, dbx, dby, W, S, p, jn, bud)
     if jfx != 0.0 or jfy != 0.0:
-        bud[BUDGET.dfric] -= jfx * (vmx - bmx) + jfy * (vmy - bmy)
+        work = jfx * (vmx - bmx) + jfy * (vmy - bmy)
+        if tie_share > 0.0:  # the slip tie's share of the friction's dissipation
+            bud[BUDGET.dtie] -= tie_share * work
+            work -= tie_share * work
+        bud[BUDGET.dfric] -= work
     bud[BUDGET.impx] += dt * (sdx + m_body * gx) + jx
     bud[BUDGET.impy] += dt * (sdy + m_body * gy) + jy
     bx += dt * bvx

@@ -54,6 +54,11 @@ Elastic tapes (``tapes.stretch_at_break_m`` = delta_break > 0; docs/LUMPED_MODEL
     and the body. At T >= F_break node mi-1 is spawned d from M along the junction (the line
     keeps its stretch and tension) and the tape's energy 0.5 k_t d^2 is lost (``tape_break_J``).
     A series spring is softer than the segment alone, so the stability limit is unchanged.
+Slip ties (``tapes.law = slip``; docs/LUMPED_MODEL.md section 2)
+    A slip tie holds its node as a rigid tape until the tension reaches F_k; then the node is
+    released at the mouth and the line pays out against a Coulomb element of F + F_k (gripping
+    the stopped line up to F_k alone) until the extracted length reaches the tie's position plus
+    its slip length. The tie's share of the friction's dissipation is ``tie_J``.
 
 Integrator (:mod:`chuteline.models._lumped_kernel`): symplectic Euler (kick-drift, the
 velocity-dependent forces from the previous half step, the friction implicit), fixed step.
@@ -85,7 +90,7 @@ from chuteline.naming import ARC_LONG_NAME
 from chuteline.pilot_chute import inflation_time_s, inflation_window_s
 from chuteline.results import SimulationResult, Summary, TapeEvent, strength_checks
 from chuteline.snatch import damping_ratio, paper_eq9_snatch_N, peak_total_force_N, reduced_mass_kg
-from chuteline.tapes import tape_s_norm, tape_stiffness_N_m
+from chuteline.tapes import LAW_SLIP, tape_law_arrays, tape_s_norm, tape_stiffness_N_m
 
 #: Ramp of the deployment factor alpha after a node's release, s (output only; no force
 #: depends on alpha).
@@ -288,6 +293,7 @@ def _tape_holds(config: Config, tape_node: list[int], free0: np.ndarray) -> tupl
     n = len(free0)
     hold, hold_k = np.zeros(n), np.zeros(n)
     tape_of_node = np.full(n, -1, dtype=np.int64)
+    law, _ = tape_law_arrays(config.tapes)
     for i, j in enumerate(tape_node):
         if free0[j]:
             raise ConfigError(
@@ -295,7 +301,8 @@ def _tape_holds(config: Config, tape_node: list[int], free0: np.ndarray) -> tupl
                 "extracted at t = 0 (flight.initial_extracted_length_m)"
             )
         hold[j] = config.tapes.break_strength_N[i]
-        hold_k[j] = tape_stiffness_N_m(config.tapes.break_strength_N[i], config.tapes.stretch_m(i))
+        if law[i] != LAW_SLIP:  # a slip tie is rigid while it holds
+            hold_k[j] = tape_stiffness_N_m(config.tapes.break_strength_N[i], config.tapes.stretch_m(i))
         tape_of_node[j] = i
     return hold, hold_k, tape_of_node
 
@@ -437,6 +444,10 @@ def kernel_inputs(prob: LumpedProblem) -> tuple[np.ndarray, np.ndarray]:
     nodes["hold_N"] = prob.hold
     nodes["hold_k_N_m"] = prob.hold_k
     nodes["tape"] = prob.tape_of_node
+    law, slip = tape_law_arrays(prob.config.tapes)
+    held = prob.tape_of_node >= 0
+    nodes["law"][held] = law[prob.tape_of_node[held]]
+    nodes["slip_m"][held] = slip[prob.tape_of_node[held]]
     return par, nodes
 
 
@@ -637,6 +648,8 @@ def _tape_events(run: LumpedRun) -> tuple[list[TapeEvent], bool, float | None]:
                 t_reach_s=nan_to_none(r["reach_s"]),
                 t_break_s=nan_to_none(r["break_s"]),
                 peak_tension_N=float(r["peak_N"]) if reached else None,
+                law=tapes.law_of(i),
+                t_release_s=nan_to_none(r["release_s"]),
             )
         )
     _, held = _common.tape_outcome(events)
@@ -697,6 +710,7 @@ def _energy_budget(run: LumpedRun) -> dict:
     e_out = last["kinetic_J"] + last["elastic_J"] + last["damping_J"] + last["drag_J"] + last["friction_J"]
     e_out += last["pickup_J"]
     e_out += last["tape_break_J"]
+    e_out += last["tie_J"]
     out = {
         "energy_residual_J": float(e_out - e_in),
         "budget_time_s": float(last["time_s"]),
@@ -709,6 +723,9 @@ def _energy_budget(run: LumpedRun) -> dict:
     }
     if run.problem.hold_k.any():  # elastic tapes: their stored energy, lost at the breaks
         out["dissipated_J"]["tape_break"] = float(last["tape_break_J"])
+    if run.problem.config.tapes.has_slip:  # the slip ties' work on the line sliding through them
+        out["dissipated_J"]["tie"] = float(last["tie_J"])
+        out["tie_loss_J"] = float(last["tie_J"])
     return out
 
 
@@ -827,7 +844,7 @@ class LumpedModel:
     """The lumped-mass line model as a :class:`chuteline.models.Model` (registered as ``"lumped"``)."""
 
     name = "lumped"
-    capabilities = Capabilities(has_field=True, summary_only=False)
+    capabilities = Capabilities(has_field=True, summary_only=False, tape_laws=("break", "slip"))
 
     def simulate(self, config: Config, *, record: bool = True) -> SimulationResult:
         """:func:`simulate_lumped`."""

@@ -92,6 +92,9 @@ SetOpt = Annotated[
 
 
 OverwriteOpt = Annotated[bool, typer.Option("--overwrite", help="replace an earlier output in --out (as a whole)")]
+WorkersOpt = Annotated[
+    int | None, typer.Option("--workers", help="processes that run the model (default: every core; 1: this one)")
+]
 
 
 def _fail(msg: str) -> None:
@@ -264,19 +267,22 @@ def study(
     base: Annotated[str, typer.Option("--base", help="preset or file the cases start from")] = "paper-tapes6",
     set_: SetOpt = None,
     overwrite: OverwriteOpt = False,
+    workers: WorkersOpt = None,
 ) -> None:
     """Run one of the paper's studies; write table.csv/.parquet, findings.json, cases/ and figures."""
     from chuteline.io import OutputDir
     from chuteline.models import check_model_name
     from chuteline.prints.study import study_table
+    from chuteline.resources import check_workers
     from chuteline.studies import STUDIES, write_study
 
     if name not in STUDIES:
         _fail(f"study: unknown study {name!r}; choose one of {', '.join(STUDIES)}")
     try:
         check_model_name(model, auto=False)
+        check_workers(workers)
         with OutputDir(out, overwrite=overwrite, what=f"study {name}") as tmp:
-            res = STUDIES[name](base=base, model=model, overrides=set_ or [], console=err_console)
+            res = STUDIES[name](base=base, model=model, overrides=set_ or [], console=err_console, workers=workers)
             write_study(res, tmp)
     except ChutelineError as e:
         _fail(str(e))
@@ -322,6 +328,7 @@ def optimize(
     spec: Annotated[Path, typer.Argument(help="optimisation spec (YAML)")],
     out: Annotated[Path, typer.Option("--out", help="output folder")] = Path("optimize-out"),
     overwrite: OverwriteOpt = False,
+    workers: WorkersOpt = None,
 ) -> None:
     """Tape layout (and strength): lowest straightening tension, full extraction, robust; verified."""
     from rich.table import Table
@@ -329,11 +336,13 @@ def optimize(
     from chuteline.io import OutputDir
     from chuteline.optimize import load_optimize_spec, result_rows, write_optimize
     from chuteline.optimize import optimize as run_optimize
+    from chuteline.resources import check_workers
 
     try:
+        check_workers(workers)
         sp = load_optimize_spec(spec)
         with OutputDir(out, overwrite=overwrite, what="optimize") as tmp:
-            res = run_optimize(sp, console=err_console)
+            res = run_optimize(sp, console=err_console, workers=workers)
             write_optimize(res, tmp)
     except ChutelineError as e:
         _fail(str(e))

@@ -72,7 +72,7 @@ from chuteline._base import SpecBase
 from chuteline.config import Config, apply_overrides, config_from_dict, load_raw
 from chuteline.errors import ChutelineError, ConfigError
 from chuteline.io import atomic_path
-from chuteline.models import check_model_name, simulate
+from chuteline.models import check_model_name
 from chuteline.results import finite_json
 from chuteline.tapes import evenly_spaced_positions_m
 
@@ -246,16 +246,15 @@ def _num(v: float | None) -> float:
     return float(v)
 
 
-def _load(cfg: Config, model: str = "reduced") -> tuple[float, bool]:
-    s = simulate(cfg, model, record=False).summary
+def _load(s: Any) -> tuple[float, bool]:
+    """The snatch load of a summary and whether it extracted fully (inf, False when not)."""
     if not _full(s):
         return math.inf, False
     return _num(s.snatch_load_N), True
 
 
-def _loads(cfg: Config, model: str) -> dict[str, Any]:
-    """Solver-verified loads of one design (bundle N, s)."""
-    s = simulate(cfg, model).summary
+def _loads_of(s: Any, model: str) -> dict[str, Any]:
+    """Solver-verified loads of one design (bundle N, s) from its summary."""
     return {
         "model": model,
         "full_extraction": _full(s),
@@ -269,18 +268,29 @@ def _loads(cfg: Config, model: str) -> dict[str, Any]:
     }
 
 
+def _verify(cfgs: list[Config], model: str, workers: int | None) -> list[dict[str, Any]]:
+    """Solver-verified loads of several designs, run together (:func:`simulate_all`)."""
+    from chuteline.studies._common import simulate_all
+
+    return [_loads_of(r.summary, model) for r in simulate_all(cfgs, model, workers=workers, record=True)]
+
+
 def _with_strengths(c: Config, strengths: np.ndarray) -> Config:
     return c.model_copy(
         update={"tapes": c.tapes.model_copy(update={"break_strength_N": tuple(float(x) for x in strengths)})}
     )
 
 
-def extraction_probability(cfg: Config, robust: Robust, model: str = "reduced") -> dict[str, Any]:
+def extraction_probability(
+    cfg: Config, robust: Robust, model: str = "reduced", workers: int | None = 1
+) -> dict[str, Any]:
     """Monte Carlo of one design under the tolerances: probability of full extraction on ``model``.
 
     The draws depend on ``robust.seed`` only (not on the design), so two designs see the same
-    parameter samples and strength factors.
+    parameter samples and strength factors. The runs go to ``workers`` processes
+    (:func:`~chuteline.models.simulate_many`; 1: this one, None: every core).
     """
+    from chuteline.studies._common import simulate_all
     from chuteline.sweep.spec import build_cases, case_config
     from chuteline.sweep.stats import wilson_interval
 
@@ -290,13 +300,16 @@ def extraction_probability(cfg: Config, robust: Robust, model: str = "reduced") 
         inputs = [c.inputs for c in build_cases(robust.tolerance_spec(), raw)]
     else:
         inputs = [{} for _ in range(robust.n_samples)]
-    n_ok, loads = 0, []
+    configs = []
     for inp in inputs:
         c = case_config(raw, raw, inp) if inp else cfg
         if robust.strength_scatter > 0 and c.tapes.count:
             f = rng.uniform(1 - robust.strength_scatter, 1 + robust.strength_scatter, c.tapes.count)
             c = _with_strengths(c, np.asarray(c.tapes.break_strength_N) * f)
-        load, full = _load(c, model)
+        configs.append(c)
+    n_ok, loads = 0, []
+    for r in simulate_all(configs, model, workers=workers):
+        load, full = _load(r.summary)
         n_ok += full
         if full:
             loads.append(load)
@@ -336,8 +349,10 @@ def _in(v: list[float], r: list[float]) -> bool:
 class _Objective:
     """The search objective of a whole generation (vectorised), with a record of every candidate."""
 
-    def __init__(self, spec: OptimizeSpec, base_raw: dict, sur: Any, geo: tuple, strength: tuple) -> None:
-        self.spec, self.base_raw, self.sur = spec, base_raw, sur
+    def __init__(
+        self, spec: OptimizeSpec, base_raw: dict, sur: Any, geo: tuple, strength: tuple, workers: int | None = 1
+    ) -> None:
+        self.spec, self.base_raw, self.sur, self.workers = spec, base_raw, sur, workers
         self.n, self.lo, self.hi, self.d = geo
         self.vary, self.s_fixed = strength
         self.records: list[tuple[float, list[float], float]] = []
@@ -354,14 +369,19 @@ class _Objective:
 
         f = np.full(len(designs), _PENALTY_N)
         blocks: list[tuple[int, np.ndarray, np.ndarray]] = []
-        for j, (pos, strength) in enumerate(designs):
-            cfg = _config(self.base_raw, pos, strength)
+        cfgs = [_config(self.base_raw, pos, strength) for pos, strength in designs]
+        with_state = self.sur is not None and self.sur.features.n_state
+        if not with_state:  # the reduced runs of the whole generation at once
+            from chuteline.studies._common import simulate_all
+
+            summaries = [r.summary for r in simulate_all(cfgs, "reduced", workers=self.workers)]
+        for j, cfg in enumerate(cfgs):
             state = None
-            if self.sur is not None and self.sur.features.n_state:
+            if with_state:
                 state = reduced_state(cfg, self.sur.t_max_s)  # one run: summary and state inputs
                 s = state.summary
             else:
-                s = simulate(cfg, "reduced", record=False).summary
+                s = summaries[j]
             self.n_eval += 1
             if not _full(s):
                 self.n_infeasible += 1
@@ -527,8 +547,13 @@ def check_tolerances(robust: Robust, base: Config) -> None:
             raise ConfigError(f"optimize spec: robust.tolerances: {err}") from None
 
 
-def optimize(spec: OptimizeSpec, console: Any = None) -> dict[str, Any]:
-    """Run the design search; returns the result mapping (also written by the CLI)."""
+def optimize(spec: OptimizeSpec, console: Any = None, workers: int | None = 1) -> dict[str, Any]:
+    """Run the design search; returns the result mapping (also written by the CLI).
+
+    The model runs of a generation, of the verification and of each Monte Carlo go to
+    ``workers`` processes (:func:`~chuteline.models.simulate_many`; 1: this one, None: every
+    core); the result does not depend on it.
+    """
     t0 = time.perf_counter()
     base_raw = apply_overrides(load_raw(spec.base), spec.overrides)
     base = config_from_dict(base_raw)
@@ -549,7 +574,7 @@ def optimize(spec: OptimizeSpec, console: Any = None) -> dict[str, Any]:
         if not s_lo <= s_hi:
             raise ConfigError(f"strength_N and fcrit_band leave no strength (F_crit = {f_crit:.0f} N, reduced model)")
     vary = s_hi > s_lo
-    obj = _Objective(spec, base_raw, sur, (n, lo, hi, d), (vary, s_hi))
+    obj = _Objective(spec, base_raw, sur, (n, lo, hi, d), (vary, s_hi), workers)
 
     # G1 as the first member of the initial population (at the base's strength, kept in range)
     g1_x = unit_from_positions(g1, lo, hi, d) if lo <= g1[0] and g1[-1] <= hi else [0.5] * n
@@ -597,11 +622,12 @@ def optimize(spec: OptimizeSpec, console: Any = None) -> dict[str, Any]:
 
     # verify the best candidates and G1 on the solver; the winner by the verified load
     _say(console, f"verifying the best {len(cands)} candidates and G1 on the {spec.verify_model} model")
-    verified: list[dict[str, Any]] = []
-    for v, pos, strength in cands:
-        loads = _loads(_config(base_raw, pos, strength), spec.verify_model)
-        verified.append({"positions_m": pos, "strength_N": strength, "search_objective_N": v, "verified": loads})
-    g1_loads = _loads(_config(base_raw, g1, f_base), spec.verify_model)
+    designs = [_config(base_raw, pos, strength) for _, pos, strength in cands] + [_config(base_raw, g1, f_base)]
+    *cand_loads, g1_loads = _verify(designs, spec.verify_model, workers)
+    verified = [
+        {"positions_m": pos, "strength_N": strength, "search_objective_N": v, "verified": loads}
+        for (v, pos, strength), loads in zip(cands, cand_loads, strict=True)
+    ]
     ok = [c for c in verified if c["verified"]["full_extraction"]]
     warnings: list[str] = []
     if not ok:
@@ -616,7 +642,7 @@ def optimize(spec: OptimizeSpec, console: Any = None) -> dict[str, Any]:
 
     def check(strength: float) -> dict[str, Any]:
         _say(console, f"Monte Carlo ({rb.n_samples} x {spec.mc_model}) at {strength:.0f} N")
-        mc = extraction_probability(_config(base_raw, pos, strength), rb, spec.mc_model)
+        mc = extraction_probability(_config(base_raw, pos, strength), rb, spec.mc_model, workers)
         p = mc["probability"] if rb.criterion == "estimate" else mc["probability_95ci"][0]
         steps.append({"strength_N": strength, **mc, "passes": p >= rb.probability})
         return steps[-1]
@@ -629,12 +655,12 @@ def optimize(spec: OptimizeSpec, console: Any = None) -> dict[str, Any]:
     final_loads = (
         winner["verified"]
         if s_final == winner["strength_N"]
-        else _loads(_config(base_raw, pos, s_final), spec.verify_model)
+        else _verify([_config(base_raw, pos, s_final)], spec.verify_model, workers)[0]
     )
     g1_mc = None
     if rb.reference:
         _say(console, f"Monte Carlo ({rb.n_samples} x {spec.mc_model}) of G1")
-        g1_mc = extraction_probability(_config(base_raw, g1, f_base), rb, spec.mc_model)
+        g1_mc = extraction_probability(_config(base_raw, g1, f_base), rb, spec.mc_model, workers)
     f_crit_best = _fcrit(base_raw, pos)
 
     def gain(key: str) -> float | None:

@@ -251,3 +251,39 @@ def test_verified_candidates_are_spread_out():
     assert [r[0] for r in obj.top(5, 1.0)] == [100.0, 101.0, 102.0]
     assert [r[0] for r in obj.top(5, 0.0)] == [100.0, 100.5, 101.0, 102.0]
     assert [r[0] for r in obj.top(2, 1.0)] == [100.0, 101.0]
+
+
+def test_the_search_on_two_processes_gives_the_same_design():
+    spec = OptimizeSpec(
+        n_tapes=2,
+        search_model="reduced",
+        strength_N=[1000, 2000],
+        maxiter=2,
+        popsize=4,
+        verify_model="reduced",
+        verify_top=2,
+        robust=Robust(n_samples=12, probability=0.5, strength_scatter=0.05),
+    )
+    one, two = optimize(spec, workers=1), optimize(spec, workers=2)
+    one.pop("wall_s"), two.pop("wall_s")
+    assert one == two
+
+
+def test_extraction_probability_equals_the_runs_one_by_one(tapes6):
+    from chuteline.models import simulate
+    from chuteline.sweep.spec import build_cases, case_config
+
+    r = Robust(n_samples=12, strength_scatter=0.1, tolerances={"pack.friction_N": {"dist": "uniform", "low": 400.0,
+               "high": 500.0}})  # fmt: skip
+    got = extraction_probability(tapes6, r, workers=2)
+    raw, rng, n_ok, loads = tapes6.to_dict(), np.random.default_rng(r.seed), 0, []
+    for case in build_cases(r.tolerance_spec(), raw):
+        c = case_config(raw, raw, case.inputs)
+        f = rng.uniform(0.9, 1.1, c.tapes.count) * np.asarray(c.tapes.break_strength_N)
+        s = simulate(c.model_copy(update={"tapes": c.tapes.model_copy(update={"break_strength_N": tuple(f)})}),
+                     "reduced", record=False).summary  # fmt: skip
+        full = not s.stagnated and s.tapes_broken == s.tapes_total and s.snatch_load_N is not None
+        n_ok += full
+        loads += [s.snatch_load_N] if full else []
+    assert got["full_extractions"] == n_ok and got["n"] == 12
+    assert got["snatch_p50_N"] == (float(np.percentile(loads, 50)) if loads else None)

@@ -113,3 +113,18 @@ def test_particles_study_lumped():
     )
     f = res.findings["tapes"]
     assert f["max_dT_dt_at_tapes_N_per_s"] is not None and f["nearest_tape_peak_time_s"] > 0
+
+
+def test_a_study_on_two_processes_equals_the_runs_one_by_one():
+    from chuteline.models import simulate
+
+    two = tape_count.run(counts=range(0, 4), workers=2)
+    one = tape_count.run(counts=range(0, 4), workers=1)
+    pd_cols = ["snatch_load_N", "extraction_time_s", "straightening_dv_m_s", "mean_tension_N", "n_pulses"]
+    assert two.table[pd_cols].equals(one.table[pd_cols])
+    for case, r in zip(two.cases, two.results, strict=True):
+        alone = simulate(case.config, "reduced")
+        assert r.summary == alone.summary
+        np.testing.assert_array_equal(
+            r.timeseries["tension_pilot_end_N"].values, alone.timeseries["tension_pilot_end_N"].values
+        )

@@ -138,15 +138,17 @@ def test_retry_failed_reruns_error_cases(tmp_path, monkeypatch):
 
 
 def test_model_exception_is_recorded_with_type_and_place(tmp_path, monkeypatch):
-    spec, out = _write(tmp_path, SPEC.replace("[2.0, -1.0, 2.2]", "[2.0, 2.2]")), tmp_path / "out"
-    real = runner.run_model
+    import chuteline.models
 
-    def boom(config, model):
+    spec, out = _write(tmp_path, SPEC.replace("[2.0, -1.0, 2.2]", "[2.0, 2.2]")), tmp_path / "out"
+    real = chuteline.models.simulate
+
+    def boom(config, model, **kw):
         if config.pilot_chute.mass_kg == 2.2:
             raise FloatingPointError("step size underflow")
-        return real(config, model)
+        return real(config, model, **kw)
 
-    monkeypatch.setattr(runner, "run_model", boom)
+    monkeypatch.setattr(chuteline.models, "simulate", boom)
     o = _run(spec, out)
     df = pd.read_parquet(out / "results.parquet")
     assert o.n_error == 2
@@ -209,3 +211,39 @@ def test_grid_point_table_gives_stagnation_per_point():
     assert t["snatch_load_N_P50"].iloc[0] == pytest.approx(2775.0)
     assert t["extraction_time_s_P50"].iloc[1] == pytest.approx(1.5)
     assert t["p_stagnation_ci95_low"].iloc[1] < 0.75 < t["p_stagnation_ci95_high"].iloc[1]
+
+
+def test_local_executor_gives_the_dask_table_and_the_one_by_one_runs(tmp_path):
+    from chuteline.config import config_from_dict
+    from chuteline.models import simulate
+    from chuteline.sweep.spec import base_mapping, build_cases, case_config, load_spec
+
+    spec = _write(tmp_path)
+    dask = _run(spec, tmp_path / "dask", batch_size=2)
+    local = run_sweep(spec, tmp_path / "local", n_workers=2, batch_size=2, executor="local")
+    assert (local.n_ok, local.n_error, local.n_workers_ran) == (dask.n_ok, dask.n_error, 2)
+    where = ["wall_s", "worker"]
+    a = pd.read_parquet(tmp_path / "dask" / "results.parquet").drop(columns=where)
+    b = pd.read_parquet(tmp_path / "local" / "results.parquet").drop(columns=where)
+    pd.testing.assert_frame_equal(a, b)
+    # each ok row is what simulate gives for its case run on its own
+    s = load_spec(spec)
+    raw, cfg = base_mapping(s.base, spec.parent, s.overrides)
+    resolved = config_from_dict(raw).to_dict()
+    for case, row in zip(build_cases(s, raw), b.itertuples(), strict=True):
+        if row.status != "ok":
+            continue
+        one = summary_scalars(simulate(case_config(raw, resolved, case.inputs), s.model, record=False).summary_dict())
+        for key in ("snatch_load_N", "extraction_time_s", "straightening_dv_m_s", "tapes_broken"):
+            got, want = getattr(row, key), one[key]
+            assert (pd.isna(got) and want is None) or got == want, (key, got, want)
+    assert json.loads((tmp_path / "local" / "sweep.json").read_text())["executor"] == "local"
+
+
+def test_local_executor_refuses_a_scheduler(tmp_path):
+    from chuteline.errors import ChutelineError
+
+    with pytest.raises(ChutelineError, match="--scheduler: needs --executor dask"):
+        run_sweep(_write(tmp_path), tmp_path / "o", scheduler="tcp://127.0.0.1:1", executor="local")
+    with pytest.raises(ChutelineError, match="--executor 'ray': allowed dask or local"):
+        run_sweep(_write(tmp_path), tmp_path / "o", executor="ray")

@@ -13,7 +13,7 @@ from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
 from chuteline.config import Config, apply_overrides, config_from_dict, load_raw
-from chuteline.models import simulate
+from chuteline.errors import ChutelineError
 from chuteline.results import SimulationResult
 from chuteline.studies.metrics import extraction_metrics
 
@@ -47,10 +47,18 @@ def make_cases(base: str, model_overrides: Sequence[str], variants: Sequence[tup
 
 
 def run_cases(
-    cases: Sequence[Case], model: str, console: Console | None = None, title: str = "cases"
+    cases: Sequence[Case], model: str, console: Console | None = None, title: str = "cases", workers: int | None = 1
 ) -> list[SimulationResult]:
-    """Run every case with a progress bar."""
+    """Run every case (:func:`~chuteline.models.simulate_many`, time series recorded) with a progress bar.
+
+    ``workers`` processes (1: in this process, None: every core) take the cases ``workers`` at
+    a time, so that the bar moves as they finish; the results equal those of ``simulate`` run
+    one by one.
+    """
+    from chuteline.models.batch import available_cores
+
     console = console or Console(stderr=True)
+    n_at_once = available_cores() if workers is None else max(1, workers)
     out: list[SimulationResult] = []
     with Progress(
         TextColumn("[bold]{task.description}"),
@@ -61,10 +69,36 @@ def run_cases(
         transient=False,
     ) as prog:
         task = prog.add_task(title, total=len(cases))
-        for c in cases:
-            out.append(simulate(c.config, model))
-            prog.advance(task)
+        for a in range(0, len(cases), n_at_once):
+            group = [c.config for c in cases[a : a + n_at_once]]
+            out.extend(simulate_all(group, model, workers=n_at_once, record=True, chunksize=1))
+            prog.advance(task, len(group))
     return out
+
+
+def simulate_all(
+    configs: Sequence[Config],
+    model: str,
+    workers: int | None = 1,
+    record: bool = False,
+    chunksize: int | None = None,
+) -> list[SimulationResult]:
+    """:func:`~chuteline.models.simulate_many` on ``workers`` processes (1: this one, None: every core).
+
+    A failed run raises its own error (type and message), as the same run through
+    :func:`~chuteline.models.simulate` does: the first failed configuration is run again in
+    this process (a run is deterministic), where its error is raised.
+    """
+    from chuteline.models import RunFailure, simulate, simulate_many
+
+    done = simulate_many(
+        list(configs), model, workers=workers, record=record, chunksize=chunksize, progress=False, on_error="keep"
+    )
+    for cfg, r in zip(configs, done, strict=True):
+        if isinstance(r, RunFailure):
+            simulate(cfg, model, record=record)
+            raise ChutelineError(str(r))  # pragma: no cover - a run that fails once fails again
+    return done  # type: ignore[return-value]
 
 
 def base_row(case: Case, r: SimulationResult) -> dict[str, Any]:

@@ -104,6 +104,7 @@ def run(
     model: str = "lumped",
     overrides: list[str] | None = None,
     console: Console | None = None,
+    workers: int | None = 1,
 ) -> StudyResult:
     """Run ``base`` without and with its tapes on a field model (``Capabilities.has_field``)."""
     from chuteline.models import available_models, get_model
@@ -121,7 +122,7 @@ def run(
     )
     if cases[1].config.tapes.count == 0:
         cases = cases[:1]
-    results = run_cases(cases, model, console, title=f"particles ({model})")
+    results = run_cases(cases, model, console, title=f"particles ({model})", workers=workers)
     if not all(r.has_fields for r in results):
         raise ConfigError(f"study particles: model {model!r} returned a result without a field")
     rows = [row for c, r in zip(cases, results, strict=True) for row in node_rows(c, r)]

@@ -60,6 +60,7 @@ def run(
     overrides: list[str] | None = None,
     counts: range = range(0, 11),
     console: Console | None = None,
+    workers: int | None = 1,
 ) -> StudyResult:
     """Run the study on ``base`` (its break strength applies to every tape)."""
     cfg0 = load_config(base, overrides or [])
@@ -71,7 +72,7 @@ def run(
         ov = [f"tapes.positions_m={pos}", f"tapes.break_strength_N={fb}", f"name=tape-count-{n}"]
         variants.append((f"n{n:02d}", f"{n} tapes", ov))
     cases = make_cases(base, overrides or [], variants)
-    results = run_cases(cases, model, console, title=f"tape-count ({model})")
+    results = run_cases(cases, model, console, title=f"tape-count ({model})", workers=workers)
     rows = []
     for n, c, r in zip(counts, cases, results, strict=True):
         row = {"n_tapes": n, **base_row(c, r)}

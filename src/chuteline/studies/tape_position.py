@@ -22,6 +22,7 @@ def run(
     model: str = "reduced",
     overrides: list[str] | None = None,
     console: Console | None = None,
+    workers: int | None = 1,
 ) -> StudyResult:
     """Run G1..G5 on ``base`` (its first break strength applies to every tape)."""
     cfg0 = load_config(base, overrides or [])
@@ -35,7 +36,7 @@ def run(
         for g, pos in layouts().items()
     ]
     cases = make_cases(base, overrides or [], variants)
-    results = run_cases(cases, model, console, title=f"tape-position ({model})")
+    results = run_cases(cases, model, console, title=f"tape-position ({model})", workers=workers)
     rows = []
     for c, r in zip(cases, results, strict=True):
         m = extraction_metrics(r)

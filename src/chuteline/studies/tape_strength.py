@@ -48,13 +48,14 @@ def run(
     overrides: list[str] | None = None,
     strengths: tuple[float, ...] = STRENGTHS_N,
     console: Console | None = None,
+    workers: int | None = 1,
 ) -> StudyResult:
     """Run the Table 6 strengths on ``base`` and locate F_crit."""
     variants = [
         (f"F{int(f)}", f"{f:.0f} N", [f"tapes.break_strength_N={f}", f"name=tape-strength-{f:.0f}"]) for f in strengths
     ]
     cases = make_cases(base, overrides or [], variants)
-    results = run_cases(cases, model, console, title=f"tape-strength ({model})")
+    results = run_cases(cases, model, console, title=f"tape-strength ({model})", workers=workers)
     rows = []
     for f, c, r in zip(strengths, cases, results, strict=True):
         s = r.summary

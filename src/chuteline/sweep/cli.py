@@ -91,6 +91,14 @@ def sweep_cmd(
     case_timeout: Annotated[
         float, typer.Option("--case-timeout", help="per-case time limit, s: a slower case is recorded as an error")
     ] = 600.0,
+    executor: Annotated[
+        str,
+        typer.Option(
+            "--executor",
+            help="dask: Dask tasks (local cluster or --scheduler); local: a process pool on this machine, "
+            "no Dask (starts faster; no per-case time limit)",
+        ),
+    ] = "dask",
 ) -> None:
     """Grid or Monte Carlo sweep on Dask: results.parquet, percentiles, histograms (resumable)."""
     from chuteline.sweep.runner import run_sweep
@@ -107,6 +115,7 @@ def sweep_cmd(
             console=progress_console,
             overwrite=overwrite,
             case_timeout_s=case_timeout,
+            executor=executor,
         )
     except ChutelineError as e:
         _fail(str(e))

@@ -31,6 +31,7 @@ import logging
 import math
 import os
 import socket
+import sys
 import time
 import traceback
 from collections.abc import Callable
@@ -76,12 +77,15 @@ def summary_scalars(summary: dict[str, Any]) -> dict[str, Any]:
 
 
 def _worker_name() -> str:
-    try:
-        from distributed import get_worker
+    """The Dask worker's address, or host/pid outside Dask (distributed is then not imported)."""
+    if "distributed" in sys.modules:
+        try:
+            from distributed import get_worker
 
-        return get_worker().address
-    except (ImportError, ValueError):
-        return f"{socket.gethostname()}/{os.getpid()}"
+            return get_worker().address
+        except (ImportError, ValueError):
+            pass
+    return f"{socket.gethostname()}/{os.getpid()}"
 
 
 def run_model(config: Any, model: str) -> Any:
@@ -91,31 +95,67 @@ def run_model(config: Any, model: str) -> Any:
     return simulate(config, model, record=False)
 
 
-def run_case(base_raw: dict[str, Any], base_resolved: dict[str, Any], model: str, case: Case) -> dict[str, Any]:
-    """Run one case; never raises for the case's own failure (it is returned as status 'error')."""
-    t0 = time.perf_counter()
-    row: dict[str, Any] = {"case_id": case.case_id, "case_key": case.key}
+def _error_text(err: BaseException) -> str:
+    """``Type: first line [file:line]`` (the place of the error, except for a config error)."""
+    msg = str(err).splitlines()[0] if str(err) else ""
+    where = traceback.extract_tb(err.__traceback__)[-1] if err.__traceback__ else None
+    at = f" [{Path(where.filename).name}:{where.lineno}]" if where and not isinstance(err, ConfigError) else ""
+    return f"{type(err).__name__}: {msg}{at}"
+
+
+def _failure_text(config: Any, model: str, failure: Any) -> str:
+    """The error text of a run :func:`~chuteline.models.simulate_many` reported failed.
+
+    simulate_many reports the error's class and message, not where it was raised: the failed
+    configuration is run once more here, for the place (a run is deterministic). Should the
+    second run not fail, the first failure's text is kept.
+    """
     try:
-        cfg = case_config(base_raw, base_resolved, case.inputs)
-        result = run_model(cfg, model)
-        row.update(status=STATUS_OK, error=None)
-        row.update(summary_scalars(result.summary_dict()))
-    except Exception as err:  # noqa: BLE001 - a case's failure is data, recorded with its text
-        msg = str(err).splitlines()[0] if str(err) else ""
-        where = traceback.extract_tb(err.__traceback__)[-1] if err.__traceback__ else None
-        at = f" [{Path(where.filename).name}:{where.lineno}]" if where and not isinstance(err, ConfigError) else ""
-        row.update(status=STATUS_ERROR, error=f"{type(err).__name__}: {msg}{at}")
-    row["wall_s"] = time.perf_counter() - t0
-    row["worker"] = _worker_name()
-    return row
+        run_model(config, model)
+    except Exception as err:  # noqa: BLE001 - the same failure, now with its traceback
+        return _error_text(err)
+    first = failure.message.splitlines()[0] if failure.message else ""
+    return f"{failure.error}: {first}"
 
 
-def run_batch(base_raw: dict[str, Any], model: str, cases: list[Case]) -> list[dict[str, Any]]:
-    """Run a batch of cases on a worker (the task that is sent to Dask)."""
+def run_batch(
+    base_raw: dict[str, Any], model: str, cases: list[Case], workers: int = 1, chunksize: int | None = None
+) -> list[dict[str, Any]]:
+    """Run a batch of cases through :func:`~chuteline.models.simulate_many`; one row per case.
+
+    A Dask task runs its batch with ``workers=1`` (in the worker's own process); the local
+    executor gives its groups of cases ``workers`` processes (``chunksize`` cases per task sent
+    to a process: the sweep's batch size). Never raises for a case's own
+    failure: an invalid case or a failed run is a row with status 'error' and the error text.
+    ``wall_s`` is the batch's wall time over its cases.
+    """
     from chuteline.config import config_from_dict
+    from chuteline.models import RunFailure, simulate_many
 
+    t0 = time.perf_counter()
     resolved = config_from_dict(base_raw).to_dict()
-    return [run_case(base_raw, resolved, model, c) for c in cases]
+    rows: list[dict[str, Any]] = [{"case_id": c.case_id, "case_key": c.key} for c in cases]
+    configs, where = [], []
+    for i, c in enumerate(cases):
+        try:
+            configs.append(case_config(base_raw, resolved, c.inputs))
+        except Exception as err:  # noqa: BLE001 - a case's failure is data, recorded with its text
+            rows[i].update(status=STATUS_ERROR, error=_error_text(err))
+        else:
+            where.append(i)
+    results = simulate_many(configs, model, workers=workers, chunksize=chunksize, on_error="keep", progress=False)
+    for i, cfg, res in zip(where, configs, results, strict=True):
+        if isinstance(res, RunFailure):
+            rows[i].update(status=STATUS_ERROR, error=_failure_text(cfg, model, res))
+        else:
+            rows[i].update(status=STATUS_OK, error=None)
+            rows[i].update(summary_scalars(res.summary_dict()))
+    wall = (time.perf_counter() - t0) / max(1, len(cases))
+    worker = _worker_name() if workers == 1 else f"{socket.gethostname()}/{os.getpid()} ({workers} processes)"
+    for row in rows:
+        row["wall_s"] = wall
+        row["worker"] = worker
+    return rows
 
 
 # ---------------------------------------------------------------- shards
@@ -302,6 +342,7 @@ def run_sweep(
     on_batch: Callable[[int, int], None] | None = None,
     overwrite: bool = False,
     case_timeout_s: float = 600.0,
+    executor: str = "dask",
 ) -> SweepOutcome:
     """Run (or resume) the sweep of a spec file into ``out``.
 
@@ -333,7 +374,13 @@ def run_sweep(
     case_timeout_s
         Per-case time limit: a batch running longer than this times its case count is
         cancelled and its cases recorded as errors (``TimeoutError``); ``--retry-failed``
-        reruns them.
+        reruns them (Dask only).
+    executor
+        ``"dask"``: the batches are Dask tasks, on ``scheduler`` or a local cluster.
+        ``"local"``: no Dask; groups of batches run on a process pool of ``n_workers``
+        (:func:`~chuteline.models.simulate_many`), which starts in a fraction of a second
+        instead of a cluster's seconds. It has no per-case time limit; a worker process that
+        dies loses its group, whose cases are recorded as lost (a rerun runs them).
 
     Every input (spec, overrides, worker count, batch size, scheduler address, the output
     folder) is checked before anything is written; the folder is locked for the whole run.
@@ -348,7 +395,11 @@ def run_sweep(
         raise ChutelineError(f"--case-timeout {case_timeout_s}: allowed 0 < seconds <= 86400")
     if batch_size is not None and batch_size < 1:
         raise ChutelineError(f"--batch-size {batch_size}: must be >= 1")
+    if executor not in EXECUTORS:
+        raise ChutelineError(f"--executor {quote(executor)}: allowed {' or '.join(EXECUTORS)}")
     if scheduler is not None:
+        if executor != "dask":
+            raise ChutelineError("--scheduler: needs --executor dask (the local executor runs on this machine)")
         check_scheduler_address(scheduler)
     out = check_target(out)
     spec_path = Path(spec_path)
@@ -361,7 +412,7 @@ def run_sweep(
             spec, spec_path, out, base_raw, base_cfg, cases, t_start,
             scheduler=scheduler, n_workers=n_workers, batch_size=batch_size, retry_failed=retry_failed,
             processes=processes, console=console, on_batch=on_batch, overwrite=overwrite,
-            case_timeout_s=case_timeout_s,
+            case_timeout_s=case_timeout_s, executor=executor,
         )  # fmt: skip
 
 
@@ -455,6 +506,7 @@ def _run_locked(
     on_batch: Callable[[int, int], None] | None,
     overwrite: bool,
     case_timeout_s: float,
+    executor: str = "dask",
 ) -> SweepOutcome:
     try:
         _prepare_folder(out, spec, base_raw, overwrite)
@@ -473,7 +525,16 @@ def _run_locked(
     run_keys = {c.key for c in pending}
 
     n_w, bs, run_s = 0, 0, 0.0
-    if pending:
+    if pending and executor == "local":
+        from chuteline.models.batch import available_cores
+
+        n_w = n_workers or available_cores()
+        bs = batch_size if batch_size is not None else auto_batch_size(len(pending), n_w)
+        t_run = time.perf_counter()
+        _execute_local(base_raw, spec.model, _batches(pending, bs), n_w, out, rows, len(cases), n_reused, console,
+                       on_batch)  # fmt: skip
+        run_s = time.perf_counter() - t_run
+    elif pending:
         client, cluster, n_w = _connect(scheduler, n_workers, processes)
         try:
             bs = batch_size if batch_size is not None else auto_batch_size(len(pending), n_w)
@@ -510,7 +571,9 @@ def _run_locked(
             n_error=int(counts.get(STATUS_ERROR, 0)),
             n_lost=int(counts.get(STATUS_LOST, 0)),
             n_workers=n_w,
-            n_workers_ran=len({r.get("worker") for k, r in rows.items() if k in run_keys and r.get("worker")}),
+            n_workers_ran=n_w
+            if executor == "local" and pending
+            else len({r.get("worker") for k, r in rows.items() if k in run_keys and r.get("worker")}),
             batch_size=bs,
             wall_s=time.perf_counter() - t_start,
             run_s=run_s,
@@ -525,10 +588,85 @@ def _run_locked(
             "model": spec.model,
             "mode": spec.mode,
             "seed": spec.seed,
+            "executor": executor,
             **{k: v for k, v in outcome.__dict__.items() if k not in ("out", "stats", "errors")},
         }
         (tmp / "sweep.json").write_text(json.dumps(meta, indent=2))
     return outcome
+
+
+EXECUTORS = ("dask", "local")
+#: Local executor: batches per worker process in one pool (the shards are written, and the
+#: progress bar moves, after each such group).
+GROUP_BATCHES_PER_WORKER = 4
+
+
+def _progress_bar(console: Any, total: int, done0: int) -> tuple[Any, Any]:
+    """The sweep's progress bar on ``console`` (started) and its task, or (None, None)."""
+    if console is None:
+        return None, None
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        TextColumn,
+        TimeElapsedColumn,
+        TimeRemainingColumn,
+    )
+
+    progress = Progress(
+        TextColumn("sweep"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TextColumn("{task.fields[failed]} failed"),
+        TimeElapsedColumn(),
+        TimeRemainingColumn(),
+        console=console,
+        transient=False,
+    )
+    progress.start()
+    return progress, progress.add_task("sweep", total=total, completed=done0, failed=0)
+
+
+def _execute_local(
+    base_raw: dict[str, Any],
+    model: str,
+    batches: list[list[Case]],
+    n_workers: int,
+    out: Path,
+    rows: dict[str, dict[str, Any]],
+    total: int,
+    done0: int,
+    console: Any,
+    on_batch: Callable[[int, int], None] | None,
+) -> None:
+    """Run the batches without Dask: groups of them on a process pool (:func:`run_batch`)."""
+    per_group = GROUP_BATCHES_PER_WORKER * n_workers
+    progress, task = _progress_bar(console, total, done0)
+    done, failed = done0, 0
+    try:
+        for g in range(0, len(batches), per_group):
+            group = [c for b in batches[g : g + per_group] for c in b]
+            try:
+                result = run_batch(base_raw, model, group, workers=n_workers, chunksize=len(batches[g]))
+            except Exception as err:  # noqa: BLE001 - a worker process died (BrokenProcessPool, ...)
+                msg = f"{type(err).__name__}: {str(err).splitlines()[0] if str(err) else ''}"
+                for c in group:
+                    rows[c.key] = {"status": STATUS_LOST, "error": msg}
+                failed += len(group)
+            else:
+                for c, r in zip(group, result, strict=True):
+                    write_shard(out, c, r)
+                    rows[c.key] = r
+                    failed += r["status"] != STATUS_OK
+            done += len(group)
+            if progress is not None:
+                progress.update(task, completed=done, failed=failed)
+            if on_batch is not None:
+                on_batch(done, total)
+    finally:
+        if progress is not None:
+            progress.stop()
 
 
 POLL_S = 2.0  # how often a waiting sweep checks its workers and the per-case time limit
@@ -562,29 +700,7 @@ def _execute(
     case_timeout_s: float = 600.0,
 ) -> None:
     futures = {client.submit(run_batch, base_raw, model, b, pure=False): b for b in batches}
-    progress = None
-    if console is not None:
-        from rich.progress import (
-            BarColumn,
-            MofNCompleteColumn,
-            Progress,
-            TextColumn,
-            TimeElapsedColumn,
-            TimeRemainingColumn,
-        )
-
-        progress = Progress(
-            TextColumn("sweep"),
-            BarColumn(),
-            MofNCompleteColumn(),
-            TextColumn("{task.fields[failed]} failed"),
-            TimeElapsedColumn(),
-            TimeRemainingColumn(),
-            console=console,
-            transient=False,
-        )
-        progress.start()
-        task = progress.add_task("sweep", total=total, completed=done0, failed=0)
+    progress, task = _progress_bar(console, total, done0)
     done, failed = done0, 0
     remaining = set(futures)
     started: dict[str, float] = {}  # task key -> when it was first seen running

@@ -40,13 +40,13 @@ from typing import Any
 import numpy as np
 import pandas as pd
 import yaml
-from pydantic import Field, ValidationError, model_validator
+from pydantic import Field, model_validator
 from scipy.optimize import least_squares
 
 from chuteline._base import SpecBase
-from chuteline.config import Config, config_from_dict
+from chuteline.config import Config, derive, validated
 from chuteline.errors import ChutelineError, ConfigError
-from chuteline.sweep.paths import ParamPath, check_model_and_paths, get_path, parse_path, set_paths
+from chuteline.sweep.paths import ParamPath, check_model_and_paths, get_path, parse_path
 
 MAX_TRACE_BYTES = 256 * 2**20  # a measured trace larger than this is not read
 MIN_USABLE_FRACTION = 0.5  # a trace with fewer finite (time, tension) rows than this is refused
@@ -54,11 +54,7 @@ _MISSING_RESIDUAL = 100.0  # a target the model does not produce (e.g. no extrac
 _TAPE_KEY = re.compile(r"^tapes\[(\d+)\]\.(t_reach_s|t_break_s|peak_tension_N|substage_b_ms)$")
 
 
-class _Spec(SpecBase):
-    """Spec sections: unknown keys are errors, numbers finite, no booleans for numbers."""
-
-
-class FitParameter(_Spec):
+class FitParameter(SpecBase):
     """A parameter to fit: initial value (default the base config's), bounds, typical scale."""
 
     initial: float | None = None
@@ -75,7 +71,7 @@ class FitParameter(_Spec):
         return self
 
 
-class ScalarTarget(_Spec):
+class ScalarTarget(SpecBase):
     """A summary scalar to match: value, its 1-sigma uncertainty (same units), a weight."""
 
     value: float
@@ -83,7 +79,7 @@ class ScalarTarget(_Spec):
     weight: float = Field(1.0, gt=0, description="multiplies the squared residual (sigma_eff = sigma / sqrt(w))")
 
 
-class TraceTarget(_Spec):
+class TraceTarget(SpecBase):
     """A measured bundle-tension trace at the pilot-chute end (CSV)."""
 
     file: str = Field(description="CSV file (relative to the spec file)")
@@ -102,7 +98,7 @@ class TraceTarget(_Spec):
     )
 
 
-class FitOptions(_Spec):
+class FitOptions(SpecBase):
     """Options of ``least_squares``."""
 
     max_nfev: int = Field(200, ge=1, description="model evaluations per stage, at most")
@@ -112,7 +108,7 @@ class FitOptions(_Spec):
     gtol: float = Field(1e-8, gt=0)
 
 
-class CalibrationSpec(_Spec):
+class CalibrationSpec(SpecBase):
     """A calibration: base configuration, parameters to fit, targets."""
 
     base: str = Field(description="preset name or YAML file (relative to the spec file)")
@@ -135,16 +131,9 @@ class CalibrationSpec(_Spec):
 
 def parse_calibration_spec(data: Any) -> CalibrationSpec:
     """Validate a mapping into a :class:`CalibrationSpec` (one-line :class:`ConfigError` otherwise)."""
-    if not isinstance(data, dict):
-        raise ConfigError("calibration spec: must be a mapping (base:, parameters:, targets:, trace:)")
-    try:
-        return CalibrationSpec.model_validate(data)
-    except ValidationError as err:
-        errs = err.errors()
-        e = next((x for x in errs if x["type"] == "extra_forbidden"), errs[0])
-        loc = ".".join(str(p) for p in e["loc"])
-        msg = "unknown key" if e["type"] == "extra_forbidden" else e["msg"].removeprefix("Value error, ")
-        raise ConfigError(f"calibration spec: {loc + ': ' if loc else ''}{msg}") from None
+    return validated(
+        CalibrationSpec, data, "calibration spec", "must be a mapping (base:, parameters:, targets:, trace:)"
+    )
 
 
 # ---------------------------------------------------------------- the model's trace
@@ -461,7 +450,7 @@ def calibrate(
     targets = list(spec.targets.items())
 
     def config_at(x: np.ndarray) -> Config:
-        return config_from_dict(set_paths(base_raw, resolved, {p: float(v) for p, v in zip(paths, x, strict=True)}))
+        return derive(base_raw, {p.text: float(v) for p, v in zip(paths, x, strict=True)}, resolved=resolved)
 
     def run(x: np.ndarray) -> Evaluation:
         try:

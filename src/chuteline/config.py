@@ -18,17 +18,20 @@ fall back to the built-in defaults. :func:`load_config_sources` says where each 
 from __future__ import annotations
 
 import copy
+import functools
 import json
 import re
+from collections.abc import Mapping
+from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any, Literal, TypeVar
 
 import yaml
-from pydantic import Field, ValidationError, model_validator
+from pydantic import BaseModel, Field, ValidationError, model_validator
 
 from chuteline._base import Params
-from chuteline.errors import ConfigError, quote
+from chuteline.errors import ConfigError, quote, validation_message
 from chuteline.flight import Flight
 from chuteline.line_bundle import LineBundle
 from chuteline.pack import Pack
@@ -170,32 +173,196 @@ class Config(Params):
         return json.loads(self.model_dump_json())
 
 
-# ---------------------------------------------------------------- errors
+# ---------------------------------------------------------------- validating
 
 
-def _format_validation_error(err: ValidationError) -> str:
-    e = err.errors()[0]
-    loc = ".".join(str(p) for p in e["loc"]) or "config"
-    msg = e["msg"]
-    typ = e["type"]
-    if typ == "extra_forbidden":
-        return f"{loc}: unknown key (not a parameter of chuteline)"
-    if typ == "value_error":
-        msg = msg.removeprefix("Value error, ")
-    if e.get("input") is not None and typ != "value_error" and not isinstance(e["input"], dict):
-        msg = f"{msg} (got {quote(e['input'])})"
-    more = f" (and {len(err.errors()) - 1} more errors)" if len(err.errors()) > 1 else ""
-    return f"{loc}: {msg}{more}"
+M = TypeVar("M", bound=BaseModel)
+
+
+def validated(model: type[M], data: Any, what: str, hint: str, prefix: str | None = None, **fmt: str) -> M:
+    """``model`` validated from the mapping ``data``, or a one-line :class:`ConfigError`.
+
+    ``what: hint`` when ``data`` is not a mapping; else the first problem as
+    :func:`~chuteline.errors.validation_message` words it, after ``prefix`` (default ``what``).
+    Configs, sweep, calibration and optimisation specs are all read through here.
+    """
+    if not isinstance(data, dict):
+        raise ConfigError(f"{what}: {hint}")
+    try:
+        return model.model_validate(data)
+    except ValidationError as err:
+        raise ConfigError(validation_message(err, what if prefix is None else prefix, **fmt)) from None
 
 
 def config_from_dict(data: dict[str, Any]) -> Config:
     """Validate a plain mapping into a :class:`Config`, or raise one-line :class:`ConfigError`."""
-    if not isinstance(data, dict):
-        raise ConfigError("config: the file must hold a mapping of sections (payload:, lines:, ...)")
-    try:
-        return Config.model_validate(data)
-    except ValidationError as err:
-        raise ConfigError(_format_validation_error(err)) from None
+    return validated(
+        Config, data, "config", "the file must hold a mapping of sections (payload:, lines:, ...)",
+        prefix="", unknown="unknown key (not a parameter of chuteline)", root="config",
+    )  # fmt: skip
+
+
+# ---------------------------------------------------------------- deriving a config from a config
+#
+# One way: derive(base, {"dotted.path": value, ...}), validated as a loaded config is. Dotted
+# *strings* ("path=value", the value parsed as YAML) are read only at the command line and in
+# spec files (apply_overrides, and the specs' overrides: mappings).
+
+_PATH = re.compile(r"^(?P<dotted>[A-Za-z_][A-Za-z0-9_]*(?:\.[A-Za-z_][A-Za-z0-9_]*)*)(?:\[(?P<index>\d+)\])?$")
+
+
+@dataclass(frozen=True)
+class ParamPath:
+    """A parsed parameter path: the dotted keys and an optional list index."""
+
+    text: str
+    keys: tuple[str, ...]
+    index: int | None = None
+
+
+@functools.cache
+def _default_tree() -> dict[str, Any]:
+    return Config().to_dict()
+
+
+def parse_path(text: str, where: str = "parameter") -> ParamPath:
+    """Parse and check a dotted path (``section.field`` or ``section.field[i]``) against :class:`Config`.
+
+    Parameters
+    ----------
+    text
+        ``section.field`` or ``section.field[i]`` (any depth: ``pilot_chute.cds_peak_m2``);
+        ``name`` for the configuration's label.
+    where
+        Prefix of the error message (the spec field or argument that holds the path).
+
+    Returns
+    -------
+    ParamPath
+
+    Raises
+    ------
+    ConfigError
+        One line naming the path and the valid keys where it went wrong.
+    """
+    m = _PATH.match(text.strip()) if isinstance(text, str) else None
+    if m is None:
+        raise ConfigError(f"{where} {text!r}: not a parameter path (expected section.field or section.field[i])")
+    keys = tuple(m["dotted"].split("."))
+    node: Any = _default_tree()
+    for depth, k in enumerate(keys):
+        if not isinstance(node, dict):
+            sec = ".".join(keys[:depth])
+            raise ConfigError(f"{where} {text!r}: {sec} is a value, not a section")
+        if k not in node:
+            sec = ".".join(keys[:depth]) or "the config"
+            raise ConfigError(f"{where} {text!r}: unknown parameter {k!r} in {sec} (one of: {', '.join(sorted(node))})")
+        node = node[k]
+    if isinstance(node, dict):
+        raise ConfigError(f"{where} {text!r}: is a section, not a parameter (name one of its fields)")
+    index = None if m["index"] is None else int(m["index"])
+    if index is not None and not isinstance(node, list):
+        raise ConfigError(f"{where} {text!r}: [{index}] indexes a list parameter, and {m['dotted']} is not one")
+    return ParamPath(text=text.strip(), keys=keys, index=index)
+
+
+def get_path(data: dict[str, Any], path: ParamPath) -> Any:
+    """Value at ``path`` in a resolved config mapping (:meth:`Config.to_dict`)."""
+    node: Any = data
+    for k in path.keys:
+        node = node[k]
+    if path.index is not None:
+        if not isinstance(node, list) or path.index >= len(node):
+            n = len(node) if isinstance(node, list) else 0
+            raise ConfigError(f"{path.text}: index {path.index} out of range ({n} values in the base config)")
+        node = node[path.index]
+    return node
+
+
+def set_paths(raw: dict[str, Any], resolved: dict[str, Any] | None, values: dict[ParamPath, Any]) -> dict[str, Any]:
+    """A copy of the mapping ``raw`` with each path set to its value (not validated: :func:`derive` is).
+
+    Parameters
+    ----------
+    raw
+        The mapping of a preset or file (sections may be missing; defaults then apply), or a
+        resolved config's.
+    resolved
+        The validated ``raw`` as a mapping, or None (then validated here when needed): an
+        indexed path takes the whole list from it when ``raw`` holds a single number or
+        nothing for it.
+    values
+        Path -> value (plain Python/YAML data).
+    """
+    out = copy.deepcopy(raw)
+    for path, value in values.items():
+        node = section(out, path.keys[:-1], path.text, " in the base config")
+        leaf = path.keys[-1]
+        if path.index is None:
+            node[leaf] = value
+            continue
+        current = node.get(leaf)
+        if not isinstance(current, list):
+            if resolved is None:
+                resolved = config_from_dict(raw).to_dict()
+            current = list(get_path(resolved, ParamPath(path.text, path.keys)))
+        if path.index >= len(current):
+            raise ConfigError(
+                f"{path.text}: index {path.index} out of range ({len(current)} values in the base config)"
+            )
+        current[path.index] = value
+        node[leaf] = current
+    return out
+
+
+def _plain(value: Any) -> Any:
+    """A value as plain data: numpy numbers and arrays, tuples as Python numbers and lists."""
+    if hasattr(value, "tolist"):  # numpy scalar or array
+        return value.tolist()
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    return value
+
+
+def derive(
+    base: Config | dict[str, Any],
+    updates: Mapping[str, Any],
+    *,
+    where: str = "parameter",
+    resolved: dict[str, Any] | None = None,
+) -> Config:
+    """A new configuration: ``base`` with ``updates`` applied, validated as a loaded config is.
+
+    ``derive(cfg, {"pack.friction_N": 400.0, "tapes.positions_m[2]": 14.0})``. Every value is
+    checked (range, type, unknown keys, the checks across sections), so a derived config is
+    as valid as one read from a file; a :class:`Config` is never modified in place.
+
+    Parameters
+    ----------
+    base
+        A :class:`Config` (every value of it is the starting point), or the raw mapping of a
+        preset or file (:func:`load_raw`): then the config's own rules apply to the result as
+        they do to a file (a single ``tapes.break_strength_N`` is every tape's, a value not
+        given takes its default).
+    updates
+        Dotted path (``section.field``, ``section.field[i]``, ``name``) -> value: numbers,
+        lists, strings (numpy numbers and arrays are taken as such).
+    where
+        Prefix of the error for a path that names no parameter.
+    resolved
+        With a raw ``base``: its validated mapping, where the caller holds it (an indexed path
+        takes its list from it); default: validated here when an indexed path needs it.
+
+    Raises
+    ------
+    ConfigError
+        One line naming the path or field and the allowed range.
+    """
+    values = {parse_path(k, where): _plain(v) for k, v in updates.items()}
+    if isinstance(base, Config):
+        data = base.to_dict()
+        return config_from_dict(set_paths(data, data, values))
+    return config_from_dict(set_paths(base, resolved, values))
 
 
 # ---------------------------------------------------------------- presets and files

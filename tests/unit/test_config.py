@@ -92,3 +92,62 @@ def test_paper_diameter_from_node_mass():
 
     # node mass 1.345e-4 kg, 0.198 m segments, 704.8 kg/m^3 (paper Table 2) -> 1.11 mm (MODEL.md)
     assert abs(paper_diameter_m() - 1.107e-3) < 5e-6
+
+
+def test_derive_equals_the_same_values_loaded_from_set_strings():
+    from chuteline.config import derive
+
+    base = load_config("paper-tapes6")
+    d = derive(base, {"pack.friction_N": 400.0, "tapes.positions_m[2]": 11.0, "name": "x"})
+    sets = ["pack.friction_N=400.0", "tapes.positions_m=[3.4, 6.9, 11.0, 13.7, 17.1, 20.6]", "name=x"]
+    loaded = load_config("paper-tapes6", sets)
+    assert d == loaded
+    assert base.pack.friction_N != 400.0 and base.tapes.positions_m[2] == 10.3  # the base is left as it was
+    # from a raw mapping the file's rules apply: one strength for every tape of a new layout
+    raw = derive(load_raw("paper-tapes6"), {"tapes.positions_m": [3.0, 9.0], "tapes.break_strength_N": 900})
+    assert raw.tapes.break_strength_N == (900.0, 900.0)
+    import numpy as np
+
+    assert derive(base, {"tapes.break_strength_N": np.full(6, 1200.0)}).tapes.break_strength_N == (1200.0,) * 6
+
+
+@pytest.mark.parametrize(
+    ("updates", "needle"),
+    [
+        ({"pack.friction_N": -1.0}, r"^pack.friction_N: Input should be greater than or equal to 0 \(got -1.0\)$"),
+        ({"pack.bogus": 1.0}, r"^parameter 'pack.bogus': unknown parameter 'bogus' in pack \(one of: "),
+        ({"tapes.positions_m[9]": 1.0}, r"^tapes.positions_m\[9\]: index 9 out of range \(6 values in the base"),
+        ({"tapes.positions_m": [3.0, 8.0]}, r"^tapes: break_strength_N has 6 values for 2 positions"),
+        ({"tapes.positions_m": [3.0, 30.0], "tapes.break_strength_N": 900.0}, r"positions_m\[1\] = 30.0 m is outside"),
+    ],
+)
+def test_derive_validates_like_a_loaded_config(updates, needle):
+    from chuteline.config import derive
+
+    with pytest.raises(ConfigError, match=needle):
+        derive(load_config("paper-tapes6"), updates)
+
+
+def test_one_validation_message_for_configs_and_specs():
+    from chuteline.optimize import load_optimize_spec  # noqa: F401 - the specs read through the same words
+    from chuteline.sweep.spec import parse_spec
+
+    with pytest.raises(ConfigError, match=r"^payload.mass_kg: Input should be a valid number.*\(got 'heavy'\)$"):
+        config_from_dict({"payload": {"mass_kg": "heavy"}})
+    with pytest.raises(
+        ConfigError, match=r"^config: .*unknown key \(not a parameter of chuteline\)|^bogus: unknown key"
+    ):
+        config_from_dict({"bogus": 1})
+    spec = {
+        "base": "paper-tapes6",
+        "n_samples": 0,
+        "mode": "random",
+        "parameters": {"pack.friction_N": {"values": [1.0]}},
+    }
+    with pytest.raises(
+        ConfigError, match=r"^sweep spec: n_samples: Input should be greater than or equal to 1 \(got 0\)$"
+    ):
+        parse_spec(spec)
+    spec["bogus"] = 1  # an unknown key is named first: a typo explains the rest
+    with pytest.raises(ConfigError, match=r"^sweep spec: bogus: unknown key$"):
+        parse_spec(spec)

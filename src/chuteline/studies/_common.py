@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import json
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -12,7 +12,7 @@ import pandas as pd
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
-from chuteline.config import Config, apply_overrides, config_from_dict, load_raw
+from chuteline.config import Config, apply_overrides, derive, load_raw
 from chuteline.errors import ChutelineError
 from chuteline.results import SimulationResult
 from chuteline.studies.metrics import extraction_metrics
@@ -40,10 +40,16 @@ class StudyResult:
     figures: list[Callable[[Path], Path]] = field(default_factory=list)
 
 
-def make_cases(base: str, model_overrides: Sequence[str], variants: Sequence[tuple[str, str, list[str]]]) -> list[Case]:
-    """Cases from a base preset/file, overrides common to all, and (id, label, overrides) variants."""
+def make_cases(
+    base: str, model_overrides: Sequence[str], variants: Sequence[tuple[str, str, Mapping[str, Any]]]
+) -> list[Case]:
+    """Cases from a base preset/file, ``--set`` strings common to all, and (id, label, updates) variants.
+
+    Each variant's updates (dotted path -> value) are applied to the base's mapping with
+    :func:`~chuteline.config.derive`, as a file's values are (one strength for every tape).
+    """
     raw = apply_overrides(load_raw(base), list(model_overrides))
-    return [Case(cid, label, config_from_dict(apply_overrides(raw, ov))) for cid, label, ov in variants]
+    return [Case(cid, label, derive(raw, updates)) for cid, label, updates in variants]
 
 
 def run_cases(

@@ -116,8 +116,12 @@ def run(
         base,
         overrides or [],
         [
-            ("no-tapes", "no tapes", ["tapes.positions_m=[]", "tapes.break_strength_N=[]", "name=particles-no-tapes"]),
-            ("tapes", "with tapes", ["name=particles-tapes"]),
+            (
+                "no-tapes",
+                "no tapes",
+                {"tapes.positions_m": [], "tapes.break_strength_N": [], "name": "particles-no-tapes"},
+            ),
+            ("tapes", "with tapes", {"name": "particles-tapes"}),
         ],
     )
     if cases[1].config.tapes.count == 0:

@@ -69,8 +69,8 @@ def run(
     variants = []
     for n in counts:
         pos = [round(p, 6) for p in evenly_spaced_positions_m(n, L)]
-        ov = [f"tapes.positions_m={pos}", f"tapes.break_strength_N={fb}", f"name=tape-count-{n}"]
-        variants.append((f"n{n:02d}", f"{n} tapes", ov))
+        updates = {"tapes.positions_m": pos, "tapes.break_strength_N": fb, "name": f"tape-count-{n}"}
+        variants.append((f"n{n:02d}", f"{n} tapes", updates))
     cases = make_cases(base, overrides or [], variants)
     results = run_cases(cases, model, console, title=f"tape-count ({model})", workers=workers)
     rows = []

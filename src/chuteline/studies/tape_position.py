@@ -31,7 +31,7 @@ def run(
         (
             g,
             f"{g} {pos}",
-            [f"tapes.positions_m={pos}", f"tapes.break_strength_N={fb}", f"name=tape-position-{g}"],
+            {"tapes.positions_m": pos, "tapes.break_strength_N": fb, "name": f"tape-position-{g}"},
         )
         for g, pos in layouts().items()
     ]

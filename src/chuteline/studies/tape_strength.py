@@ -12,7 +12,7 @@ from __future__ import annotations
 import pandas as pd
 from rich.console import Console
 
-from chuteline.config import apply_overrides, config_from_dict, load_raw
+from chuteline.config import Config, derive, load_config
 from chuteline.models import simulate
 from chuteline.plots import studies as plots
 from chuteline.studies._common import StudyResult, base_row, make_cases, run_cases
@@ -21,19 +21,18 @@ STRENGTHS_N = (500.0, 1500.0, 2500.0, 3500.0)
 BISECTION_TOL_N = 10.0
 
 
-def all_break(base_raw: dict, strength_N: float, model: str) -> bool:
-    """True when every tape breaks at this (common) strength."""
-    cfg = config_from_dict(apply_overrides(base_raw, [f"tapes.break_strength_N={strength_N}"]))
-    s = simulate(cfg, model, record=False).summary
+def all_break(base: Config | dict, strength_N: float, model: str) -> bool:
+    """True when every tape of ``base`` breaks at this (common) strength."""
+    s = simulate(derive(base, {"tapes.break_strength_N": strength_N}), model, record=False).summary
     return s.tapes_broken == s.tapes_total
 
 
-def critical_strength(base_raw: dict, model: str, lo: float, hi: float, tol: float = BISECTION_TOL_N):
+def critical_strength(base: Config | dict, model: str, lo: float, hi: float, tol: float = BISECTION_TOL_N):
     """Bisection for F_crit in (lo, hi], lo all-broken, hi not; returns (F_crit, evaluated points)."""
     points: list[tuple[float, bool]] = []
     while hi - lo > tol:
         mid = 0.5 * (lo + hi)
-        ok = all_break(base_raw, mid, model)
+        ok = all_break(base, mid, model)
         points.append((mid, ok))
         if ok:
             lo = mid
@@ -52,7 +51,7 @@ def run(
 ) -> StudyResult:
     """Run the Table 6 strengths on ``base`` and locate F_crit."""
     variants = [
-        (f"F{int(f)}", f"{f:.0f} N", [f"tapes.break_strength_N={f}", f"name=tape-strength-{f:.0f}"]) for f in strengths
+        (f"F{int(f)}", f"{f:.0f} N", {"tapes.break_strength_N": f, "name": f"tape-strength-{f:.0f}"}) for f in strengths
     ]
     cases = make_cases(base, overrides or [], variants)
     results = run_cases(cases, model, console, title=f"tape-strength ({model})", workers=workers)
@@ -69,21 +68,21 @@ def run(
             }
         )
     table = pd.DataFrame(rows)
-    raw = apply_overrides(load_raw(base), overrides or [])
+    base_cfg = load_config(base, overrides or [])
     broke = [bool(t == n) for t, n in zip(table.tapes_broken, table.tapes_total, strict=True)]
     findings: dict = {"strengths_N": list(strengths)}
     lo = max((f for f, b in zip(strengths, broke, strict=True) if b), default=None)
     hi = min((f for f, b in zip(strengths, broke, strict=True) if not b and (lo is None or f > lo)), default=None)
     if lo is not None and hi is None:  # widen upward
         hi = lo * 2
-        while all_break(raw, hi, model) and hi < 1e6:
+        while all_break(base_cfg, hi, model) and hi < 1e6:
             lo, hi = hi, hi * 2
     if lo is None and hi is not None:
         lo = hi / 2
-        while not all_break(raw, lo, model) and lo > 1.0:
+        while not all_break(base_cfg, lo, model) and lo > 1.0:
             hi, lo = lo, lo / 2
     if lo is not None and hi is not None:
-        f_crit, points = critical_strength(raw, model, lo, hi)
+        f_crit, points = critical_strength(base_cfg, model, lo, hi)
         findings.update(
             {
                 "F_crit_N": f_crit,

@@ -41,20 +41,16 @@ from typing import Annotated, Any, Literal
 
 import numpy as np
 import yaml
-from pydantic import BaseModel, Discriminator, Field, Tag, ValidationError, model_validator
+from pydantic import BaseModel, Discriminator, Field, Tag, model_validator
 
 from chuteline._base import SpecBase, non_finite
-from chuteline.config import Config, apply_overrides, config_from_dict, load_raw
+from chuteline.config import Config, apply_overrides, config_from_dict, derive, load_raw, validated
 from chuteline.errors import ConfigError, quote
 from chuteline.resources import MAX_CASES
 from chuteline.sweep.paths import ParamPath, check_model_and_paths, parse_path, set_paths
 
 
-class _Spec(SpecBase):
-    """Spec sections: unknown keys are errors, numbers finite, no booleans for numbers."""
-
-
-class Values(_Spec):
+class Values(SpecBase):
     """A list of values: the grid points, or a uniform choice in random mode."""
 
     values: list[Any] = Field(min_length=1, description="the values (numbers, or lists for list parameters)")
@@ -67,24 +63,30 @@ class Values(_Spec):
         return self
 
 
-class Uniform(_Spec):
-    """Uniform on [low, high]."""
+class _Bounded(SpecBase):
+    """A distribution on [low, high] (absolute bounds, in the parameter's units)."""
 
-    dist: Literal["uniform"]
+    dist: str
     low: float
     high: float
 
     @model_validator(mode="after")
-    def _order(self) -> Uniform:
+    def _order(self) -> _Bounded:
         if not self.high > self.low:
             raise ValueError(f"high ({self.high}) must be > low ({self.low})")
         return self
+
+
+class Uniform(_Bounded):
+    """Uniform on [low, high]."""
+
+    dist: Literal["uniform"]
 
     def ppf(self, u: np.ndarray) -> np.ndarray:
         return self.low + (self.high - self.low) * u
 
 
-class Normal(_Spec):
+class Normal(SpecBase):
     """Normal with mean and standard deviation (a tolerance: std = tolerance / k)."""
 
     dist: Literal["normal"]
@@ -97,20 +99,12 @@ class Normal(_Spec):
         return stats.norm.ppf(u, loc=self.mean, scale=self.std)
 
 
-class TruncNormal(_Spec):
-    """Normal truncated to [low, high] (absolute bounds, in the parameter's units)."""
+class TruncNormal(_Bounded):
+    """Normal truncated to [low, high]."""
 
     dist: Literal["truncnormal"]
     mean: float
     std: float = Field(gt=0)
-    low: float
-    high: float
-
-    @model_validator(mode="after")
-    def _order(self) -> TruncNormal:
-        if not self.high > self.low:
-            raise ValueError(f"high ({self.high}) must be > low ({self.low})")
-        return self
 
     def ppf(self, u: np.ndarray) -> np.ndarray:
         from scipy import stats
@@ -143,7 +137,7 @@ ParamSpec = Annotated[
 ]
 
 
-class SweepSpec(_Spec):
+class SweepSpec(SpecBase):
     """A sweep: base configuration, model, mode and the parameters to vary."""
 
     base: str = Field(description="preset name or YAML file (relative to the spec file)")
@@ -188,26 +182,9 @@ class SweepSpec(_Spec):
         return points * int(self.n_samples or 1)
 
 
-def _format(err: ValidationError) -> str:
-    errs = err.errors()
-    e = next((x for x in errs if x["type"] == "extra_forbidden"), errs[0])  # a typo explains the rest
-    loc = ".".join(str(p) for p in e["loc"] if p not in ("values", "uniform", "normal", "truncnormal"))
-    msg = e["msg"].removeprefix("Value error, ")
-    if e["type"] == "extra_forbidden":
-        msg = "unknown key"
-    if not loc:
-        return f"sweep spec: {msg}"
-    return f"sweep spec: {loc or 'spec'}: {msg}"
-
-
 def parse_spec(data: Any) -> SweepSpec:
     """Validate a mapping into a :class:`SweepSpec`; a one-line :class:`ConfigError` otherwise."""
-    if not isinstance(data, dict):
-        raise ConfigError("sweep spec: must be a mapping (base:, parameters:, ...)")
-    try:
-        return SweepSpec.model_validate(data)
-    except ValidationError as err:
-        raise ConfigError(_format(err)) from None
+    return validated(SweepSpec, data, "sweep spec", "must be a mapping (base:, parameters:, ...)")
 
 
 def read_yaml(path: str | Path, what: str) -> Any:
@@ -247,12 +224,9 @@ def base_mapping(
         ``raw`` is what each case's values are set on; ``config`` the validated base.
     """
     raw = apply_overrides(load_raw(resolve_base(base, spec_dir)), list(extra_sets))
-    cfg = config_from_dict(raw)
     if overrides:
-        paths = {parse_path(k, "overrides:"): v for k, v in overrides.items()}
-        raw = set_paths(raw, cfg.to_dict(), paths)
-        cfg = config_from_dict(raw)
-    return raw, cfg
+        raw = set_paths(raw, None, {parse_path(k, "overrides:"): v for k, v in overrides.items()})
+    return raw, config_from_dict(raw)
 
 
 @dataclass(frozen=True)
@@ -327,8 +301,7 @@ def build_cases(spec: SweepSpec, base_raw: dict[str, Any]) -> list[Case]:
 
 def case_config(base_raw: dict[str, Any], base_resolved: dict[str, Any], inputs: dict[str, Any]) -> Config:
     """The validated config of one case (raises :class:`ConfigError` for an invalid value)."""
-    values = {parse_path(p): v for p, v in inputs.items()}
-    return config_from_dict(set_paths(base_raw, base_resolved, values))
+    return derive(base_raw, inputs, resolved=base_resolved)
 
 
 def spec_text(spec: SweepSpec) -> str:

@@ -174,6 +174,20 @@ def atomic_path(target: str | Path, label: str = "--out", overwrite: bool = True
         tmp.unlink(missing_ok=True)
 
 
+def atomic_write(target: str | Path, data: str | bytes, label: str = "--out") -> Path:
+    """Write ``data`` (text as UTF-8, or bytes) to the file ``target`` whole (:func:`atomic_path`).
+
+    A reader sees the earlier file or the new one, never a part; every file chuteline writes
+    on its own (outside an :class:`OutputDir` being filled) goes through here.
+    """
+    with atomic_path(target, label) as tmp:
+        if isinstance(data, bytes):
+            tmp.write_bytes(data)
+        else:
+            tmp.write_text(data, encoding="utf-8")
+    return Path(target)
+
+
 class OutputDir:
     """An output folder written whole: checked and locked on entry, swapped in on success.
 

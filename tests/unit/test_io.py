@@ -24,3 +24,16 @@ def test_atomic_path_unwritable_place_is_one_line(tmp_path):
     blocker.write_text("x")
     with pytest.raises(ChutelineError, match="cannot write there"), atomic_path(blocker / "f.nc"):
         pass
+
+
+def test_atomic_write_text_and_bytes_whole(tmp_path):
+    from chuteline.io import atomic_write
+
+    target = tmp_path / "a" / "x.json"
+    assert atomic_write(target, '{"a": 1}') == target
+    assert target.read_text() == '{"a": 1}'
+    atomic_write(target, b"\x00\x01")
+    assert target.read_bytes() == b"\x00\x01"
+    assert sorted(p.name for p in target.parent.iterdir()) == ["x.json"]
+    with pytest.raises(ChutelineError, match="is a folder"):
+        atomic_write(tmp_path / "a", "x")

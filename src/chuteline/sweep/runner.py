@@ -3,7 +3,7 @@
 Layout of a sweep folder (``--out DIR``)::
 
     DIR/spec.yaml           the validated spec (as run)
-    DIR/shards/<key>.json   one per finished case, written atomically (temp file + os.replace)
+    DIR/shards/<key>.json   one per finished case, written whole (chuteline.io.atomic_write)
     DIR/results.parquet     one row per case: inputs, status, error, every summary scalar
     DIR/percentiles.csv     P1, P5, P50, P95, P99, mean, std of the key results (stats.py)
     DIR/stats.json          counts, stagnation probability (with a 95 % interval), percentiles
@@ -44,7 +44,7 @@ import pandas as pd
 
 from chuteline._version import __version__
 from chuteline.errors import ChutelineError, ConfigError, quote
-from chuteline.io import OutputFiles, check_target, clean_stale, folder_lock, write_marker
+from chuteline.io import OutputFiles, atomic_write, check_target, clean_stale, folder_lock, write_marker
 from chuteline.resources import check_workers
 from chuteline.sweep.spec import Case, SweepSpec, Values, base_mapping, build_cases, case_config, load_spec, spec_text
 
@@ -166,12 +166,9 @@ def shard_path(out: Path, key: str) -> Path:
 
 
 def write_shard(out: Path, case: Case, row: dict[str, Any]) -> None:
-    """Write one finished case atomically."""
-    path = shard_path(out, case.key)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    """Write one finished case whole (:func:`chuteline.io.atomic_write`)."""
     data = {"version": SHARD_VERSION, "key": case.key, "inputs": case.inputs, "row": row}
-    tmp.write_text(json.dumps(data, allow_nan=False))
-    os.replace(tmp, path)
+    atomic_write(shard_path(out, case.key), json.dumps(data, allow_nan=False))
 
 
 def read_shard(out: Path, case: Case) -> dict[str, Any] | None:
@@ -531,18 +528,22 @@ def _run_locked(
         n_w = n_workers or available_cores()
         bs = batch_size if batch_size is not None else auto_batch_size(len(pending), n_w)
         t_run = time.perf_counter()
-        _execute_local(base_raw, spec.model, _batches(pending, bs), n_w, out, rows, len(cases), n_reused, console,
-                       on_batch)  # fmt: skip
+        tally = _Tally(out, rows, len(cases), n_reused, console, on_batch)
+        try:
+            _execute_local(base_raw, spec.model, _batches(pending, bs), n_w, tally)
+        finally:
+            tally.stop()
         run_s = time.perf_counter() - t_run
     elif pending:
         client, cluster, n_w = _connect(scheduler, n_workers, processes)
         try:
             bs = batch_size if batch_size is not None else auto_batch_size(len(pending), n_w)
             t_run = time.perf_counter()
-            _execute(
-                client, base_raw, spec.model, _batches(pending, bs), out, rows, len(cases), n_reused, console, on_batch,
-                case_timeout_s=case_timeout_s,
-            )  # fmt: skip
+            tally = _Tally(out, rows, len(cases), n_reused, console, on_batch)
+            try:
+                _execute(client, base_raw, spec.model, _batches(pending, bs), tally, case_timeout_s=case_timeout_s)
+            finally:
+                tally.stop()
             run_s = time.perf_counter() - t_run
         finally:
             client.close()
@@ -601,31 +602,72 @@ EXECUTORS = ("dask", "local")
 GROUP_BATCHES_PER_WORKER = 4
 
 
-def _progress_bar(console: Any, total: int, done0: int) -> tuple[Any, Any]:
-    """The sweep's progress bar on ``console`` (started) and its task, or (None, None)."""
-    if console is None:
-        return None, None
-    from rich.progress import (
-        BarColumn,
-        MofNCompleteColumn,
-        Progress,
-        TextColumn,
-        TimeElapsedColumn,
-        TimeRemainingColumn,
-    )
+class _Tally:
+    """The finished cases of a running sweep: their rows and shards, the counts, the progress bar."""
 
-    progress = Progress(
-        TextColumn("sweep"),
-        BarColumn(),
-        MofNCompleteColumn(),
-        TextColumn("{task.fields[failed]} failed"),
-        TimeElapsedColumn(),
-        TimeRemainingColumn(),
-        console=console,
-        transient=False,
-    )
-    progress.start()
-    return progress, progress.add_task("sweep", total=total, completed=done0, failed=0)
+    def __init__(
+        self,
+        out: Path,
+        rows: dict[str, dict[str, Any]],
+        total: int,
+        done0: int,
+        console: Any,
+        on_batch: Callable[[int, int], None] | None,
+    ) -> None:
+        self.out, self.rows, self.total, self.on_batch = out, rows, total, on_batch
+        self.done, self.failed = done0, 0
+        self.progress = self.task = None
+        if console is not None:
+            from rich.progress import (
+                BarColumn,
+                MofNCompleteColumn,
+                Progress,
+                TextColumn,
+                TimeElapsedColumn,
+                TimeRemainingColumn,
+            )
+
+            self.progress = Progress(
+                TextColumn("sweep"),
+                BarColumn(),
+                MofNCompleteColumn(),
+                TextColumn("{task.fields[failed]} failed"),
+                TimeElapsedColumn(),
+                TimeRemainingColumn(),
+                console=console,
+                transient=False,
+            )
+            self.progress.start()
+            self.task = self.progress.add_task("sweep", total=total, completed=done0, failed=0)
+
+    def ran(self, cases: list[Case], result: list[dict[str, Any]]) -> None:
+        """Cases that ran (ok or error): a shard each."""
+        for c, r in zip(cases, result, strict=True):
+            write_shard(self.out, c, r)
+            self.rows[c.key] = r
+            self.failed += r["status"] != STATUS_OK
+        self.done += len(cases)
+
+    def lost(self, cases: list[Case], status: str, msg: str) -> None:
+        """Cases without a result (lost, timed out): no shard, so a rerun runs them."""
+        for c in cases:
+            self.rows[c.key] = {"status": status, "error": msg}
+        self.failed += len(cases)
+        self.done += len(cases)
+
+    def show(self) -> None:
+        if self.progress is not None:
+            self.progress.update(self.task, completed=self.done, failed=self.failed)
+        if self.on_batch is not None:
+            self.on_batch(self.done, self.total)
+
+    def stop(self) -> None:
+        if self.progress is not None:
+            self.progress.stop()
+
+
+def _why(err: BaseException) -> str:
+    return f"{type(err).__name__}: {str(err).splitlines()[0] if str(err) else ''}"
 
 
 def _execute_local(
@@ -633,40 +675,19 @@ def _execute_local(
     model: str,
     batches: list[list[Case]],
     n_workers: int,
-    out: Path,
-    rows: dict[str, dict[str, Any]],
-    total: int,
-    done0: int,
-    console: Any,
-    on_batch: Callable[[int, int], None] | None,
+    tally: _Tally,
 ) -> None:
     """Run the batches without Dask: groups of them on a process pool (:func:`run_batch`)."""
     per_group = GROUP_BATCHES_PER_WORKER * n_workers
-    progress, task = _progress_bar(console, total, done0)
-    done, failed = done0, 0
-    try:
-        for g in range(0, len(batches), per_group):
-            group = [c for b in batches[g : g + per_group] for c in b]
-            try:
-                result = run_batch(base_raw, model, group, workers=n_workers, chunksize=len(batches[g]))
-            except Exception as err:  # noqa: BLE001 - a worker process died (BrokenProcessPool, ...)
-                msg = f"{type(err).__name__}: {str(err).splitlines()[0] if str(err) else ''}"
-                for c in group:
-                    rows[c.key] = {"status": STATUS_LOST, "error": msg}
-                failed += len(group)
-            else:
-                for c, r in zip(group, result, strict=True):
-                    write_shard(out, c, r)
-                    rows[c.key] = r
-                    failed += r["status"] != STATUS_OK
-            done += len(group)
-            if progress is not None:
-                progress.update(task, completed=done, failed=failed)
-            if on_batch is not None:
-                on_batch(done, total)
-    finally:
-        if progress is not None:
-            progress.stop()
+    for g in range(0, len(batches), per_group):
+        group = [c for b in batches[g : g + per_group] for c in b]
+        try:
+            result = run_batch(base_raw, model, group, workers=n_workers, chunksize=len(batches[g]))
+        except Exception as err:  # noqa: BLE001 - a worker process died (BrokenProcessPool, ...)
+            tally.lost(group, STATUS_LOST, _why(err))
+        else:
+            tally.ran(group, result)
+        tally.show()
 
 
 POLL_S = 2.0  # how often a waiting sweep checks its workers and the per-case time limit
@@ -691,75 +712,43 @@ def _execute(
     base_raw: dict[str, Any],
     model: str,
     batches: list[list[Case]],
-    out: Path,
-    rows: dict[str, dict[str, Any]],
-    total: int,
-    done0: int,
-    console: Any,
-    on_batch: Callable[[int, int], None] | None,
+    tally: _Tally,
     case_timeout_s: float = 600.0,
 ) -> None:
     futures = {client.submit(run_batch, base_raw, model, b, pure=False): b for b in batches}
-    progress, task = _progress_bar(console, total, done0)
-    done, failed = done0, 0
     remaining = set(futures)
     started: dict[str, float] = {}  # task key -> when it was first seen running
     last_worker = time.monotonic()
-
-    def record(batch: list[Case], status: str, msg: str) -> None:
-        nonlocal failed
-        for c in batch:
-            rows[c.key] = {"status": status, "error": msg}
-        failed += len(batch)
-
-    try:
-        while remaining:
-            finished = _wait_some(remaining, POLL_S)
-            now = time.monotonic()
-            if not finished:
-                workers = client.scheduler_info().get("workers", {})
-                if workers:
-                    last_worker = now
-                elif now - last_worker > WORKERS_LOST_TIMEOUT_S:
-                    msg = f"no worker left for {WORKERS_LOST_TIMEOUT_S} s (all workers lost)"
-                    for fut in remaining:
-                        record(futures[fut], STATUS_LOST, msg)
-                        done += len(futures[fut])
-                    remaining.clear()
-                    break
-                running = {k for keys in client.processing().values() for k in keys}
-                for fut in list(remaining):
-                    if fut.key in running:
-                        t0 = started.setdefault(fut.key, now)
-                        limit = case_timeout_s * len(futures[fut])
-                        if now - t0 > limit:
-                            fut.cancel()
-                            remaining.discard(fut)
-                            record(
-                                futures[fut], STATUS_ERROR,
-                                f"TimeoutError: ran past the per-case time limit ({case_timeout_s:g} s a case)",
-                            )  # fmt: skip
-                            done += len(futures[fut])
-                continue
-            for fut in finished:
-                remaining.discard(fut)
-                batch = futures[fut]
-                try:
-                    result = fut.result()
-                except Exception as err:  # noqa: BLE001 - a lost batch (KilledWorker, ...) is recorded
-                    msg = f"{type(err).__name__}: {str(err).splitlines()[0] if str(err) else ''}"
-                    record(batch, STATUS_LOST, msg)
-                else:
-                    for c, r in zip(batch, result, strict=True):
-                        write_shard(out, c, r)
-                        rows[c.key] = r
-                        failed += r["status"] != STATUS_OK
-                done += len(batch)
-                fut.release()
-                if progress is not None:
-                    progress.update(task, completed=done, failed=failed)
-                if on_batch is not None:
-                    on_batch(done, total)
-    finally:
-        if progress is not None:
-            progress.stop()
+    while remaining:
+        finished = _wait_some(remaining, POLL_S)
+        now = time.monotonic()
+        if not finished:
+            workers = client.scheduler_info().get("workers", {})
+            if workers:
+                last_worker = now
+            elif now - last_worker > WORKERS_LOST_TIMEOUT_S:
+                msg = f"no worker left for {WORKERS_LOST_TIMEOUT_S} s (all workers lost)"
+                for fut in remaining:
+                    tally.lost(futures[fut], STATUS_LOST, msg)
+                remaining.clear()
+                break
+            running = {k for keys in client.processing().values() for k in keys}
+            for fut in list(remaining):
+                if fut.key in running:
+                    t0 = started.setdefault(fut.key, now)
+                    if now - t0 > case_timeout_s * len(futures[fut]):
+                        fut.cancel()
+                        remaining.discard(fut)
+                        msg = f"TimeoutError: ran past the per-case time limit ({case_timeout_s:g} s a case)"
+                        tally.lost(futures[fut], STATUS_ERROR, msg)
+            continue
+        for fut in finished:
+            remaining.discard(fut)
+            try:
+                result = fut.result()
+            except Exception as err:  # noqa: BLE001 - a lost batch (KilledWorker, ...) is recorded
+                tally.lost(futures[fut], STATUS_LOST, _why(err))
+            else:
+                tally.ran(futures[fut], result)
+            fut.release()
+            tally.show()

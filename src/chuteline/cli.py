@@ -346,23 +346,23 @@ def optimize(
             write_optimize(res, tmp)
     except ChutelineError as e:
         _fail(str(e))
-    s = res["search"]
+    s = res.search
     head, rows = result_rows(res)  # one row per design; printed transposed to fit a terminal
-    table = Table(title=f"design search ({s['model']} search, {sp.verify_model} verification)")
+    table = Table(title=f"design search ({s.model} search, {sp.verify_model} verification)")
     table.add_column(head[0])
     for r in rows:
         table.add_column(r[0])
     for i, h in enumerate(head[1:], start=1):
         table.add_row(h, *(r[i] for r in rows))
     print_table(table)
+    gain, gain_max = res.improvement_over_evenly_spaced_pct, res.improvement_max_tension_pct
     console.print(
-        f"search: {s['evaluations']} evaluations ({s['infeasible']} not fully extracting on the reduced model), "
-        f"{len(res['candidates'])} verified; improvement over G1: snatch "
-        f"{res['improvement_over_evenly_spaced_pct']:+.1f} %, max tension {res['improvement_max_tension_pct']:+.1f} %"
-        if res["improvement_over_evenly_spaced_pct"] is not None and res["improvement_max_tension_pct"] is not None
-        else f"search: {s['evaluations']} evaluations; improvement over G1: not available"
+        f"search: {s.evaluations} evaluations ({s.infeasible} not fully extracting on the reduced model), "
+        f"{len(res.candidates)} verified; improvement over G1: snatch {gain:+.1f} %, max tension {gain_max:+.1f} %"
+        if gain is not None and gain_max is not None
+        else f"search: {s.evaluations} evaluations; improvement over G1: not available"
     )
-    for w in res["warnings"]:
+    for w in res.warnings:
         print(f"warning: {w}", file=sys.stderr)
     console.print(f"wrote {out}/")
 

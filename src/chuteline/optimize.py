@@ -60,18 +60,19 @@ import json
 import math
 import time
 from collections.abc import Callable
+from dataclasses import dataclass, fields, is_dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import yaml
-from pydantic import Field, ValidationError, model_validator
+from pydantic import BaseModel, Field, ValidationError, model_validator
 from scipy.optimize import differential_evolution
 
 from chuteline._base import SpecBase
-from chuteline.config import Config, apply_overrides, config_from_dict, load_raw
-from chuteline.errors import ChutelineError, ConfigError
-from chuteline.io import atomic_path
+from chuteline.config import Config, apply_overrides, derive, load_raw, validated
+from chuteline.errors import ChutelineError, ConfigError, validation_message
+from chuteline.io import atomic_path, atomic_write
 from chuteline.models import check_model_name
 from chuteline.results import finite_json
 from chuteline.tapes import evenly_spaced_positions_m
@@ -84,11 +85,7 @@ N_T, N_S = 61, 33
 _MAX_BATCH = 262_144
 
 
-class _Spec(SpecBase):
-    """Spec sections: unknown keys are errors, numbers finite, no booleans for numbers."""
-
-
-class Robust(_Spec):
+class Robust(SpecBase):
     """The Monte Carlo robustness check of the winner, and the strength bisection."""
 
     n_samples: int = Field(200, ge=10, le=100_000, description="Monte Carlo draws")
@@ -121,21 +118,21 @@ class Robust(_Spec):
             self.tolerance_spec()
         return self
 
-    def tolerance_spec(self) -> Any:
-        """The tolerances as a random-mode sweep spec (paths and distributions validated)."""
+    def tolerance_spec(self, n_samples: int | None = None) -> Any:
+        """The tolerances as a random-mode sweep spec of ``n_samples`` draws (default the Monte
+        Carlo's), paths and distributions validated."""
         from chuteline.sweep.spec import SweepSpec
 
         try:
             return SweepSpec(
-                base="-", mode="random", n_samples=self.n_samples, seed=self.seed, parameters=self.tolerances
-            )
+                base="-", mode="random", n_samples=n_samples or self.n_samples, seed=self.seed,
+                parameters=self.tolerances,
+            )  # fmt: skip
         except ValidationError as err:
-            e = err.errors()[0]
-            loc = ".".join(str(x) for x in e["loc"] if x not in ("values", "uniform", "normal", "truncnormal"))
-            raise ValueError(f"tolerances: {loc}: {e['msg'].removeprefix('Value error, ')}") from None
+            raise ValueError(validation_message(err, "tolerances")) from None
 
 
-class OptimizeSpec(_Spec):
+class OptimizeSpec(SpecBase):
     """What to optimise (YAML)."""
 
     base: str = Field("paper-tapes6", description="preset or YAML file")
@@ -195,14 +192,146 @@ def load_optimize_spec(path: str | Path) -> OptimizeSpec:
     """Read and validate an optimisation spec, or raise a one-line :class:`ConfigError`."""
     from chuteline.sweep.spec import read_yaml
 
-    data = read_yaml(path, "optimize spec")
-    try:
-        return OptimizeSpec.model_validate(data or {})
-    except ValidationError as err:
-        e = err.errors()[0]
-        loc = ".".join(str(x) for x in e["loc"]) or "spec"
-        msg = "unknown key" if e["type"] == "extra_forbidden" else e["msg"].removeprefix("Value error, ")
-        raise ConfigError(f"optimize spec: {loc}: {msg}") from None
+    return validated(OptimizeSpec, read_yaml(path, "optimize spec"), "optimize spec", "must be a mapping")
+
+
+# ---------------------------------------------------------------------------------- the result
+
+
+@dataclass(frozen=True)
+class VerifiedLoads:
+    """A design's loads on the verification model: bundle N, s (None where the run gives none)."""
+
+    model: str
+    full_extraction: bool
+    snatch_N: float | None
+    snatch_time_s: float | None
+    snatch_payload_end_N: float | None
+    max_tension_N: float | None
+    extraction_time_s: float | None
+    stagnated: bool
+    tapes_broken: int
+
+
+@dataclass(frozen=True)
+class MonteCarlo:
+    """The probability of full extraction of one design under the tolerances (Wilson 95 % interval)."""
+
+    model: str
+    n: int
+    full_extractions: int
+    probability: float
+    probability_95ci: tuple[float, float]
+    ci_method: str
+    snatch_p50_N: float | None
+    snatch_p99_N: float | None
+
+
+@dataclass(frozen=True)
+class BisectionStep(MonteCarlo):
+    """One Monte Carlo of the strength bisection: its :class:`MonteCarlo`, the strength (N), the verdict."""
+
+    strength_N: float
+    passes: bool
+
+
+@dataclass(frozen=True)
+class Design:
+    """A tape layout: positions from the pilot-chute end (m), the common strength (N), its verified loads."""
+
+    positions_m: tuple[float, ...]
+    strength_N: float
+    verified: VerifiedLoads
+
+
+@dataclass(frozen=True)
+class Candidate(Design):
+    """A search candidate verified on the solver, with its search objective (N)."""
+
+    search_objective_N: float
+
+
+@dataclass(frozen=True)
+class FinalDesign(Design):
+    """The design the search ends with: the winner's positions at the strength that passed."""
+
+    monte_carlo: BisectionStep
+    robust: bool
+    F_crit_reduced_N: float
+    strength_over_F_crit: float
+
+
+@dataclass(frozen=True)
+class ReferenceDesign(Design):
+    """G1, the evenly spaced layout at the base's strength, for comparison."""
+
+    monte_carlo: MonteCarlo | None
+    search_objective_N: float
+
+
+@dataclass(frozen=True)
+class SearchSummary:
+    """What the search did: its model and objective, its ranges, counts and history (N)."""
+
+    model: str
+    surrogate: str | None
+    objective: str
+    feasibility: str
+    positions_range_m: tuple[float, float]
+    strength_range_N: tuple[float, float]
+    evaluations: int
+    infeasible: int
+    outside_time_range: int
+    generations: int
+    best_objective_N: float
+    evenly_spaced_objective_N: float
+    history_objective_N: tuple[tuple[float | None, ...], ...]
+
+
+@dataclass(frozen=True)
+class WallTimes:
+    """Wall time of each phase, s."""
+
+    search: float
+    verification: float
+    robustness_and_reference: float
+    total: float
+
+
+@dataclass(frozen=True)
+class OptimizeResult:
+    """What :func:`optimize` found. :meth:`to_dict` is optimize.json (strict JSON, the same names)."""
+
+    spec: OptimizeSpec
+    search: SearchSummary
+    F_crit_N: float | None
+    F_crit_model: str | None
+    candidates: tuple[Candidate, ...]
+    winner: Candidate
+    bisection: tuple[BisectionStep, ...]
+    best: FinalDesign
+    evenly_spaced: ReferenceDesign
+    improvement_over_evenly_spaced_pct: float | None
+    improvement_max_tension_pct: float | None
+    robust: bool
+    warnings: tuple[str, ...]
+    wall_s: WallTimes
+    best_config: Config
+
+    def to_dict(self) -> dict[str, Any]:
+        """The result as plain JSON data (non-finite numbers as None): optimize.json."""
+        return finite_json(_plain(self))
+
+
+def _plain(obj: Any) -> Any:
+    """Dataclasses as mappings of their fields, tuples as lists, pydantic models as their JSON."""
+    if is_dataclass(obj) and not isinstance(obj, type):
+        return {f.name: _plain(getattr(obj, f.name)) for f in fields(obj)}
+    if isinstance(obj, (list, tuple)):
+        return [_plain(v) for v in obj]
+    if isinstance(obj, BaseModel):
+        return json.loads(obj.model_dump_json())
+    return obj
 
 
 def positions_from_unit(u: np.ndarray, lo: float, hi: float, d_min: float) -> list[float]:
@@ -219,15 +348,8 @@ def unit_from_positions(pos: list[float], lo: float, hi: float, d_min: float) ->
 
 
 def _config(base_raw: dict, positions: list[float], strength: float) -> Config:
-    return config_from_dict(
-        apply_overrides(
-            base_raw,
-            [
-                f"tapes.positions_m={[round(p, 6) for p in positions]}",
-                f"tapes.break_strength_N={strength}",
-            ],
-        )
-    )
+    """The base with a tape layout (positions to the micrometre) at one common strength."""
+    return derive(base_raw, {"tapes.positions_m": [round(p, 6) for p in positions], "tapes.break_strength_N": strength})
 
 
 def _full(s: Any) -> bool:
@@ -253,22 +375,22 @@ def _load(s: Any) -> tuple[float, bool]:
     return _num(s.snatch_load_N), True
 
 
-def _loads_of(s: Any, model: str) -> dict[str, Any]:
+def _loads_of(s: Any, model: str) -> VerifiedLoads:
     """Solver-verified loads of one design (bundle N, s) from its summary."""
-    return {
-        "model": model,
-        "full_extraction": _full(s),
-        "snatch_N": s.snatch_load_N,
-        "snatch_time_s": s.snatch_time_s,
-        "snatch_payload_end_N": s.snatch_load_payload_end_N,
-        "max_tension_N": s.max_tension_N,
-        "extraction_time_s": s.extraction_time_s,
-        "stagnated": s.stagnated,
-        "tapes_broken": s.tapes_broken,
-    }
+    return VerifiedLoads(
+        model=model,
+        full_extraction=_full(s),
+        snatch_N=s.snatch_load_N,
+        snatch_time_s=s.snatch_time_s,
+        snatch_payload_end_N=s.snatch_load_payload_end_N,
+        max_tension_N=s.max_tension_N,
+        extraction_time_s=s.extraction_time_s,
+        stagnated=s.stagnated,
+        tapes_broken=s.tapes_broken,
+    )
 
 
-def _verify(cfgs: list[Config], model: str, workers: int | None) -> list[dict[str, Any]]:
+def _verify(cfgs: list[Config], model: str, workers: int | None) -> list[VerifiedLoads]:
     """Solver-verified loads of several designs, run together (:func:`simulate_all`)."""
     from chuteline.studies._common import simulate_all
 
@@ -276,14 +398,10 @@ def _verify(cfgs: list[Config], model: str, workers: int | None) -> list[dict[st
 
 
 def _with_strengths(c: Config, strengths: np.ndarray) -> Config:
-    return c.model_copy(
-        update={"tapes": c.tapes.model_copy(update={"break_strength_N": tuple(float(x) for x in strengths)})}
-    )
+    return derive(c, {"tapes.break_strength_N": [float(x) for x in strengths]})
 
 
-def extraction_probability(
-    cfg: Config, robust: Robust, model: str = "reduced", workers: int | None = 1
-) -> dict[str, Any]:
+def extraction_probability(cfg: Config, robust: Robust, model: str = "reduced", workers: int | None = 1) -> MonteCarlo:
     """Monte Carlo of one design under the tolerances: probability of full extraction on ``model``.
 
     The draws depend on ``robust.seed`` only (not on the design), so two designs see the same
@@ -314,16 +432,16 @@ def extraction_probability(
         if full:
             loads.append(load)
     lo, hi = wilson_interval(n_ok, len(inputs))
-    return {
-        "model": model,
-        "n": len(inputs),
-        "full_extractions": n_ok,
-        "probability": n_ok / len(inputs),
-        "probability_95ci": [lo, hi],
-        "ci_method": "Wilson score",
-        "snatch_p50_N": float(np.percentile(loads, 50)) if loads else None,
-        "snatch_p99_N": float(np.percentile(loads, 99)) if loads else None,
-    }
+    return MonteCarlo(
+        model=model,
+        n=len(inputs),
+        full_extractions=n_ok,
+        probability=n_ok / len(inputs),
+        probability_95ci=(lo, hi),
+        ci_method="Wilson score",
+        snatch_p50_N=float(np.percentile(loads, 50)) if loads else None,
+        snatch_p99_N=float(np.percentile(loads, 99)) if loads else None,
+    )
 
 
 # ---------------------------------------------------------------------------------- search model
@@ -490,15 +608,16 @@ def _fcrit(base_raw: dict, positions: list[float]) -> float:
     """The reduced model's F_crit of a layout (bisection, studies.tape_strength)."""
     from chuteline.studies.tape_strength import critical_strength
 
-    raw = apply_overrides(base_raw, [f"tapes.positions_m={[round(p, 6) for p in positions]}"])
-    f, _ = critical_strength(raw, "reduced", 100.0, 20000.0)
+    lo, hi = 100.0, 20000.0
+    layout = derive(base_raw, {"tapes.positions_m": [round(p, 6) for p in positions], "tapes.break_strength_N": lo})
+    f, _ = critical_strength(layout, "reduced", lo, hi)
     return float(f)
 
 
 def robust_strength(
-    check: Callable[[float], dict[str, Any]], s_top: float, s_lo: float, tol: float, max_steps: int
-) -> tuple[float, dict[str, Any], bool, str | None]:
-    """Strength closest to ``s_top`` in [s_lo, s_top] whose check passes (``check(f)["passes"]``).
+    check: Callable[[float], Any], s_top: float, s_lo: float, tol: float, max_steps: int
+) -> tuple[float, Any, bool, str | None]:
+    """Strength closest to ``s_top`` in [s_lo, s_top] whose check passes (``check(f).passes``).
 
     ``s_top`` (the winner's) is tried first; if it fails, ``s_lo`` must pass, then bisection
     keeps [passing, failing] brackets until they are ``tol`` apart or ``max_steps`` midpoints
@@ -507,12 +626,12 @@ def robust_strength(
     numbers), so the bracket is meaningful.
     """
     top = check(s_top)
-    if top["passes"]:
+    if top.passes:
         return s_top, top, True, None
     if s_top - s_lo <= tol:
         return s_top, top, False, "the required probability is missed and the strength cannot be lowered"
     bottom = check(s_lo)
-    if not bottom["passes"]:
+    if not bottom.passes:
         return s_lo, bottom, False, f"even the lowest strength {s_lo:.0f} N misses the required probability"
     a, b, best = s_lo, s_top, bottom
     for _ in range(max_steps):
@@ -520,7 +639,7 @@ def robust_strength(
             break
         mid = 0.5 * (a + b)
         m = check(mid)
-        if m["passes"]:
+        if m.passes:
             a, best = mid, m
         else:
             b = mid
@@ -539,7 +658,7 @@ def check_tolerances(robust: Robust, base: Config) -> None:
     from chuteline.sweep.spec import build_cases, case_config
 
     raw = base.to_dict()
-    spec = robust.tolerance_spec().model_copy(update={"n_samples": 1})
+    spec = robust.tolerance_spec(n_samples=1)
     for c in build_cases(spec, raw):
         try:
             case_config(raw, raw, c.inputs)
@@ -547,8 +666,8 @@ def check_tolerances(robust: Robust, base: Config) -> None:
             raise ConfigError(f"optimize spec: robust.tolerances: {err}") from None
 
 
-def optimize(spec: OptimizeSpec, console: Any = None, workers: int | None = 1) -> dict[str, Any]:
-    """Run the design search; returns the result mapping (also written by the CLI).
+def optimize(spec: OptimizeSpec, console: Any = None, workers: int | None = 1) -> OptimizeResult:
+    """Run the design search (module docstring); :func:`write_optimize` writes its result.
 
     The model runs of a generation, of the verification and of each Monte Carlo go to
     ``workers`` processes (:func:`~chuteline.models.simulate_many`; 1: this one, None: every
@@ -556,7 +675,7 @@ def optimize(spec: OptimizeSpec, console: Any = None, workers: int | None = 1) -
     """
     t0 = time.perf_counter()
     base_raw = apply_overrides(load_raw(spec.base), spec.overrides)
-    base = config_from_dict(base_raw)
+    base = derive(base_raw, {})
     check_tolerances(spec.robust, base)  # before the search: a bad tolerance fails in seconds
     n, d = spec.n_tapes, spec.min_spacing_m
     sur = _load_surrogate(spec) if spec.search_model == "surrogate" else None
@@ -625,36 +744,36 @@ def optimize(spec: OptimizeSpec, console: Any = None, workers: int | None = 1) -
     designs = [_config(base_raw, pos, strength) for _, pos, strength in cands] + [_config(base_raw, g1, f_base)]
     *cand_loads, g1_loads = _verify(designs, spec.verify_model, workers)
     verified = [
-        {"positions_m": pos, "strength_N": strength, "search_objective_N": v, "verified": loads}
+        Candidate(tuple(pos), strength, loads, search_objective_N=v)
         for (v, pos, strength), loads in zip(cands, cand_loads, strict=True)
     ]
-    ok = [c for c in verified if c["verified"]["full_extraction"]]
+    ok = [c for c in verified if c.verified.full_extraction]
     warnings: list[str] = []
     if not ok:
         warnings.append(f"no verified candidate extracts fully on {spec.verify_model}; the search's best is reported")
         ok = verified[:1]
-    winner = min(ok, key=lambda c: c["verified"]["snatch_N"] if c["verified"]["snatch_N"] is not None else math.inf)
+    winner = min(ok, key=lambda c: c.verified.snatch_N if c.verified.snatch_N is not None else math.inf)
 
     t_verify = time.perf_counter()
     # robustness: Monte Carlo, bisection on the strength if the winner falls short
-    rb, pos = spec.robust, winner["positions_m"]
-    steps: list[dict[str, Any]] = []
+    rb, pos = spec.robust, list(winner.positions_m)
+    steps: list[BisectionStep] = []
 
-    def check(strength: float) -> dict[str, Any]:
+    def check(strength: float) -> BisectionStep:
         _say(console, f"Monte Carlo ({rb.n_samples} x {spec.mc_model}) at {strength:.0f} N")
         mc = extraction_probability(_config(base_raw, pos, strength), rb, spec.mc_model, workers)
-        p = mc["probability"] if rb.criterion == "estimate" else mc["probability_95ci"][0]
-        steps.append({"strength_N": strength, **mc, "passes": p >= rb.probability})
+        p = mc.probability if rb.criterion == "estimate" else mc.probability_95ci[0]
+        steps.append(BisectionStep(**_plain_fields(mc), strength_N=strength, passes=p >= rb.probability))
         return steps[-1]
 
     s_final, mc_final, robust, why = robust_strength(
-        check, winner["strength_N"], s_lo if vary else winner["strength_N"], rb.strength_tol_N, rb.max_bisections
+        check, winner.strength_N, s_lo if vary else winner.strength_N, rb.strength_tol_N, rb.max_bisections
     )
     if why:
         warnings.append(f"{why} at the winner's positions; that design is reported")
     final_loads = (
-        winner["verified"]
-        if s_final == winner["strength_N"]
+        winner.verified
+        if s_final == winner.strength_N
         else _verify([_config(base_raw, pos, s_final)], spec.verify_model, workers)[0]
     )
     g1_mc = None
@@ -664,68 +783,67 @@ def optimize(spec: OptimizeSpec, console: Any = None, workers: int | None = 1) -
     f_crit_best = _fcrit(base_raw, pos)
 
     def gain(key: str) -> float | None:
-        a, b = final_loads.get(key), g1_loads.get(key)
+        a, b = getattr(final_loads, key), getattr(g1_loads, key)
         return None if a is None or b is None else 100 * (float(b) - float(a)) / float(b)
 
-    best = {
-        "positions_m": pos,
-        "strength_N": s_final,
-        "verified": final_loads,
-        "monte_carlo": mc_final,
-        "robust": bool(robust),
-        "F_crit_reduced_N": f_crit_best,
-        "strength_over_F_crit": s_final / f_crit_best,
-    }
-    return finite_json(
-        {
-            "spec": json.loads(spec.model_dump_json()),
-            "search": {
-                "model": spec.search_model,
-                "surrogate": str(sur.model_dir) if sur is not None else None,
-                "objective": (
-                    f"max surrogate bundle tension over s in [0, 1] ({N_S} points) and "
-                    f"t in [t_x - {spec.window_s[0]:g}, t_x + {spec.window_s[1]:g}] s ({N_T} points), "
-                    "t_x the reduced model's line-stretch time"
-                    if sur is not None
-                    else "reduced model snatch load"
-                ),
-                "feasibility": "full extraction on the reduced model",
-                "positions_range_m": [lo, hi],
-                "strength_range_N": [s_lo, s_hi],
-                "evaluations": obj.n_eval,
-                "infeasible": obj.n_infeasible,
-                "outside_time_range": obj.n_outside_time,
-                "generations": int(res.nit),
-                "best_objective_N": cands[0][0],
-                "evenly_spaced_objective_N": g1_search,
-                "history_objective_N": obj.history,
-            },
-            "F_crit_N": f_crit,
-            "F_crit_model": "reduced" if f_crit is not None else None,
-            "candidates": verified,
-            "winner": winner,
-            "bisection": steps,
-            "best": best,
-            "evenly_spaced": {
-                "positions_m": g1,
-                "strength_N": f_base,
-                "verified": g1_loads,
-                "monte_carlo": g1_mc,
-                "search_objective_N": g1_search,
-            },
-            "improvement_over_evenly_spaced_pct": gain("snatch_N"),
-            "improvement_max_tension_pct": gain("max_tension_N"),
-            "robust": bool(robust),
-            "warnings": warnings,
-            "wall_s": {
-                "search": t_search - t0,
-                "verification": t_verify - t_search,
-                "robustness_and_reference": time.perf_counter() - t_verify,
-                "total": time.perf_counter() - t0,
-            },
-            "best_config": _config(base_raw, pos, s_final).to_dict(),
-        }
+    objective = (
+        f"max surrogate bundle tension over s in [0, 1] ({N_S} points) and "
+        f"t in [t_x - {spec.window_s[0]:g}, t_x + {spec.window_s[1]:g}] s ({N_T} points), "
+        "t_x the reduced model's line-stretch time"
+        if sur is not None
+        else "reduced model snatch load"
     )
+    return OptimizeResult(
+        spec=spec,
+        search=SearchSummary(
+            model=spec.search_model,
+            surrogate=str(sur.model_dir) if sur is not None else None,
+            objective=objective,
+            feasibility="full extraction on the reduced model",
+            positions_range_m=(lo, hi),
+            strength_range_N=(s_lo, s_hi),
+            evaluations=obj.n_eval,
+            infeasible=obj.n_infeasible,
+            outside_time_range=obj.n_outside_time,
+            generations=int(res.nit),
+            best_objective_N=cands[0][0],
+            evenly_spaced_objective_N=g1_search,
+            history_objective_N=tuple(tuple(g) for g in obj.history),
+        ),
+        F_crit_N=f_crit,
+        F_crit_model="reduced" if f_crit is not None else None,
+        candidates=tuple(verified),
+        winner=winner,
+        bisection=tuple(steps),
+        best=FinalDesign(
+            positions_m=tuple(pos),
+            strength_N=s_final,
+            verified=final_loads,
+            monte_carlo=mc_final,
+            robust=bool(robust),
+            F_crit_reduced_N=f_crit_best,
+            strength_over_F_crit=s_final / f_crit_best,
+        ),
+        evenly_spaced=ReferenceDesign(
+            positions_m=tuple(g1), strength_N=f_base, verified=g1_loads, monte_carlo=g1_mc, search_objective_N=g1_search
+        ),
+        improvement_over_evenly_spaced_pct=gain("snatch_N"),
+        improvement_max_tension_pct=gain("max_tension_N"),
+        robust=bool(robust),
+        warnings=tuple(warnings),
+        wall_s=WallTimes(
+            search=t_search - t0,
+            verification=t_verify - t_search,
+            robustness_and_reference=time.perf_counter() - t_verify,
+            total=time.perf_counter() - t0,
+        ),
+        best_config=_config(base_raw, pos, s_final),
+    )
+
+
+def _plain_fields(obj: Any) -> dict[str, Any]:
+    """A dataclass's fields by name (not converted)."""
+    return {f.name: getattr(obj, f.name) for f in fields(obj)}
 
 
 # ---------------------------------------------------------------------------------- report
@@ -735,16 +853,16 @@ def _fmt(v: Any, digits: int = 0) -> str:
     return "-" if v is None else f"{float(v):.{digits}f}"
 
 
-def _prob(mc: dict[str, Any] | None) -> str:
+def _prob(mc: MonteCarlo | None) -> str:
     if not mc:
         return "-"
-    lo, hi = mc["probability_95ci"]
-    return f"{100 * mc['probability']:.1f} % [{100 * lo:.1f}, {100 * hi:.1f}] (n={mc['n']})"
+    lo, hi = mc.probability_95ci
+    return f"{100 * mc.probability:.1f} % [{100 * lo:.1f}, {100 * hi:.1f}] (n={mc.n})"
 
 
-def result_rows(result: dict[str, Any]) -> tuple[list[str], list[list[str]]]:
+def result_rows(result: OptimizeResult) -> tuple[list[str], list[list[str]]]:
     """Header and rows of the result table (G1, the search winner, the final robust design)."""
-    m = result["spec"]["verify_model"]
+    m = result.spec.verify_model
     head = [
         "design",
         "positions [m]",
@@ -752,38 +870,38 @@ def result_rows(result: dict[str, Any]) -> tuple[list[str], list[list[str]]]:
         f"snatch ({m}) [N]",
         f"snatch payload end ({m}) [N]",
         f"max tension ({m}) [N]",
-        f"P(full extraction, {result['spec']['robust']['model'] or m}) [95 % CI]",
+        f"P(full extraction, {result.spec.robust.model or m}) [95 % CI]",
         "snatch vs G1",
     ]
-    g1, w, b = result["evenly_spaced"], result["winner"], result["best"]
-    g1_snatch = g1["verified"]["snatch_N"]
+    g1_snatch = result.evenly_spaced.verified.snatch_N
 
-    def row(name: str, d: dict[str, Any], mc: dict[str, Any] | None) -> list[str]:
-        v = d["verified"]
+    def row(
+        name: str, d: Candidate | FinalDesign | ReferenceDesign, mc: MonteCarlo | BisectionStep | None
+    ) -> list[str]:
+        v = d.verified
         rel = "-"
-        if v["snatch_N"] is not None and g1_snatch:
-            rel = f"{100 * (float(v['snatch_N']) - float(g1_snatch)) / float(g1_snatch):+.1f} %"
+        if v.snatch_N is not None and g1_snatch:
+            rel = f"{100 * (float(v.snatch_N) - float(g1_snatch)) / float(g1_snatch):+.1f} %"
         return [
             name,
-            ", ".join(f"{p:.2f}" for p in d["positions_m"]),
-            _fmt(d["strength_N"]),
-            _fmt(v["snatch_N"]),
-            _fmt(v["snatch_payload_end_N"]),
-            _fmt(v["max_tension_N"]),
+            ", ".join(f"{p:.2f}" for p in d.positions_m),
+            _fmt(d.strength_N),
+            _fmt(v.snatch_N),
+            _fmt(v.snatch_payload_end_N),
+            _fmt(v.max_tension_N),
             _prob(mc),
             rel,
         ]
 
-    w_mc = result["bisection"][0] if result["bisection"] else None
     rows = [
-        row("G1 (evenly spaced)", g1, g1["monte_carlo"]),
-        row("search winner", w, w_mc),
-        row("final (robust)" if result["robust"] else "final (NOT robust)", b, b["monte_carlo"]),
+        row("G1 (evenly spaced)", result.evenly_spaced, result.evenly_spaced.monte_carlo),
+        row("search winner", result.winner, result.bisection[0] if result.bisection else None),
+        row("final (robust)" if result.robust else "final (NOT robust)", result.best, result.best.monte_carlo),
     ]
     return head, rows
 
 
-def markdown_table(result: dict[str, Any]) -> str:
+def markdown_table(result: OptimizeResult) -> str:
     """The result table in Markdown."""
     head, rows = result_rows(result)
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
@@ -791,12 +909,7 @@ def markdown_table(result: dict[str, Any]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _atomic_write(path: Path, text: str) -> None:
-    with atomic_path(path) as tmp:
-        tmp.write_text(text)
-
-
-def write_optimize(result: dict[str, Any], folder: Path) -> None:
+def write_optimize(result: OptimizeResult, folder: Path) -> None:
     """optimize.json, table.md, best.yaml (a config `chuteline simulate` accepts) and the figures
     search_history.png and layout.png (:mod:`chuteline.plots.optimize`) into ``folder``.
 
@@ -804,9 +917,9 @@ def write_optimize(result: dict[str, Any], folder: Path) -> None:
     :class:`chuteline.io.OutputDir` so the whole output lands at once.
     """
     folder = Path(folder)
-    _atomic_write(folder / "optimize.json", json.dumps(result, indent=2, allow_nan=False) + "\n")
-    _atomic_write(folder / "table.md", markdown_table(result))
-    _atomic_write(folder / "best.yaml", yaml.safe_dump(result["best_config"], sort_keys=False))
+    atomic_write(folder / "optimize.json", json.dumps(result.to_dict(), indent=2, allow_nan=False) + "\n")
+    atomic_write(folder / "table.md", markdown_table(result))
+    atomic_write(folder / "best.yaml", yaml.safe_dump(result.best_config.to_dict(), sort_keys=False))
     from chuteline.plots.optimize import layout_figure, search_history_figure
 
     for name, figure in (("search_history.png", search_history_figure), ("layout.png", layout_figure)):

@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import json
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
 from typer.testing import CliRunner
 
+from chuteline.config import derive
 from chuteline.errors import ConfigError
 from chuteline.optimize import (
     OptimizeSpec,
@@ -33,22 +35,24 @@ def test_positions_keep_the_spacing():
 
 
 def _check_result(res, spec):
-    b, g1, s = res["best"], res["evenly_spaced"], res["search"]
-    lo, hi = s["positions_range_m"]
-    f_lo, f_hi = s["strength_range_N"]
-    assert np.diff(b["positions_m"]).min() >= spec.min_spacing_m - 1e-9
-    assert lo - 1e-9 <= min(b["positions_m"]) and max(b["positions_m"]) <= hi + 1e-9
-    assert f_lo - 1e-9 <= b["strength_N"] <= f_hi + 1e-9
+    b, g1, s = res.best, res.evenly_spaced, res.search
+    lo, hi = s.positions_range_m
+    f_lo, f_hi = s.strength_range_N
+    assert np.diff(b.positions_m).min() >= spec.min_spacing_m - 1e-9
+    assert lo - 1e-9 <= min(b.positions_m) and max(b.positions_m) <= hi + 1e-9
+    assert f_lo - 1e-9 <= b.strength_N <= f_hi + 1e-9
     # G1 is in the initial population: the search cannot end above it on the search model
-    assert s["best_objective_N"] <= s["evenly_spaced_objective_N"] + 1e-6
-    assert 1 <= len(res["candidates"]) <= spec.verify_top
-    assert res["winner"]["verified"]["full_extraction"]
-    mc = b["monte_carlo"]
-    assert mc["n"] == spec.robust.n_samples and 0 <= mc["probability"] <= 1
-    assert mc["probability_95ci"][0] <= mc["probability"] <= mc["probability_95ci"][1]
-    assert res["robust"] == (mc["probability"] >= spec.robust.probability)
-    assert g1["verified"]["snatch_N"] > 0 and b["verified"]["snatch_N"] > 0
-    json.dumps(res, allow_nan=False)  # strict JSON
+    assert s.best_objective_N <= s.evenly_spaced_objective_N + 1e-6
+    assert 1 <= len(res.candidates) <= spec.verify_top
+    assert res.winner.verified.full_extraction
+    mc = b.monte_carlo
+    assert mc.n == spec.robust.n_samples and 0 <= mc.probability <= 1
+    assert mc.probability_95ci[0] <= mc.probability <= mc.probability_95ci[1]
+    assert res.robust == (mc.probability >= spec.robust.probability)
+    assert g1.verified.snatch_N > 0 and b.verified.snatch_N > 0
+    d = res.to_dict()
+    json.dumps(d, allow_nan=False)  # strict JSON
+    assert d["best"]["monte_carlo"]["probability"] == mc.probability and d["spec"]["n_tapes"] == spec.n_tapes
 
 
 def test_small_reduced_search():
@@ -64,7 +68,7 @@ def test_small_reduced_search():
     res = optimize(spec)
     _check_result(res, spec)
     # search model = verify model here: the winner is not worse than G1 on it either
-    assert res["winner"]["verified"]["snatch_N"] <= res["evenly_spaced"]["verified"]["snatch_N"] + 1e-6
+    assert res.winner.verified.snatch_N <= res.evenly_spaced.verified.snatch_N + 1e-6
 
 
 def test_small_surrogate_search_stays_in_the_trained_range(tmp_path):
@@ -89,12 +93,12 @@ def test_small_surrogate_search_stays_in_the_trained_range(tmp_path):
     )
     res = optimize(spec)
     _check_result(res, spec)
-    assert res["search"]["model"] == "surrogate"
+    assert res.search.model == "surrogate"
     p_lo, p_hi = rng["positions_m"]
-    for c in res["candidates"]:
-        assert p_lo - 1e-9 <= min(c["positions_m"]) and max(c["positions_m"]) <= p_hi + 1e-9
-        assert np.diff(c["positions_m"]).min() >= rng["min_spacing_m"] - 1e-9
-    assert res["evenly_spaced"]["monte_carlo"]["n"] == 20
+    for c in res.candidates:
+        assert p_lo - 1e-9 <= min(c.positions_m) and max(c.positions_m) <= p_hi + 1e-9
+        assert np.diff(c.positions_m).min() >= rng["min_spacing_m"] - 1e-9
+    assert res.evenly_spaced.monte_carlo.n == 20
 
 
 def test_bisection_reaches_the_probability():
@@ -111,13 +115,13 @@ def test_bisection_reaches_the_probability():
         robust=r,
     )
     res = optimize(spec)
-    steps, b = res["bisection"], res["best"]
-    assert res["robust"] and b["monte_carlo"]["probability"] >= 0.99
-    if not steps[0]["passes"]:  # the winner failed: bisection, ending within tol of a failing strength
-        assert b["strength_N"] < res["winner"]["strength_N"]
-        failing = [s["strength_N"] for s in steps if not s["passes"]]
-        assert min(f - b["strength_N"] for f in failing if f > b["strength_N"]) <= r.strength_tol_N + 1e-9
-        assert b["verified"]["snatch_N"] is not None
+    steps, b = res.bisection, res.best
+    assert res.robust and b.monte_carlo.probability >= 0.99
+    if not steps[0].passes:  # the winner failed: bisection, ending within tol of a failing strength
+        assert b.strength_N < res.winner.strength_N
+        failing = [s.strength_N for s in steps if not s.passes]
+        assert min(f - b.strength_N for f in failing if f > b.strength_N) <= r.strength_tol_N + 1e-9
+        assert b.verified.snatch_N is not None
 
 
 def test_robust_strength_bisection_on_a_threshold():
@@ -125,13 +129,13 @@ def test_robust_strength_bisection_on_a_threshold():
 
     def check(f):
         calls.append(f)
-        return {"passes": f <= 1234.0}
+        return SimpleNamespace(passes=f <= 1234.0)
 
     f, m, ok, why = robust_strength(check, 2000.0, 1000.0, 10.0, 20)
-    assert ok and why is None and m["passes"] and 1224.0 <= f <= 1234.0
+    assert ok and why is None and m.passes and 1224.0 <= f <= 1234.0
     f, m, ok, why = robust_strength(check, 1200.0, 1000.0, 10.0, 20)
     assert ok and f == 1200.0 and len(calls) == 2 + 7 + 1
-    f, m, ok, why = robust_strength(lambda f: {"passes": False}, 2000.0, 1000.0, 10.0, 20)
+    f, m, ok, why = robust_strength(lambda f: SimpleNamespace(passes=False), 2000.0, 1000.0, 10.0, 20)
     assert not ok and f == 1000.0 and "lowest strength" in why
 
 
@@ -148,19 +152,19 @@ def test_fcrit_band():
         robust=Robust(n_samples=10, probability=0.5, reference=False),
     )
     res = optimize(spec)
-    f_crit = res["F_crit_N"]
-    assert res["F_crit_model"] == "reduced" and f_crit > 0
-    lo, hi = res["search"]["strength_range_N"]
+    f_crit = res.F_crit_N
+    assert res.F_crit_model == "reduced" and f_crit > 0
+    lo, hi = res.search.strength_range_N
     assert lo == pytest.approx(max(500, 0.5 * f_crit)) and hi == pytest.approx(min(6000, 0.8 * f_crit))
-    assert lo - 1e-9 <= res["best"]["strength_N"] <= hi + 1e-9
+    assert lo - 1e-9 <= res.best.strength_N <= hi + 1e-9
 
 
 def test_extraction_probability_extremes(tapes6):
-    weak = tapes6.model_copy(update={"tapes": tapes6.tapes.model_copy(update={"break_strength_N": (500.0,) * 6})})
-    strong = tapes6.model_copy(update={"tapes": tapes6.tapes.model_copy(update={"break_strength_N": (9000.0,) * 6})})
+    weak = derive(tapes6, {"tapes.break_strength_N": 500.0})
+    strong = derive(tapes6, {"tapes.break_strength_N": 9000.0})
     r = Robust(n_samples=12, strength_scatter=0.1)
-    assert extraction_probability(weak, r)["probability"] == 1.0
-    assert extraction_probability(strong, r)["probability"] == 0.0
+    assert extraction_probability(weak, r).probability == 1.0
+    assert extraction_probability(strong, r).probability == 0.0
 
 
 def test_bad_spec(tmp_path):
@@ -264,7 +268,7 @@ def test_the_search_on_two_processes_gives_the_same_design():
         verify_top=2,
         robust=Robust(n_samples=12, probability=0.5, strength_scatter=0.05),
     )
-    one, two = optimize(spec, workers=1), optimize(spec, workers=2)
+    one, two = optimize(spec, workers=1).to_dict(), optimize(spec, workers=2).to_dict()
     one.pop("wall_s"), two.pop("wall_s")
     assert one == two
 
@@ -280,10 +284,9 @@ def test_extraction_probability_equals_the_runs_one_by_one(tapes6):
     for case in build_cases(r.tolerance_spec(), raw):
         c = case_config(raw, raw, case.inputs)
         f = rng.uniform(0.9, 1.1, c.tapes.count) * np.asarray(c.tapes.break_strength_N)
-        s = simulate(c.model_copy(update={"tapes": c.tapes.model_copy(update={"break_strength_N": tuple(f)})}),
-                     "reduced", record=False).summary  # fmt: skip
+        s = simulate(derive(c, {"tapes.break_strength_N": f}), "reduced", record=False).summary
         full = not s.stagnated and s.tapes_broken == s.tapes_total and s.snatch_load_N is not None
         n_ok += full
         loads += [s.snatch_load_N] if full else []
-    assert got["full_extractions"] == n_ok and got["n"] == 12
-    assert got["snatch_p50_N"] == (float(np.percentile(loads, 50)) if loads else None)
+    assert got.full_extractions == n_ok and got.n == 12
+    assert got.snatch_p50_N == (float(np.percentile(loads, 50)) if loads else None)

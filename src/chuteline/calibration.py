@@ -206,7 +206,11 @@ def evaluate(config: Config, model: str, trace_until_s: float | None = None, dt_
         return Evaluation(summary, t, T)
     from chuteline.models import simulate
 
-    result = simulate(config, model)
+    return _from_series(simulate(config, model), model, trace_until_s)
+
+
+def _from_series(result: Any, model: str, trace_until_s: float | None) -> Evaluation:
+    """The :class:`Evaluation` of a model without dense output: its summary and recorded series."""
     ev = Evaluation(result.summary_dict())
     if trace_until_s is not None:
         ts = result.timeseries
@@ -398,7 +402,10 @@ def covariance(jac: np.ndarray, residuals: np.ndarray) -> tuple[np.ndarray, floa
 
 
 def calibrate(
-    spec: CalibrationSpec, spec_dir: str | Path = ".", log: Callable[[str], None] | None = None
+    spec: CalibrationSpec,
+    spec_dir: str | Path = ".",
+    log: Callable[[str], None] | None = None,
+    workers: int | None = 1,
 ) -> CalibrationResult:
     """Fit the spec's parameters to its targets by least squares; see the module docstring.
 
@@ -410,6 +417,11 @@ def calibrate(
         Folder that relative paths in the spec (base file, trace CSV) are taken from.
     log
         Called with one line per stage (progress), or None.
+    workers
+        Processes for the runs of a finite-difference Jacobian (one per parameter), through
+        :func:`~chuteline.models.simulate_many` (1: this one, None: every core), for a model
+        without dense output (the lumped model); the reduced model's trace comes from its
+        dense output, one run at a time. The fit does not depend on it.
 
     Returns
     -------
@@ -452,13 +464,38 @@ def calibrate(
     def config_at(x: np.ndarray) -> Config:
         return derive(base_raw, {p.text: float(v) for p, v in zip(paths, x, strict=True)}, resolved=resolved)
 
+    trace_until = float(trace.t_s[-1] + 0.5 * max(widths)) if trace else None
+    ran: dict[bytes, Evaluation] = {}  # runs made ahead, together, for a Jacobian's points
+
     def run(x: np.ndarray) -> Evaluation:
+        ahead = ran.pop(np.asarray(x, dtype=float).tobytes(), None)
+        if ahead is not None:
+            return ahead
         try:
             cfg = config_at(x)
         except ConfigError as err:
             raise ChutelineError(f"at {dict(zip(names, x.tolist(), strict=True))}: {err}") from None
-        return evaluate(cfg, spec.model, float(trace.t_s[-1] + 0.5 * max(widths)) if trace else None,
-                        dt_fine if trace else 1e-4)  # fmt: skip
+        return evaluate(cfg, spec.model, trace_until, dt_fine if trace else 1e-4)
+
+    def jacobian_map(f: Callable[[np.ndarray], Any], points: Any) -> list[Any]:
+        """least_squares' map over a Jacobian's points: their runs first, all at once, then ``f``."""
+        from chuteline.studies._common import simulate_all
+
+        xs = [np.asarray(x, dtype=float) for x in points]
+        ok: list[tuple[np.ndarray, Config]] = []
+        for x in xs:
+            try:
+                ok.append((x, config_at(x)))
+            except ConfigError:  # left to run(), which says where
+                pass
+        results = simulate_all([c for _, c in ok], spec.model, workers=workers, record=True)
+        for (x, _), r in zip(ok, results, strict=True):
+            ran[x.tobytes()] = _from_series(r, spec.model, trace_until)
+        return [f(x) for x in xs]
+
+    from chuteline.models import get_model
+
+    ahead = workers != 1 and not get_model(spec.model, "model").capabilities.dense_output
 
     def scalar_res(ev: Evaluation) -> np.ndarray:
         out = np.empty(len(targets))
@@ -502,6 +539,7 @@ def calibrate(
             ftol=spec.fit.ftol,
             gtol=spec.fit.gtol,
             method="trf",
+            workers=jacobian_map if ahead else None,
         )
         x = res.x
         stage = {"window_s": width if trace is not None else None, "x": x.tolist(), "cost": float(res.cost),

@@ -200,3 +200,25 @@ def test_calibrate_command_writes_config_and_report(tmp_path):
     spec.write_text("base: paper-tapes6\nparameters: {pack.friction_N: {}}\ntargetz: {}\n")
     bad = CliRunner().invoke(app, ["calibrate", str(spec), "--out", str(tmp_path / "o2")])
     assert bad.exit_code == 2 and not (tmp_path / "o2").exists()
+
+
+def test_a_lumped_fit_with_its_jacobian_on_two_processes_equals_the_fit_in_one():
+    data = {
+        "base": "paper-notape",
+        "model": "lumped",
+        "overrides": {"lumped.n_nodes": 12},
+        "parameters": {"pack.friction_N": {"initial": 420.0, "low": 100.0, "high": 700.0},
+                       "pilot_chute.mass_kg": {"initial": 3.0, "low": 1.0, "high": 6.0}},
+        "targets": {"extraction_time_s": {"value": 1.0, "sigma": 0.002},
+                    "straightening_dv_m_s": {"value": 20.0, "sigma": 0.1}},
+        "fit": {"max_nfev": 3},
+    }  # fmt: skip
+    # the first lumped fit of a test process ends ~1e-11 (relative) from every later one, with any
+    # worker count: one short fit first, so that the two compared are fits of the same kind
+    calibrate(parse_calibration_spec({**data, "fit": {"max_nfev": 1}}), workers=1)
+    spec = parse_calibration_spec(data)
+    one, two = calibrate(spec, workers=1), calibrate(spec, workers=2)
+    np.testing.assert_array_equal(one.values, two.values)
+    np.testing.assert_array_equal(one.sigmas, two.sigmas)
+    assert (one.cost, one.nfev, one.scalar_residuals) == (two.cost, two.nfev, two.scalar_residuals)
+    assert one.nfev > 3  # the Jacobians' runs are counted too

@@ -155,17 +155,26 @@ def calibrate_cmd(
     spec: Annotated[Path, typer.Argument(help="calibration spec (YAML)")],
     out: Annotated[Path, typer.Option("--out", help="output folder")] = Path("calibration-out"),
     overwrite: Annotated[bool, typer.Option("--overwrite", help="replace an earlier output in --out (whole)")] = False,
+    workers: Annotated[
+        int | None,
+        typer.Option(
+            "--workers", help="processes for a Jacobian's runs on a model without dense output (default: every core)"
+        ),
+    ] = None,
 ) -> None:
     """Fit unknown parameters to scalar targets and/or a tension trace; write the calibrated config."""
     from chuteline.calibration import calibrate, calibrated_yaml, load_calibration_spec, plot_trace_fit
     from chuteline.io import OutputDir
+    from chuteline.resources import check_workers
 
     try:
+        check_workers(workers)
         s = load_calibration_spec(spec)
         import json
 
         with OutputDir(out, overwrite=overwrite, what="calibrate") as tmp:
-            r = calibrate(s, spec.resolve().parent, log=lambda m: progress_console.print(escape(m), highlight=False))
+            r = calibrate(s, spec.resolve().parent, log=lambda m: progress_console.print(escape(m), highlight=False),
+                          workers=workers)  # fmt: skip
             (tmp / "calibrated.yaml").write_text(calibrated_yaml(r, str(spec)))
             (tmp / "calibration.json").write_text(json.dumps(r.to_dict(), indent=2))
             plot_trace_fit(r, tmp / "trace_fit.png")

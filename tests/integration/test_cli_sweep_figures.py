@@ -35,3 +35,22 @@ def test_sweep_writes_response_plots_and_tornado(tmp_path):
     sens = pd.read_csv(out / "sensitivity.csv")
     assert set(sens["input"]) == {"pack.friction_N", "pilot_chute.mass_kg"}
     assert "sensitivity of the snatch load" in r.output
+
+
+def test_sweep_on_the_local_executor_writes_the_same_table(tmp_path):
+    spec = tmp_path / "mc.yaml"
+    spec.write_text(SPEC)
+    runner = CliRunner()
+    a = runner.invoke(app, ["sweep", str(spec), "--out", str(tmp_path / "dask"), "--workers", "1"])
+    b = runner.invoke(app, ["sweep", str(spec), "--out", str(tmp_path / "local"), "--workers", "2",
+                            "--executor", "local"])  # fmt: skip
+    assert a.exit_code == 0 and b.exit_code == 0, b.output
+    assert "12 cases: 12 ok, 0 error, 0 lost" in b.output and "12/12 0 failed" in b.output  # the progress bar
+    where = ["wall_s", "worker"]
+    pd.testing.assert_frame_equal(
+        pd.read_parquet(tmp_path / "dask" / "results.parquet").drop(columns=where),
+        pd.read_parquet(tmp_path / "local" / "results.parquet").drop(columns=where),
+    )
+    bad = runner.invoke(app, ["sweep", str(spec), "--out", str(tmp_path / "x"), "--executor", "ray"])
+    assert bad.exit_code == 2 and "--executor 'ray': allowed dask or local" in bad.stderr
+    assert not (tmp_path / "x").exists()

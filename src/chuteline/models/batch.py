@@ -161,15 +161,7 @@ def simulate_many(
         raise ConfigError(f"on_error: {on_error!r}; allowed 'raise' or 'keep'")
     items = list(enumerate(configs))
     n = len(items)
-    if workers is None:
-        workers = available_cores()
-    if workers < 1:
-        raise ConfigError(f"workers = {workers}: allowed >= 1")
-    workers = min(workers, max(1, n))
-    if chunksize is None:
-        chunksize = max(1, n // (CHUNKS_PER_WORKER * workers))
-    if chunksize < 1:
-        raise ConfigError(f"chunksize = {chunksize}: allowed >= 1")
+    workers, chunksize = _pool_shape(n, workers, chunksize)
     chunks = [items[a : a + chunksize] for a in range(0, n, chunksize)]
     out: list[SimulationResult | RunFailure | None] = [None] * n
     bar = _progress(progress)
@@ -187,17 +179,7 @@ def simulate_many(
     if bar is not None:
         bar.start()
     try:
-        if workers == 1:
-            for chunk in chunks:
-                take(_run_chunk(chunk, model, record))
-        else:
-            ctx = multiprocessing.get_context(mp_context)
-            with ProcessPoolExecutor(workers, mp_context=ctx, initializer=_warm, initargs=(model,)) as pool:
-                pending = {pool.submit(_run_chunk, c, model, record) for c in chunks}
-                while pending:
-                    finished, pending = wait(pending, return_when=FIRST_COMPLETED)
-                    for fut in finished:
-                        take(fut.result())
+        _run_chunks(chunks, model, record, workers, mp_context, take)
     finally:
         if bar is not None:
             bar.stop()
@@ -205,3 +187,32 @@ def simulate_many(
     if failures and on_error == "raise":
         raise BatchError(failures, n)
     return out  # type: ignore[return-value]
+
+
+def _pool_shape(n: int, workers: int | None, chunksize: int | None) -> tuple[int, int]:
+    """Workers (default every core, at most one per run) and runs per chunk (default n / (8 workers))."""
+    if workers is None:
+        workers = available_cores()
+    if workers < 1:
+        raise ConfigError(f"workers = {workers}: allowed >= 1")
+    workers = min(workers, max(1, n))
+    if chunksize is None:
+        chunksize = max(1, n // (CHUNKS_PER_WORKER * workers))
+    if chunksize < 1:
+        raise ConfigError(f"chunksize = {chunksize}: allowed >= 1")
+    return workers, chunksize
+
+
+def _run_chunks(chunks, model: str, record: bool, workers: int, mp_context: str | None, take) -> None:
+    """Run every chunk, in this process (1 worker) or on a pool; ``take`` receives each chunk's results."""
+    if workers == 1:
+        for chunk in chunks:
+            take(_run_chunk(chunk, model, record))
+        return
+    ctx = multiprocessing.get_context(mp_context)
+    with ProcessPoolExecutor(workers, mp_context=ctx, initializer=_warm, initargs=(model,)) as pool:
+        pending = {pool.submit(_run_chunk, c, model, record) for c in chunks}
+        while pending:
+            finished, pending = wait(pending, return_when=FIRST_COMPLETED)
+            for fut in finished:
+                take(fut.result())

@@ -15,7 +15,7 @@ import dataclasses
 from collections.abc import Iterator, Mapping
 from typing import Any
 
-from chuteline.config import T_END_LIMIT_S, Config
+from chuteline.config import T_END_LIMIT_S, Config, derive
 from chuteline.errors import SimulationError
 from chuteline.models._registry import (
     AUTO,
@@ -136,7 +136,7 @@ def simulate(config: Config, model: str = "reduced", *, record: bool = True) -> 
             break  # long enough after stretch: a longer run would not find a peak either
         t_st = t_end if t_st is None else t_st
         t_new = min(T_END_LIMIT_S, max(2.0 * t_end, t_st + 2.0 * (t_end - t_st) + 0.2))
-        config = config.model_copy(update={"solver": config.solver.model_copy(update={"t_end_s": t_new})})
+        config = derive(config, {"solver.t_end_s": t_new})
         result = _run(fn, config, record)
     t_end = result.config.solver.t_end_s
     notes = []

@@ -62,6 +62,9 @@ def _check_training_options(**opts: Any) -> None:
     tm = opts.get("t_max_s")
     if tm is not None and not (math.isfinite(tm) and 0 < tm <= 100):
         bad("t_max_s", tm, "0 < s <= 100")
+    wk = opts.get("workers")
+    if wk is not None and not 1 <= wk <= 4 * (os.cpu_count() or 1):
+        bad("workers", wk, f"1 to {4 * (os.cpu_count() or 1)} (4 x the CPU count)")
     th = opts.get("threads")
     n_cpu = os.cpu_count() or 1
     if th is not None and not 1 <= th <= 4 * n_cpu:
@@ -120,7 +123,12 @@ def train_cmd(
     physics: Annotated[str, typer.Option(help="physics residual: none, momentum or monotone")] = "none",
     physics_weight: Annotated[float, typer.Option(help="weight of the physics residual")] = 1.0,
     n_configs: Annotated[int | None, typer.Option(help="number of solver configurations (tape models)")] = None,
-    threads: Annotated[int, typer.Option(help="torch CPU threads")] = 2,
+    threads: Annotated[
+        int, typer.Option(help="torch CPU threads (1: on a shared machine 2 threads were 5x slower per step)")
+    ] = 1,
+    workers: Annotated[
+        int | None, typer.Option(help="solver processes for the training data (default: every core)")
+    ] = None,
     checkpoint_every: Annotated[int, typer.Option(help="steps between checkpoints")] = 500,
     resume: Annotated[bool, typer.Option(help="continue from OUT/checkpoint when present")] = True,
     progress: Annotated[bool, typer.Option(help="show a progress bar")] = True,
@@ -158,7 +166,7 @@ def train_cmd(
         _check_training_options(
             steps=steps, batch_size=batch_size, lr=lr, n_configs=n_configs, threads=threads,
             checkpoint_every=checkpoint_every, physics_weight=physics_weight, seed=seed,
-            n_nodes=n_nodes, t_max_s=t_max_s, points_per_config=points_per_config,
+            n_nodes=n_nodes, t_max_s=t_max_s, points_per_config=points_per_config, workers=workers,
         )  # fmt: skip
         if physics not in ("none", "momentum", "monotone"):
             raise ChutelineError(f"--physics {physics!r}: choose one of none, momentum, monotone")
@@ -191,14 +199,16 @@ def train_cmd(
                 loss=LossSpec(physics=physics, w_physics=physics_weight),
                 resume=resume,
                 progress=progress,
+                workers=workers,
             )
     except ChutelineError as e:
         _fail(str(e))
-    v = res["val"]
+    v = res.val
+    assert v is not None  # a run to the end (no stop_after here)
     say(
-        f"trained {arch} ({res['params']:,} parameters, {res['steps']} steps, "
-        f"{res['seconds']:.0f} s in this run): validation RMS T {v['val_rms_T_N']:.1f} N, "
-        f"alpha {v['val_rms_alpha']:.4f}, v_y {v['val_rms_v_m_s']:.3f} m/s"
+        f"trained {arch} ({res.n_parameters:,} parameters, {res.steps} steps, "
+        f"{res.seconds:.0f} s in this run): validation RMS T {v.rms_T_N:.1f} N, "
+        f"alpha {v.rms_alpha:.4f}, v_y {v.rms_v_y_m_s:.3f} m/s"
     )
     say(f"wrote {out}/")
 
@@ -328,7 +338,7 @@ def evaluate_cmd(
     """Evaluate on the held-out data: Table 4 metrics, RMS field errors, a tension figure."""
     _need_torch()
     from chuteline.io import check_target, folder_lock
-    from chuteline.surrogate.evaluate import METRICS, evaluate
+    from chuteline.surrogate.evaluate import evaluate
     from chuteline.surrogate.query import pretrained_dir, resolve_model_dir
 
     try:
@@ -340,20 +350,15 @@ def evaluate_cmd(
             res = evaluate(d, out, figure=figure, max_configs=max_configs)
     except ChutelineError as e:
         _fail(str(e))
-    say(f"held-out configurations evaluated: {res['n_held_out_evaluated']} of {res['n_held_out']}")
-    for key in ("uncorrected", "corrected"):
-        agg = res[key]
+    say(f"held-out configurations evaluated: {res.n_held_out_evaluated} of {res.n_held_out}")
+    for key, agg in (("uncorrected", res.uncorrected), ("corrected", res.corrected)):
         say(
-            f"{key}: RMS T {agg['rms_T_N_pooled']:.1f} N "
-            f"({agg['rms_T_pct_of_snatch']['mean']:.2f} % of snatch), "
-            f"alpha {agg['rms_alpha']['mean']:.4f}, v_y {agg['rms_v_y_m_s']['mean']:.3f} m/s"
+            f"{key}: RMS T {agg.rms_T_N_pooled:.1f} N "
+            f"({agg.rms_T_pct_of_snatch.mean:.2f} % of snatch), "
+            f"alpha {agg.rms_alpha.mean:.4f}, v_y {agg.rms_v_y_m_s.mean:.3f} m/s"
         )
-        for m in METRICS:
-            rel = agg["relative_error_pct"][m]
-            say(
-                f"  {m:34s} "
-                + ("n/a" if rel is None else f"mean {rel['mean']:.2f} %  max {rel['max']:.2f} %  (n={rel['n']})")
-            )
+        for m, rel in agg.table4.rows():
+            say(f"  {m:34s} " + ("n/a" if rel is None else f"mean {rel.mean:.2f} %  max {rel.max:.2f} %  (n={rel.n})"))
     say(f"wrote {(out or d) / 'evaluation.json'}")
 
 

@@ -309,9 +309,14 @@ def run_config(
     t_max_s: float,
     simulate: Simulator | None = None,
     simulate_reduced: Simulator | None = None,
+    field_result: Any = None,
 ) -> ConfigRecord:
-    """Run the field model (and the reduced model for events) for one configuration."""
-    res = (simulate or _default_lumped)(config)
+    """Run the field model (and the reduced model for events) for one configuration.
+
+    ``field_result`` is the field model's result when it was run elsewhere (a worker of
+    :func:`chuteline.simulate_many`); then only the reduced model runs here.
+    """
+    res = field_result if field_result is not None else (simulate or _default_lumped)(config)
     if res.fields is None:
         raise ChutelineError("the field model returned no fields (time, s_norm)")
     ds = res.fields.sel(time=res.fields["time"] <= t_max_s + 1e-12)
@@ -398,6 +403,11 @@ def load_record(path: Path) -> ConfigRecord:
         )
 
 
+#: Lumped runs per call of :func:`chuteline.simulate_many` and worker: each call's results (about
+#: 13 MB each with the field) are saved before the next call, so memory stays bounded.
+RUNS_PER_WORKER_CALL = 16
+
+
 def generate(
     spec: DataSpec,
     cache_dir: Path | str,
@@ -405,33 +415,102 @@ def generate(
     simulate: Simulator | None = None,
     simulate_reduced: Simulator | None = None,
     progress: bool = True,
+    workers: int | None = None,
 ) -> tuple[list[ConfigRecord], dict[str, list[int]]]:
     """Records of the configurations (from the cache when present) and the split.
 
     ``indices`` restricts the runs to some configurations (e.g. the test set for evaluation).
+    The lumped runs not in the cache go through :func:`chuteline.simulate_many` on ``workers``
+    processes (default every core; 1: this process), :data:`RUNS_PER_WORKER_CALL` per worker at
+    a time, after a first run in this process (whose compiled kernels forked workers inherit);
+    custom ``simulate`` callables (tests) run in this process. Each record is the same
+    whatever ``workers`` is (``simulate_many`` gives ``simulate``'s result bit for bit). The
+    progress bar (runs done / total, time left) is up before the configurations are drawn.
     """
-    cache = Path(cache_dir)
-    cache.mkdir(parents=True, exist_ok=True)
-    configs, split = sample_configs(spec)
-    want = list(range(len(configs))) if indices is None else list(indices)
-    salt = solver_fingerprint() if simulate is None and simulate_reduced is None else "custom"
     from chuteline.prints.console import progress_bar, progress_console
 
-    records: list[ConfigRecord] = []
-    # configurations done / total with the time left; silent with -q or when stderr is no terminal
+    # on a terminal a rich bar; otherwise a line every 10 % (silent with -q or progress=False)
     with progress_bar(enabled=progress and progress_console.is_terminal) as bar:
-        task = bar.add_task("solver runs (training data)", total=len(want))
+        task = bar.add_task("solver runs (training data)", total=None)
+        cache = Path(cache_dir)
+        cache.mkdir(parents=True, exist_ok=True)
+        configs, split = sample_configs(spec)
+        want = list(range(len(configs))) if indices is None else list(indices)
+        bar.update(task, total=len(want))
+        log = _LineProgress("solver runs (training data)", len(want), progress and not progress_console.is_terminal)
+        custom = simulate is not None or simulate_reduced is not None
+        salt = "custom" if custom else solver_fingerprint()
+        records: list[ConfigRecord] = []
+        todo: list[tuple[int, Path]] = []
         for i in want:
             path = cache / f"cfg_{i:03d}_{config_hash(configs[i], salt)}.npz"
             if path.is_file():
                 records.append(load_record(path))
+                bar.advance(task)
+                log.advance()
             else:
-                rec = run_config(i, configs[i], spec.t_max_s, simulate, simulate_reduced)
-                save_record(path, rec)
-                records.append(rec)
+                todo.append((i, path))
+
+        def keep(rec: ConfigRecord, path: Path) -> None:
+            save_record(path, rec)
+            records.append(rec)
             bar.advance(task)
+            log.advance()
+
+        if custom:
+            for i, path in todo:
+                keep(run_config(i, configs[i], spec.t_max_s, simulate, simulate_reduced), path)
+        elif todo:
+            from chuteline.models import simulate_many
+            from chuteline.models.batch import available_cores
+
+            n_work = max(1, min(workers or available_cores(), len(todo)))
+            if n_work > 1:  # the first run here: forked workers inherit its compiled kernels
+                i, path = todo.pop(0)
+                keep(run_config(i, configs[i], spec.t_max_s), path)
+            per_call = RUNS_PER_WORKER_CALL * n_work
+            for a in range(0, len(todo), per_call):
+                part = todo[a : a + per_call]
+                results = simulate_many(
+                    [configs[i] for i, _ in part], "lumped", workers=n_work, record=True, progress=False
+                )
+                for (i, path), res in zip(part, results, strict=True):
+                    rec = run_config(i, configs[i], spec.t_max_s, field_result=res)
+                    keep(rec, path)
+                del results
     records.sort(key=lambda r: r.index)
     return records, split
+
+
+class _LineProgress:
+    """Progress as plain lines (done / total, elapsed, left) every 10 %, for a log file."""
+
+    def __init__(self, what: str, total: int, enabled: bool) -> None:
+        import time
+
+        self.what, self.total, self.enabled = what, total, enabled and total > 0
+        self.done, self.t0, self.next = 0, time.perf_counter(), 0.1
+        if self.enabled:
+            self._say()
+
+    def _say(self) -> None:
+        import time
+
+        from chuteline.prints.console import err, quiet
+
+        if quiet():
+            return
+        el = time.perf_counter() - self.t0
+        left = el / self.done * (self.total - self.done) if self.done else float("nan")
+        tail = f", {left:.0f} s left" if self.done else ""
+        err.print(f"{self.what}: {self.done}/{self.total}, {el:.0f} s{tail}", markup=False, highlight=False)
+
+    def advance(self) -> None:
+        self.done += 1
+        if self.enabled and (self.done >= self.next * self.total or self.done == self.total):
+            while self.next * self.total <= self.done:
+                self.next += 0.1
+            self._say()
 
 
 # ---------------------------------------------------------------- points

@@ -48,6 +48,7 @@ from chuteline.errors import ChutelineError
 from chuteline.pilot_chute import inflation_time_s, inflation_window_s
 from chuteline.results import finite_json
 from chuteline.surrogate import dataset as ds
+from chuteline.surrogate.results import EvaluationResult
 from chuteline.tapes import tape_s_norm
 
 METRICS = (
@@ -296,8 +297,12 @@ def evaluate(
     progress: bool = True,
     records: list[ds.ConfigRecord] | None = None,
     max_configs: int | None = None,
-) -> dict[str, Any]:
+    workers: int | None = None,
+) -> EvaluationResult:
     """Evaluate a model on its held-out data; writes ``evaluation.json`` (and the figure).
+
+    Returns an :class:`~chuteline.surrogate.results.EvaluationResult`: Table 4 and the field
+    errors, uncorrected and with the max() correction, per configuration and over them.
 
     ``records`` gives the solver data directly (its test-split members are used) instead of
     remaking them. ``max_configs`` evaluates a subset (for the large presets on this CPU): the
@@ -332,6 +337,7 @@ def evaluate(
             simulate=simulate,
             simulate_reduced=simulate_reduced,
             progress=progress,
+            workers=workers,
         )
     else:
         records = [r for r in records if r.index in test]
@@ -356,8 +362,10 @@ def evaluate(
         "per_config": per,
         "definitions": __doc__,
     }
-    (out / "evaluation.json").write_text(json.dumps(finite_json(result), indent=1, allow_nan=False) + "\n")
+    json_path = out / "evaluation.json"
+    json_path.write_text(json.dumps(finite_json(result), indent=1, allow_nan=False) + "\n")
+    fig = None
     if figure:
         pick = next((r for r in records if r.config.name == "paper-G1"), records[0])
-        result["figure"] = str(tension_figure(sur, pick, out / "evaluation_tension.png"))
-    return result
+        fig = tension_figure(sur, pick, out / "evaluation_tension.png")
+    return EvaluationResult.from_dict(result, json_path, fig)

@@ -34,6 +34,7 @@ from chuteline.surrogate import dataset as ds
 from chuteline.surrogate.features import FeatureSpec
 from chuteline.surrogate.loss import LossSpec, PhysicsConstants, data_loss, physics_residual
 from chuteline.surrogate.network import ArchSpec, arch_preset, build, count_parameters
+from chuteline.surrogate.results import LogEntry, TrainResult, ValidationMetrics
 
 
 @dataclass(frozen=True)
@@ -50,7 +51,7 @@ class TrainSpec:
     seed: int = 0
     checkpoint_every: int = 500
     eval_every: int = 500
-    threads: int = 2
+    threads: int = 1
     val_points_per_config: int = 10000
 
     def to_dict(self) -> dict[str, Any]:
@@ -212,7 +213,8 @@ def train(
     stop_after: int | None = None,
     progress: bool = True,
     init_seed: int | None = None,
-) -> dict[str, Any]:
+    workers: int | None = None,
+) -> TrainResult:
     """Train a surrogate and save it in ``out_dir``.
 
     Parameters
@@ -234,11 +236,13 @@ def train(
     stop_after : stop (after checkpointing) at this step, without writing the final model.
     progress : show a rich progress bar.
     init_seed : seed of the initial weights (default ``train_spec.seed``).
+    workers : solver processes for the data (:func:`chuteline.simulate_many`; default every core).
 
     Returns
     -------
-    dict with ``model_dir``, ``steps``, ``params``, ``final_loss``, ``history``, ``val``,
-    ``seconds``.
+    TrainResult
+        The model directory, steps, parameter count, smoothed final loss, optimisation time,
+        the learning curve and the validation errors (:class:`~chuteline.surrogate.results.TrainResult`).
     """
     out = Path(out_dir)
     name = arch if isinstance(arch, str) else arch.name
@@ -255,7 +259,12 @@ def train(
     tspec = train_spec or TrainSpec()
     if records is None:
         records, split = ds.generate(
-            data, out / "data", simulate=simulate, simulate_reduced=simulate_reduced, progress=progress
+            data,
+            out / "data",
+            simulate=simulate,
+            simulate_reduced=simulate_reduced,
+            progress=progress,
+            workers=workers,
         )
     assert split is not None
     from chuteline.prints.console import progress_bar
@@ -422,7 +431,16 @@ def train(
             if step % tspec.checkpoint_every == 0 or step == tspec.steps or step == stop_after:
                 _save_checkpoint(ckdir, net, opt, gen, ckpt_state())
             if stop_after is not None and step >= stop_after:
-                return {"model_dir": None, "steps": step, "stopped": True, "history": history}
+                return TrainResult(
+                    model_dir=None,
+                    steps=step,
+                    stopped=True,
+                    n_parameters=count_parameters(net),
+                    final_loss=running,
+                    seconds=time.perf_counter() - t0,
+                    history=tuple(LogEntry.from_dict(h) for h in history),
+                    val=None,
+                )
     net.eval()
     seconds = time.perf_counter() - t0
     val = _val_metrics(net, val_pts, spec, loss)
@@ -448,12 +466,13 @@ def train(
         meta["event_model"] = event_model.to_dict()
     save(out, net, meta)
     (out / "train_log.json").write_text(json.dumps({"history": history, "val": val}, indent=1))
-    return {
-        "model_dir": str(out),
-        "steps": step,
-        "params": count_parameters(net),
-        "final_loss": running,
-        "history": history,
-        "val": val,
-        "seconds": seconds,
-    }
+    return TrainResult(
+        model_dir=out,
+        steps=step,
+        stopped=False,
+        n_parameters=count_parameters(net),
+        final_loss=running,
+        seconds=seconds,
+        history=tuple(LogEntry.from_dict(h) for h in history),
+        val=ValidationMetrics.from_dict(val),
+    )

@@ -1,5 +1,6 @@
 """Evaluation: the Table 4 read-offs on a known field, and the end-to-end evaluation file."""
 
+import dataclasses
 import json
 
 import numpy as np
@@ -64,10 +65,28 @@ def test_evaluate_writes_json_and_figure(tiny_model, tmp_path):
     data = json.loads((out / "evaluation.json").read_text())
     assert (out / "evaluation_tension.png").stat().st_size > 10_000
     assert data["held_out"] == "configurations"
-    assert len(data["per_config"]) == len(res["per_config"]) >= 1
+    assert len(data["per_config"]) == len(res.per_config) >= 1
     for key in ("uncorrected", "corrected"):
         assert data[key]["rms_T_N_pooled"] > 0
         assert set(data[key]["relative_error_pct"]) >= {"peak_snatch_load_N", "straightening_dv_m_s"}
+    # the typed result carries the numbers of the file, and cannot be changed
+    assert res.json_path == out / "evaluation.json" and res.figure == out / "evaluation_tension.png"
+    for key, agg in (("uncorrected", res.uncorrected), ("corrected", res.corrected)):
+        assert agg.rms_T_N_pooled == pytest.approx(data[key]["rms_T_N_pooled"], rel=1e-12)
+        assert agg.rms_T_pct_of_snatch.mean == pytest.approx(data[key]["rms_T_pct_of_snatch"]["mean"], rel=1e-12)
+        rows = dict(agg.table4.rows())
+        assert list(rows) == list(data[key]["relative_error_pct"])
+        for m, stat in rows.items():
+            want = data[key]["relative_error_pct"][m]
+            assert (stat is None) == (want is None)
+            if stat is not None:
+                assert stat.n == want["n"]
+                assert (stat.mean, stat.max) == (pytest.approx(want["mean"]), pytest.approx(want["max"]))
+    first = res.per_config[0]
+    assert first.index == data["per_config"][0]["index"]
+    assert first.uncorrected.rms_T_N == pytest.approx(data["per_config"][0]["uncorrected"]["rms_T_N"], rel=1e-12)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        res.n_held_out = 0  # type: ignore[misc]
 
 
 def test_evaluate_subset_keeps_the_last_held_out_configuration(tiny_model, tmp_path):
@@ -83,8 +102,8 @@ def test_evaluate_subset_keeps_the_last_held_out_configuration(tiny_model, tmp_p
     }
     test = json.loads((tiny_model.dir / "model.json").read_text())["split"]["test"]
     res = evaluate(tiny_model.dir, tmp_path / "one", max_configs=1, **kw)
-    assert [r["index"] for r in res["per_config"]] == [test[-1]]
-    assert (res["n_held_out_evaluated"], res["n_held_out"]) == (1, len(test))
+    assert [r.index for r in res.per_config] == [test[-1]]
+    assert (res.n_held_out_evaluated, res.n_held_out) == (1, len(test))
     with pytest.raises(ChutelineError, match="--max-configs = 0: must be at least 1"):
         evaluate(tiny_model.dir, tmp_path / "none", max_configs=0, **kw)
     assert not (tmp_path / "none").exists()  # nothing written on bad input

@@ -1,5 +1,8 @@
 """Training: the loss falls, runs are reproducible, a resumed run equals an uninterrupted one."""
 
+import dataclasses
+import json
+
 import pytest
 
 torch = pytest.importorskip("torch")
@@ -46,16 +49,23 @@ def _train(out, data, steps=40, **kw):
 
 
 def test_tiny_training_lowers_the_loss(tiny_model):
-    h = tiny_model.result["history"]
-    assert h[-1]["val_loss"] < 0.5 * h[0]["val_loss"]
-    assert h[0]["step"] == 0 and h[-1]["step"] == 300
+    h = tiny_model.result.history
+    assert h[-1].val.loss < 0.5 * h[0].val.loss
+    assert h[0].step == 0 and h[-1].step == 300
+    log = json.loads((tiny_model.dir / "train_log.json").read_text())
+    assert tiny_model.result.val.rms_T_N == pytest.approx(log["val"]["val_rms_T_N"], rel=1e-12)
+    assert [e.step for e in h] == [e["step"] for e in log["history"]]
+    assert tiny_model.result.model_dir == tiny_model.dir and not tiny_model.result.stopped
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        tiny_model.result.steps = 0
 
 
 def test_reproducible_and_resume_equals_uninterrupted(tmp_path, data):
     _train(tmp_path / "a", data)
     _train(tmp_path / "b", data)
     r = _train(tmp_path / "c", data, stop_after=20)
-    assert r["stopped"] and not (tmp_path / "c" / "model.safetensors").exists()
+    assert r.stopped and r.model_dir is None and r.val is None
+    assert not (tmp_path / "c" / "model.safetensors").exists()
     _train(tmp_path / "c", data)  # resumes from step 20
     wa = load_file(str(tmp_path / "a" / "model.safetensors"))
     wb = load_file(str(tmp_path / "b" / "model.safetensors"))
@@ -68,8 +78,8 @@ def test_reproducible_and_resume_equals_uninterrupted(tmp_path, data):
 @pytest.mark.parametrize("physics", ["momentum", "monotone"])
 def test_physics_terms_run_and_are_finite(tmp_path, data, physics):
     r = _train(tmp_path, data, steps=10, features="events+stretch", loss=LossSpec(physics=physics, w_physics=1.0))
-    assert "physics" in r["history"][-1]
-    assert r["history"][-1]["physics"] >= 0.0
+    assert "physics" in r.history[-1].terms
+    assert r.history[-1].terms["physics"] >= 0.0
 
 
 def test_learning_rate_schedule():
@@ -93,6 +103,6 @@ def test_state_inputs_train_and_refuse_the_physics_residual(tmp_path, data):
     assert X.shape == (2, 8)
     out = sur.predict(cfg, [0.1, 0.2], [0.5, 0.5], allow_extrapolation=True)
     assert out["tension_N"].shape == (2,) and (out["tension_N"] >= 0).all()
-    assert r["history"][-1]["step"] == 10
+    assert r.history[-1].step == 10
     with pytest.raises(ChutelineError, match="physics"):
         _train(tmp_path / "ph", data, steps=2, features="events+state", loss=LossSpec(physics="momentum"))

@@ -437,7 +437,7 @@ def generate(
         configs, split = sample_configs(spec)
         want = list(range(len(configs))) if indices is None else list(indices)
         bar.update(task, total=len(want))
-        log = _LineProgress("solver runs (training data)", len(want), progress and not progress_console.is_terminal)
+        log = LineProgress("solver runs (training data)", len(want), progress and not progress_console.is_terminal)
         custom = simulate is not None or simulate_reduced is not None
         salt = "custom" if custom else solver_fingerprint()
         records: list[ConfigRecord] = []
@@ -482,14 +482,17 @@ def generate(
     return records, split
 
 
-class _LineProgress:
+class LineProgress:
     """Progress as plain lines (done / total, elapsed, left) every 10 %, for a log file."""
 
-    def __init__(self, what: str, total: int, enabled: bool) -> None:
+    def __init__(self, what: str, total: int, enabled: bool, done: int = 0) -> None:
         import time
 
         self.what, self.total, self.enabled = what, total, enabled and total > 0
-        self.done, self.t0, self.next = 0, time.perf_counter(), 0.1
+        self.start = self.done = done
+        self.t0, self.tenth = time.perf_counter(), 1  # the next line at tenth / 10 of the total
+        while 10 * done >= self.tenth * self.total:
+            self.tenth += 1
         if self.enabled:
             self._say()
 
@@ -501,15 +504,16 @@ class _LineProgress:
         if quiet():
             return
         el = time.perf_counter() - self.t0
-        left = el / self.done * (self.total - self.done) if self.done else float("nan")
-        tail = f", {left:.0f} s left" if self.done else ""
+        ran = self.done - self.start
+        left = el / ran * (self.total - self.done) if ran else float("nan")
+        tail = f", {left:.0f} s left" if ran else ""
         err.print(f"{self.what}: {self.done}/{self.total}, {el:.0f} s{tail}", markup=False, highlight=False)
 
-    def advance(self) -> None:
-        self.done += 1
-        if self.enabled and (self.done >= self.next * self.total or self.done == self.total):
-            while self.next * self.total <= self.done:
-                self.next += 0.1
+    def advance(self, n: int = 1) -> None:
+        self.done += n
+        if self.enabled and 10 * self.done >= self.tenth * self.total:
+            while 10 * self.done >= self.tenth * self.total:
+                self.tenth += 1
             self._say()
 
 

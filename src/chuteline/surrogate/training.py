@@ -387,10 +387,12 @@ def train(
         TextColumn("loss {task.fields[loss]:.3e}"),
         TimeRemainingColumn(),
         console=progress_console,
-        disable=not progress,
+        disable=not progress or not progress_console.is_terminal,
         transient=False,
     ) as bar:
         task = bar.add_task("train", total=tspec.steps, completed=step, arch=spec.name, loss=running)
+        # on a log file (no terminal) a line every 10 % of the steps instead
+        lines = ds.LineProgress(f"train {spec.name}", tspec.steps, progress and not progress_console.is_terminal, step)
         while step < tspec.steps:
             for g in opt.param_groups:
                 g["lr"] = lr_at(step, tspec)
@@ -428,6 +430,7 @@ def train(
                 net.train()
                 history.append(rec)
             bar.update(task, completed=step, loss=running)
+            lines.advance()
             if step % tspec.checkpoint_every == 0 or step == tspec.steps or step == stop_after:
                 _save_checkpoint(ckdir, net, opt, gen, ckpt_state())
             if stop_after is not None and step >= stop_after:

@@ -85,3 +85,35 @@ def test_too_many_tapes_for_the_range():
 
     with pytest.raises(ChutelineError, match="do not fit"):
         ds.sample_positions(np.random.default_rng(0), 12, 2.0, 22.0, 2.0)
+
+
+def test_solver_runs_on_workers_give_the_records_of_one_process(tmp_path):
+    """The lumped runs of the data through chuteline.simulate_many on 2 workers are the runs of
+    this process, bit for bit (fields, events, summaries)."""
+    spec = ds.DataSpec(n_configs=5, n_nodes=21, t_max_s=0.4, seed=1)
+    many, _ = ds.generate(spec, tmp_path / "w2", indices=[1, 2, 3, 4], workers=2, progress=False)
+    one, _ = ds.generate(spec, tmp_path / "w1", indices=[1, 2, 3, 4], workers=1, progress=False)
+    assert [r.index for r in many] == [1, 2, 3, 4]
+    for a, b in zip(many, one, strict=True):
+        for f in ("T", "alpha", "v_y", "t", "s"):
+            assert np.array_equal(getattr(a, f), getattr(b, f)), (a.index, f)
+        assert a.events == b.events and a.reduced == b.reduced and a.summary == b.summary
+    names = sorted(p.name for p in (tmp_path / "w2").glob("cfg_*.npz"))
+    assert names == sorted(p.name for p in (tmp_path / "w1").glob("cfg_*.npz")) and len(names) == 4
+
+
+def test_progress_lines_on_a_log_file_start_before_the_first_run(tmp_path, capsys):
+    """Without a terminal the data's progress is a line at the start (before any solver run)
+    and one every 10 % up to the last."""
+    seen_before_first_run = []
+
+    def simulate(config):
+        if not seen_before_first_run:
+            seen_before_first_run.append(capsys.readouterr().err)
+        return synthetic_simulate(config)
+
+    spec = ds.DataSpec(**TINY_DATA)
+    ds.generate(spec, tmp_path, indices=[1, 2, 3], simulate=simulate, simulate_reduced=synthetic_reduced)
+    assert seen_before_first_run[0].strip() == "solver runs (training data): 0/3, 0 s"
+    rest = capsys.readouterr().err.strip().splitlines()
+    assert [line.split(",")[0] for line in rest] == [f"solver runs (training data): {k}/3" for k in (1, 2, 3)]

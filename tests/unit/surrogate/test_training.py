@@ -106,3 +106,11 @@ def test_state_inputs_train_and_refuse_the_physics_residual(tmp_path, data):
     assert r.history[-1].step == 10
     with pytest.raises(ChutelineError, match="physics"):
         _train(tmp_path / "ph", data, steps=2, features="events+state", loss=LossSpec(physics="momentum"))
+
+
+def test_progress_on_a_log_file_is_a_line_every_tenth_of_the_steps(tmp_path, data, capsys):
+    spec, records, split = data
+    ts = TrainSpec(steps=20, batch_size=64, eval_every=20, checkpoint_every=20, threads=1, val_points_per_config=100)
+    train("cpu", tmp_path, data=spec, records=records, split=split, arch_overrides=ARCH, train_spec=ts, progress=True)
+    lines = [x for x in capsys.readouterr().err.splitlines() if x.startswith("train cpu: ")]
+    assert [x.split(",")[0] for x in lines] == [f"train cpu: {k}/20" for k in range(0, 21, 2)]

@@ -100,6 +100,8 @@ def test_query_answers_strict_json(work, tmp_path):
         ["--batch-size", "0"],
         ["--threads", "0"],
         ["--threads", "100000"],
+        ["--workers", "0"],
+        ["--workers", "100000"],
         ["--n-configs", "-1"],
         ["--physics-weight", "inf"],
         ["--checkpoint-every", "0"],

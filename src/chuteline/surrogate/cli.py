@@ -99,6 +99,26 @@ def _warnings_to_stderr(ask: Any) -> Any:
     return answer
 
 
+def _starting(progress: bool) -> Any:
+    """A bar on a terminal from the first second, while torch and the solvers load (seconds),
+    gone when the data's bar takes over (transient: an error stays one line)."""
+    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
+    from chuteline.prints.console import progress_console, quiet
+
+    bar = Progress(
+        TextColumn("[bold]loading torch and the solvers"),
+        BarColumn(),
+        TimeElapsedColumn(),
+        console=progress_console,
+        transient=True,
+        disable=quiet() or not progress or not progress_console.is_terminal,
+    )
+    bar.add_task("start", total=None)
+    bar.start()
+    return bar
+
+
 def train_cmd(
     arch: Annotated[str, typer.Option("--arch", help="architecture preset: cpu, cpu-fast, paper-a or paper-b")] = "cpu",
     out: Annotated[Path, typer.Option("--out", help="model directory (weights, model.json, checkpoints, data)")] = Path(
@@ -155,7 +175,12 @@ def train_cmd(
     With --base and --vary it is trained over a design space of your own: every query of it is
     checked against the varied ranges, and refused where a parameter it did not vary differs.
     """
-    _need_torch()
+    start = _starting(progress)  # torch and the solvers take seconds to load: show it at once
+    try:
+        _need_torch()
+        from chuteline.surrogate.training import train  # noqa: F401 - loads torch under the bar
+    finally:
+        start.stop()
     import dataclasses
 
     from chuteline.io import check_target, folder_lock

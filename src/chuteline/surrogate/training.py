@@ -332,50 +332,54 @@ def train(
             event_model=event_model,
             tick=lambda: prep.advance(t_pts),
         )
+        X = torch.from_numpy(train_pts.X)
+        Y = torch.from_numpy(train_pts.Y)
+        cfg = torch.from_numpy(train_pts.cfg)
+        C = torch.from_numpy(train_pts.context)
+        phys = PhysicsConstants.from_config(records[0].config, data.t_max_s) if loss.physics == "momentum" else None
+
+        net = build(spec, seed=tspec.seed if init_seed is None else init_seed)
+        decay = [p for n, p in net.named_parameters() if p.ndim >= 2]
+        no_decay = [p for n, p in net.named_parameters() if p.ndim < 2]
+        opt = torch.optim.AdamW(
+            [{"params": decay, "weight_decay": tspec.weight_decay}, {"params": no_decay, "weight_decay": 0.0}],
+            lr=tspec.lr,
+        )
+        gen = torch.Generator().manual_seed(tspec.seed + 1)
+        ckdir = out / "checkpoint"
+        step = 0
+        history: list[dict[str, float]] = []
+        if resume and (ckdir / "ckpt.json").is_file():
+            meta = _load_checkpoint(ckdir, net, opt, gen)
+            if meta.get("arch") != spec.to_dict() or meta.get("train") != tspec.to_dict():
+                raise ChutelineError(
+                    f"{ckdir}: the checkpoint was made with other settings; remove it or use a new --out"
+                )
+            step = int(meta["step"])
+            history = meta["history"]
+
+        def ckpt_state() -> dict[str, Any]:
+            return {
+                "step": step,
+                "history": history,
+                "arch": spec.to_dict(),
+                "train": tspec.to_dict(),
+                "loss": loss.to_dict(),
+                "features": fspec.to_dict(),
+                "data": data.to_dict(),
+            }
+
+        from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+
+        from chuteline.prints.console import progress_console
+
+        t_net = prep.add_task("network: first validation", total=1)
+        if step == 0 and not history:  # the untrained network: the start of the learning curve
+            net.eval()
+            history.append({"step": 0, **_val_metrics(net, val_pts, spec, loss)})
+        prep.advance(t_net)
     finally:
         prep.stop()
-    X = torch.from_numpy(train_pts.X)
-    Y = torch.from_numpy(train_pts.Y)
-    cfg = torch.from_numpy(train_pts.cfg)
-    C = torch.from_numpy(train_pts.context)
-    phys = PhysicsConstants.from_config(records[0].config, data.t_max_s) if loss.physics == "momentum" else None
-
-    net = build(spec, seed=tspec.seed if init_seed is None else init_seed)
-    decay = [p for n, p in net.named_parameters() if p.ndim >= 2]
-    no_decay = [p for n, p in net.named_parameters() if p.ndim < 2]
-    opt = torch.optim.AdamW(
-        [{"params": decay, "weight_decay": tspec.weight_decay}, {"params": no_decay, "weight_decay": 0.0}],
-        lr=tspec.lr,
-    )
-    gen = torch.Generator().manual_seed(tspec.seed + 1)
-    ckdir = out / "checkpoint"
-    step = 0
-    history: list[dict[str, float]] = []
-    if resume and (ckdir / "ckpt.json").is_file():
-        meta = _load_checkpoint(ckdir, net, opt, gen)
-        if meta.get("arch") != spec.to_dict() or meta.get("train") != tspec.to_dict():
-            raise ChutelineError(f"{ckdir}: the checkpoint was made with other settings; remove it or use a new --out")
-        step = int(meta["step"])
-        history = meta["history"]
-
-    def ckpt_state() -> dict[str, Any]:
-        return {
-            "step": step,
-            "history": history,
-            "arch": spec.to_dict(),
-            "train": tspec.to_dict(),
-            "loss": loss.to_dict(),
-            "features": fspec.to_dict(),
-            "data": data.to_dict(),
-        }
-
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
-
-    from chuteline.prints.console import progress_console
-
-    if step == 0 and not history:  # the untrained network: the start of the learning curve
-        net.eval()
-        history.append({"step": 0, **_val_metrics(net, val_pts, spec, loss)})
     t0 = time.perf_counter()
     n_phys = int(round(tspec.batch_size * loss.physics_fraction)) if loss.physics != "none" else 0
     running = float("nan")

@@ -175,3 +175,28 @@ def test_tape_only_model_keeps_its_range_check(base):
 
 def test_flatten_is_dotted():
     assert flatten({"a": {"b": 1, "c": {"d": 2}}, "e": 3}) == {"a.b": 1, "a.c.d": 2, "e": 3}
+
+
+def test_the_worked_example_draws_layouts_and_masses_in_its_ranges():
+    """docs/SURROGATE.md section 5's example: examples/heavy_store.yaml with its tie count,
+    positions, strengths and the store's mass varied (configurations only, no solver run)."""
+    heavy = str(Path(MY_SYSTEM).with_name("heavy_store.yaml"))
+    vary = [
+        "tapes.count=1:3",
+        "tapes.positions_m=2:10",
+        "tapes.break_strength_N=4000:10000",
+        "payload.mass_kg=200:300",
+    ]
+    data = design_data(DataSpec(n_configs=40, n_nodes=61, t_max_s=0.6), heavy, vary, "cpu-fast")
+    assert data.tape_count == (1, 3) and data.positions_m == (2.0, 10.0) and data.strengths_N == (4000.0, 10000.0)
+    assert data.scalars == (("payload.mass_kg", 200.0, 300.0),)
+    configs, split = sample_configs(data)
+    assert len(configs) == 40 and configs[0].tapes.count == 0  # layout 0: no ties
+    for c in configs:
+        assert c.lines.length_m == 12.0 and c.lines.n_lines == 16  # the file's system, not the paper's
+        assert 200.0 <= c.payload.mass_kg <= 300.0
+        p = np.asarray(c.tapes.positions_m)
+        assert c.tapes.count <= 3 and np.all((p >= 2.0) & (p <= 10.0)) and np.all(np.diff(p) >= 2.0 - 1e-9)
+        assert all(4000.0 <= f <= 10000.0 for f in c.tapes.break_strength_N)
+    assert {c.tapes.count for c in configs[1:]} == {1, 2, 3}
+    assert not any(c.name == "paper-G1" for c in configs)

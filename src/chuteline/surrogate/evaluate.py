@@ -341,10 +341,18 @@ def evaluate(
         )
     else:
         records = [r for r in records if r.index in test]
+    from chuteline.prints.console import progress_bar, progress_console
+
     per = []
-    for rec in records:
-        mask = ds.grid_split_masks(rec, spec.point_split, spec.seed)["test"] if spec.single_config else None
-        per.append(evaluate_record(sur, rec, mask))
+    # the network on each held-out configuration's grid: a bar on a terminal, else a line every 10 %
+    lines = ds.LineProgress("held-out configurations", len(records), progress and not progress_console.is_terminal)
+    with progress_bar(enabled=progress and progress_console.is_terminal) as bar:
+        task = bar.add_task("held-out configurations", total=len(records))
+        for rec in records:
+            mask = ds.grid_split_masks(rec, spec.point_split, spec.seed)["test"] if spec.single_config else None
+            per.append(evaluate_record(sur, rec, mask))
+            bar.advance(task)
+            lines.advance()
     if not per:
         raise ChutelineError("no held-out configurations to evaluate")
     result = {

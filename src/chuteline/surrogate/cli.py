@@ -359,6 +359,7 @@ def evaluate_cmd(
             help="evaluate a subset: the G1 layout and the first N-1 other held-out configurations",
         ),
     ] = None,
+    threads: Annotated[int, typer.Option(help="torch CPU threads of the network's passes")] = 1,
 ) -> None:
     """Evaluate on the held-out data: Table 4 metrics, RMS field errors, a tension figure."""
     _need_torch()
@@ -367,12 +368,13 @@ def evaluate_cmd(
     from chuteline.surrogate.query import pretrained_dir, resolve_model_dir
 
     try:
+        _check_training_options(threads=threads)
         d = resolve_model_dir(model_dir)
         if out is None and (not _writable(d) or d.resolve().parent == pretrained_dir("x").resolve().parent):
             out = Path("evaluation-" + d.name)  # never write into the installed package
         target = check_target(out if out is not None else d)
         with folder_lock(target):
-            res = evaluate(d, out, figure=figure, max_configs=max_configs)
+            res = evaluate(d, out, figure=figure, max_configs=max_configs, threads=threads)
     except ChutelineError as e:
         _fail(str(e))
     say(f"held-out configurations evaluated: {res.n_held_out_evaluated} of {res.n_held_out}")

@@ -298,6 +298,7 @@ def evaluate(
     records: list[ds.ConfigRecord] | None = None,
     max_configs: int | None = None,
     workers: int | None = None,
+    threads: int | None = 1,
 ) -> EvaluationResult:
     """Evaluate a model on its held-out data; writes ``evaluation.json`` (and the figure).
 
@@ -309,6 +310,8 @@ def evaluate(
     last held-out configuration (the paper's G1 layout when the data has it) and the first
     ``max_configs - 1`` others by index; evaluation.json says which.
 
+    ``threads`` is the torch thread count of the network's passes (None: torch's default; 1, the
+    default: on a shared machine two threads wait for each other at every operation).
     The held-out configurations are remade from the model's ``data`` spec with the solvers (and
     cached in ``data_dir``, default ``<out_dir>/data``; for a model trained in ``out_dir`` that is
     its training cache, so nothing is solved again).
@@ -317,6 +320,10 @@ def evaluate(
 
     if max_configs is not None and max_configs < 1:  # before anything is written
         raise ChutelineError(f"--max-configs = {max_configs}: must be at least 1")
+    if threads is not None:
+        import torch
+
+        torch.set_num_threads(threads)
     sur = Surrogate.load(model_dir)
     model_path = sur.model_dir
     assert model_path is not None

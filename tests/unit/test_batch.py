@@ -36,6 +36,9 @@ def test_results_in_input_order_and_equal_to_single_runs(workers):
     # the friction changes the extraction: the order is visible in the results
     assert len({r.summary.extraction_time_s for r in got}) == len(cases)
     assert [r.config.pack.friction_N for r in got] == FRICTIONS_N
+    # a summary-only result carries the caller's configuration and an empty time series
+    assert all(r.config == c for r, c in zip(got, cases, strict=True))
+    assert all(len(r.timeseries.variables) == 0 and not r.has_fields for r in got)
 
 
 def test_record_keeps_the_time_series():

@@ -16,6 +16,7 @@ import sys
 from collections.abc import Iterable, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass
+from functools import cache
 from typing import Literal
 
 from chuteline.config import Config
@@ -82,6 +83,47 @@ def _run_chunk(
     chunk: list[tuple[int, Config]], model: str, record: bool
 ) -> list[tuple[int, SimulationResult | RunFailure]]:
     return [(i, _run_one(i, cfg, model, record)) for i, cfg in chunk]
+
+
+def _run_chunk_compact(chunk: list[tuple[int, Config]], model: str, record: bool) -> list[tuple[int, object]]:
+    """:func:`_run_chunk` in a worker: a summary-only result that ran on the configuration it was
+    given travels back as its summary alone (the caller holds that configuration), which halves
+    what is pickled per run; any other result travels whole."""
+    out = _run_chunk(chunk, model, record)
+    if record:
+        return out  # type: ignore[return-value]
+    given = dict(chunk)
+
+    def bare(i: int, r: SimulationResult | RunFailure) -> bool:
+        return (
+            isinstance(r, SimulationResult) and r.config is given[i] and not r.has_fields
+            and len(r.timeseries.variables) == 0
+        )  # fmt: skip
+
+    return [(i, r.summary if bare(i, r) else r) for i, r in out]
+
+
+def _expand(done: list[tuple[int, object]], configs: list[Config]) -> list[tuple[int, SimulationResult | RunFailure]]:
+    """The results of :func:`_run_chunk_compact`, with the caller's configurations put back."""
+    out: list[tuple[int, SimulationResult | RunFailure]] = []
+    for i, r in done:
+        if isinstance(r, (SimulationResult, RunFailure)):
+            out.append((i, r))
+        else:
+            out.append((i, SimulationResult(config=configs[i], summary=r, timeseries=_empty_series())))
+    return out
+
+
+@cache
+def _empty_template():
+    import xarray as xr
+
+    return xr.Dataset()
+
+
+def _empty_series():
+    """An empty time series (a copy of one template: ~10 times cheaper than a new Dataset)."""
+    return _empty_template().copy()
 
 
 def _warm(model: str) -> None:
@@ -179,7 +221,7 @@ def simulate_many(
     if bar is not None:
         bar.start()
     try:
-        _run_chunks(chunks, model, record, workers, mp_context, take)
+        _run_chunks(chunks, model, record, workers, mp_context, take, [cfg for _, cfg in items])
     finally:
         if bar is not None:
             bar.stop()
@@ -203,7 +245,7 @@ def _pool_shape(n: int, workers: int | None, chunksize: int | None) -> tuple[int
     return workers, chunksize
 
 
-def _run_chunks(chunks, model: str, record: bool, workers: int, mp_context: str | None, take) -> None:
+def _run_chunks(chunks, model: str, record: bool, workers: int, mp_context: str | None, take, configs) -> None:
     """Run every chunk, in this process (1 worker) or on a pool; ``take`` receives each chunk's results."""
     if workers == 1:
         for chunk in chunks:
@@ -211,8 +253,8 @@ def _run_chunks(chunks, model: str, record: bool, workers: int, mp_context: str 
         return
     ctx = multiprocessing.get_context(mp_context)
     with ProcessPoolExecutor(workers, mp_context=ctx, initializer=_warm, initargs=(model,)) as pool:
-        pending = {pool.submit(_run_chunk, c, model, record) for c in chunks}
+        pending = {pool.submit(_run_chunk_compact, c, model, record) for c in chunks}
         while pending:
             finished, pending = wait(pending, return_when=FIRST_COMPLETED)
             for fut in finished:
-                take(fut.result())
+                take(_expand(fut.result(), configs))

@@ -1,4 +1,4 @@
-"""Lumped-mass line model: the tension field T(t, s) (MODEL.md section 5).
+"""Lumped-mass line model: problem (nodes, masses, tapes, step), kernel call, outputs, summary (MODEL.md section 5).
 
 The bundle (bundle totals, :mod:`chuteline.line_bundle`) is n nodes at normalised arc lengths
 s_i joined by n - 1 tension-only spring-dampers, in 2-D (x along the ground track, y up). A

@@ -250,7 +250,7 @@ def forces(t: float, y: np.ndarray, m: np.ndarray, p: np.ndarray, f: np.ndarray)
         f[i] = r[i]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def rhs(t: float, y: np.ndarray, m: np.ndarray, p: np.ndarray, dy: np.ndarray) -> None:
     """dy/dt of the state, including the energy and impulse budgets (J/s, N)."""
     a_p, a_d, tb, _tm, _tt, ff, _tc, d_pc, d_line, d_pay, m_d, m_p, a_c = _forces(t, y, m, p)
@@ -284,7 +284,7 @@ def rhs(t: float, y: np.ndarray, m: np.ndarray, p: np.ndarray, dy: np.ndarray) -
     dy[IE] = (m_p + m_d + m_c) * p[P_G] - d_pc - d_line - d_pay
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def events(t: float, y: np.ndarray, m: np.ndarray, p: np.ndarray, g: np.ndarray) -> None:
     """Event functions of a stage, one per :class:`Event` slot (+1 where the stage has none)."""
     a_p, a_d, tb, _tm, t_top, _ff, tc, _dpc, _dl, _dpay, _md, _mp, _ac = _forces(t, y, m, p)

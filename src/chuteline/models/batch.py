@@ -194,7 +194,10 @@ def simulate_many(
     list
         One :class:`~chuteline.results.SimulationResult` (or :class:`RunFailure`) per
         configuration, in the input order; each result is the one ``simulate`` gives in one
-        process, bit for bit.
+        process, bit for bit. With the fork start method (Linux's default) the first
+        configuration runs in this process before the pool starts, so the workers inherit its
+        compiled kernels; with ``"spawn"`` or ``"forkserver"`` they load them from numba's disk
+        cache, which may differ at round-off from a kernel compiled in this process.
     """
     from chuteline.models import check_model_name
 
@@ -252,6 +255,14 @@ def _run_chunks(chunks, model: str, record: bool, workers: int, mp_context: str 
             take(_run_chunk(chunk, model, record))
         return
     ctx = multiprocessing.get_context(mp_context)
+    if ctx.get_start_method() == "fork" and chunks and chunks[0]:
+        # the first run in this process, so that the forked workers inherit its compiled kernels:
+        # a kernel compiled here and one a worker compiles or loads from numba's disk cache can
+        # differ at round-off (fast-math), which the snatch dynamics amplify
+        take(_run_chunk(chunks[0][:1], model, record))
+        chunks = [chunks[0][1:], *chunks[1:]] if len(chunks[0]) > 1 else chunks[1:]
+        if not chunks:
+            return
     with ProcessPoolExecutor(workers, mp_context=ctx, initializer=_warm, initargs=(model,)) as pool:
         pending = {pool.submit(_run_chunk_compact, c, model, record) for c in chunks}
         while pending:

@@ -10,7 +10,8 @@ A change of structure must leave ``tests/regression/test_oracle.py`` passing aga
 oracle; a change of physics regenerates it in the same commit and says which numbers moved
 and why. ``--check`` runs the cases and compares without writing (what the test does, with a
 report of every difference); ``--from-stored`` reruns the stored configurations and writes, so a
-physics change regenerates the oracle without the cases moving with the presets.
+physics change regenerates the oracle without the cases moving with the presets; ``--add`` does
+the same and resolves the cases new in :data:`regression_oracle.CASES` from their sources.
 
 Each case's configuration is resolved here from its source (a preset or an examples/ file with
 overrides, :data:`regression_oracle.CASES`) and stored whole, so the stored oracle does not
@@ -68,13 +69,22 @@ def main() -> int:
         action="store_true",
         help="rerun each case from its stored configuration and write (a physics change; presets not re-read)",
     )
+    ap.add_argument(
+        "--add",
+        action="store_true",
+        help="as --from-stored for the stored cases, and resolve the cases new in CASES from their sources",
+    )
     ap.add_argument("--write-to", type=Path, default=None, help="write the two files into this folder instead")
     args = ap.parse_args()
-    stored = O.load() if (args.check or args.from_stored) else None
+    stored = O.load() if (args.check or args.from_stored or args.add) else None
+    by_id = {c["id"]: c for c in stored[0]["cases"]} if stored else {}
     cases, series, failed = [], {}, []
     t_all = time.perf_counter()
     for cid, model, source, overrides, record in O.CASES:
-        cfg_dict = stored[0]["cases"][len(cases)]["config"] if stored else resolve(source, overrides)
+        if args.add and cid not in by_id:
+            cfg_dict = resolve(source, overrides)
+        else:
+            cfg_dict = by_id[cid]["config"] if stored else resolve(source, overrides)
         t0 = time.perf_counter()
         result = simulate(config_from_dict(cfg_dict), model, record=record)
         dt = time.perf_counter() - t0
@@ -84,7 +94,7 @@ def main() -> int:
         if problems:
             failed.append(cid)
         if args.check:
-            want = stored[0]["cases"][len(cases)]
+            want = by_id[cid]
             want_ser = {k.split("/", 1)[1]: v for k, v in stored[1].items() if k.startswith(cid + "/")}
             bad = O.compare_scalars(scalars, want["summary"]) + O.compare_series(ser, want_ser)
             for b in bad:

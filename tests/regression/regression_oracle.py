@@ -56,6 +56,7 @@ _TAPES6 = "paper-tapes6"
 _NOTAPE = "paper-notape"
 _MINE = "examples/my_system.yaml"
 _ONE_TAPE = ("tapes.positions_m=[12.0]", "tapes.break_strength_N=1500")
+_SLIP = ("tapes.law=slip", "tapes.break_strength_N=500", "tapes.slip_length_m=0.5")
 _MIXED = ("tapes.positions_m=[3.0,8.0,14.0]", "tapes.break_strength_N=[1200,1800,1400]")
 
 #: (case id, model, source, overrides, record). Sources are read when the oracle is made;
@@ -120,6 +121,11 @@ CASES: tuple[tuple[str, str, str, tuple[str, ...], bool], ...] = (
         True,
     ),
     ("mysystem-fric-reduced", "reduced", _MINE, ("pack.friction_law=proportional_stowed",), True),
+    # slip ties (tapes.law = slip), both models
+    ("slip-reduced", "reduced", _TAPES6, _SLIP, True),
+    ("slip-lumped", "lumped", _TAPES6, _SLIP, True),
+    ("mysystem-slip-reduced", "reduced", _MINE, ("tapes.law=slip", "tapes.slip_length_m=0.3"), True),
+    ("mysystem-slip-lumped", "lumped", _MINE, ("tapes.law=slip", "tapes.slip_length_m=0.3"), True),
 )
 
 

@@ -88,5 +88,5 @@ def tape_outcome(events) -> tuple[int, int | None]:
     run stagnated there.
     """
     broken = sum(1 for e in events if e.t_break_s is not None)
-    held = [i for i, e in enumerate(events) if e.t_reach_s is not None and getattr(e, "t_release_s", e.t_break_s) is None]
+    held = [i for i, e in enumerate(events) if e.t_reach_s is not None and e.t_release_s is None]
     return broken, (held[0] if held else None)

@@ -40,8 +40,9 @@ The work of each force is accumulated with the step-mean velocity (v_{n-1/2} + v
 for which sum(work) = change of kinetic energy exactly (except the accretion, whose loss is
 booked as it happens); the springs' work is compared with the elastic energy 0.5 k (l - l0)^2.
 
-Layouts: every record the kernel reads or writes is declared once below as a table of
-(name, dtype or unit, meaning) rows and turned into a numpy structured dtype (:data:`PAR_DTYPE`,
+Layouts: every record the kernel reads or writes is declared once below as a text table of
+``name  kind  meaning`` lines, read by :func:`layout_table` into (name, dtype or unit, meaning)
+rows and turned into a numpy structured dtype (:data:`PAR_DTYPE`,
 :data:`NODE_DTYPE`, :data:`TS_DTYPE`, :data:`RES_DTYPE`, :data:`TAPE_DTYPE`); the kernel's
 own float vectors (the junction's state, the energy budgets, the field output's planes) are
 tuples of names turned into index maps (:func:`index_map`). Code indexes by name only.
@@ -50,6 +51,7 @@ tuples of names turned into index maps (:func:`index_map`). Code indexes by name
 from __future__ import annotations
 
 import math
+import re
 from collections import namedtuple
 
 import numpy as np
@@ -60,6 +62,20 @@ from chuteline.tapes import LAW_SLIP
 
 # fast-math flags that keep NaN and inf semantics (the NaN / blow-up checks rely on them)
 _FM = {"contract", "arcp", "reassoc", "nsz"}
+
+
+def layout_table(text: str) -> tuple[tuple[str, str, str], ...]:
+    """The (name, dtype or unit, meaning) rows of a layout table written as text.
+
+    One row a line: ``name  kind  meaning``, the columns apart by two or more spaces (a single
+    space may stand inside a kind, ``kg m/s``, or a meaning); blank lines are skipped.
+    """
+    rows = []
+    for line in text.splitlines():
+        if line.strip():
+            name, kind, meaning = re.split(r"\s{2,}", line.strip(), maxsplit=2)
+            rows.append((name, kind, meaning))
+    return tuple(rows)
 
 
 def record_dtype(table: tuple[tuple[str, str, str], ...]) -> np.dtype:
@@ -73,120 +89,120 @@ def index_map(name: str, names: tuple[str, ...]):
 
 
 #: The physics of one run (what :func:`chuteline.models.lumped.with_changes` may change).
-PHYSICS = (
-    ("g_x_m_s2", "f8", "gravity, x"),
-    ("g_y_m_s2", "f8", "gravity, y (up)"),
-    ("rho_kg_m3", "f8", "air density"),
-    ("EA_N", "f8", "bundle axial stiffness"),
-    ("BA_Ns", "f8", "bundle internal damping"),
-    ("ft_kg_m2", "f8", "tangential drag factor 0.5 rho Cd_t pi N d"),
-    ("fn_kg_m2", "f8", "cross-flow drag factor 0.5 rho Cd_n N d"),
-    ("m_body_kg", "f8", "payload + pack mass, without the stowed line"),
-    ("cds_payload_m2", "f8", "payload drag area"),
-    ("e_x", "f8", "unit vector of the initial flight direction, x"),
-    ("e_y", "f8", "unit vector of the initial flight direction, y"),
-    ("drive", "f8", "1: the body's velocity is prescribed (verification), 0: free"),
-    ("drive_dvx_m_s", "f8", "prescribed velocity change of the body, x"),
-    ("drive_dvy_m_s", "f8", "prescribed velocity change of the body, y"),
-    ("drive_ramp_s", "f8", "its smoothstep ramp time (0: a step at t = 0)"),
-    ("inflation_window_s", "f8", "end of the inflation window"),
-    ("blowup_factor", "f8", "energy blow-up factor"),
-    ("snatch_window_s", "f8", "window after stretch for the first snatch peak"),
-    ("taut_at_start", "f8", "1: the whole line is out and elastic at t = 0 (verification runs)"),
-    ("stop_after_s", "f8", "stop rule: end the run this long after line stretch (0: run to the end)"),
-)
+PHYSICS = layout_table("""
+g_x_m_s2            f8  gravity, x
+g_y_m_s2            f8  gravity, y (up)
+rho_kg_m3           f8  air density
+EA_N                f8  bundle axial stiffness
+BA_Ns               f8  bundle internal damping
+ft_kg_m2            f8  tangential drag factor 0.5 rho Cd_t pi N d
+fn_kg_m2            f8  cross-flow drag factor 0.5 rho Cd_n N d
+m_body_kg           f8  payload + pack mass, without the stowed line
+cds_payload_m2      f8  payload drag area
+e_x                 f8  unit vector of the initial flight direction, x
+e_y                 f8  unit vector of the initial flight direction, y
+drive               f8  1: the body's velocity is prescribed (verification), 0: free
+drive_dvx_m_s       f8  prescribed velocity change of the body, x
+drive_dvy_m_s       f8  prescribed velocity change of the body, y
+drive_ramp_s        f8  its smoothstep ramp time (0: a step at t = 0)
+inflation_window_s  f8  end of the inflation window
+blowup_factor       f8  energy blow-up factor
+snatch_window_s     f8  window after stretch for the first snatch peak
+taut_at_start       f8  1: the whole line is out and elastic at t = 0 (verification runs)
+stop_after_s        f8  stop rule: end the run this long after line stretch (0: run to the end)
+""")
 #: Run control, from the problem's step and initial state.
-RUN_CONTROL = (
-    ("dt_s", "f8", "time step"),
-    ("n_steps", "i8", "steps to run"),
-    ("ts_every", "i8", "steps between time-series samples"),
-    ("fd_every", "i8", "steps between field samples"),
-    ("mi0", "i8", "lowest free node at t = 0"),
-    ("body_vx0_m_s", "f8", "initial body velocity, x"),
-    ("body_vy0_m_s", "f8", "initial body velocity, y"),
-    ("alpha_ramp_s", "f8", "ramp of the output's deployment factor after a node's release"),
-)
+RUN_CONTROL = layout_table("""
+dt_s          f8  time step
+n_steps       i8  steps to run
+ts_every      i8  steps between time-series samples
+fd_every      i8  steps between field samples
+mi0           i8  lowest free node at t = 0
+body_vx0_m_s  f8  initial body velocity, x
+body_vy0_m_s  f8  initial body velocity, y
+alpha_ramp_s  f8  ramp of the output's deployment factor after a node's release
+""")
 #: Parameters and run control of one run: one record of :data:`PAR_DTYPE`.
 PARAMS = PHYSICS + RUN_CONTROL
 PAR_DTYPE = record_dtype(PARAMS)
 
 #: Per node i (``l0_m``: segment i from node i to i + 1; unused at the last node).
-NODE = (
-    ("m_kg", "f8", "node mass (node 0's and the stowed ones belong to the body until drawn out)"),
-    ("l0_m", "f8", "rest length of segment i"),
-    ("hold_N", "f8", "F_break of a tape holding the node (0: plain line)"),
-    ("hold_k_N_m", "f8", "stiffness k_t of that tape (0: rigid tape)"),
-    ("tape", "i8", "index of the tape at the node, -1 if none"),
-    ("law", "i8", "its law (chuteline.tapes.LAW_BREAK or LAW_SLIP)"),
-    ("slip_m", "f8", "a slip tie's slip length"),
-)
+NODE = layout_table("""
+m_kg        f8  node mass (node 0's and the stowed ones belong to the body until drawn out)
+l0_m        f8  rest length of segment i
+hold_N      f8  F_break of a tape holding the node (0: plain line)
+hold_k_N_m  f8  stiffness k_t of that tape (0: rigid tape)
+tape        i8  index of the tape at the node, -1 if none
+law         i8  its law (chuteline.tapes.LAW_BREAK or LAW_SLIP)
+slip_m      f8  a slip tie's slip length
+""")
 NODE_DTYPE = record_dtype(NODE)
 
 #: Time-series sample: (name in the output dataset, unit, meaning); one float64 record per sample.
-TIMESERIES = (
-    ("time_s", "s", "time"),
-    ("extracted_length_m", "m", "extracted (paid-out, unstretched) line length"),
-    ("tension_pilot_end_N", "N", "bundle tension at the pilot-chute end (last segment)"),
-    ("tension_pack_mouth_N", "N", "bundle tension just outside the pack mouth (payload end after stretch)"),
-    ("cds_m2", "m^2", "pilot-chute drag area"),
-    ("payload_x_m", "m", "payload (node 0) x, horizontal"),
-    ("payload_y_m", "m", "payload (node 0) y, up"),
-    ("payload_v_x_m_s", "m/s", "payload velocity, x"),
-    ("payload_v_y_m_s", "m/s", "payload velocity, y"),
-    ("pilot_chute_x_m", "m", "pilot-chute x, horizontal"),
-    ("pilot_chute_y_m", "m", "pilot-chute y, up"),
-    ("pilot_chute_v_x_m_s", "m/s", "pilot-chute velocity, x"),
-    ("pilot_chute_v_y_m_s", "m/s", "pilot-chute velocity, y"),
-    ("kinetic_J", "J", "kinetic energy of all masses"),
-    ("elastic_J", "J", "elastic energy of the segments"),
-    ("work_gravity_J", "J", "work of gravity since t = 0"),
-    ("damping_J", "J", "dissipated by the line's internal damping"),
-    ("drag_J", "J", "dissipated by drag (line, pilot chute, payload)"),
-    ("friction_J", "J", "dissipated by pack friction"),
-    ("work_drive_J", "J", "work of a prescribed payload motion (verification runs)"),
-    ("momentum_x_kg_m_s", "kg m/s", "total momentum, x"),
-    ("momentum_y_kg_m_s", "kg m/s", "total momentum, y"),
-    ("external_impulse_x_N_s", "N s", "impulse of the external forces since t = 0, x"),
-    ("external_impulse_y_N_s", "N s", "impulse of the external forces since t = 0, y"),
-    ("work_springs_J", "J", "work of the springs on the nodes since t = 0"),
-    ("pickup_J", "J", "dissipated by the pickup of line at the mouth (inelastic accretion)"),
-    ("tape_break_J", "J", "lost at tape breaks: the elastic tapes' stored energy"),
-    ("tie_J", "J", "dissipated by the slip ties the line slid through"),
-    ("mouth_node", "1", "index of the lowest free node (the node in the mouth)"),
-)
+TIMESERIES = layout_table("""
+time_s                  s       time
+extracted_length_m      m       extracted (paid-out, unstretched) line length
+tension_pilot_end_N     N       bundle tension at the pilot-chute end (last segment)
+tension_pack_mouth_N    N       bundle tension just outside the pack mouth (payload end after stretch)
+cds_m2                  m^2     pilot-chute drag area
+payload_x_m             m       payload (node 0) x, horizontal
+payload_y_m             m       payload (node 0) y, up
+payload_v_x_m_s         m/s     payload velocity, x
+payload_v_y_m_s         m/s     payload velocity, y
+pilot_chute_x_m         m       pilot-chute x, horizontal
+pilot_chute_y_m         m       pilot-chute y, up
+pilot_chute_v_x_m_s     m/s     pilot-chute velocity, x
+pilot_chute_v_y_m_s     m/s     pilot-chute velocity, y
+kinetic_J               J       kinetic energy of all masses
+elastic_J               J       elastic energy of the segments
+work_gravity_J          J       work of gravity since t = 0
+damping_J               J       dissipated by the line's internal damping
+drag_J                  J       dissipated by drag (line, pilot chute, payload)
+friction_J              J       dissipated by pack friction
+work_drive_J            J       work of a prescribed payload motion (verification runs)
+momentum_x_kg_m_s       kg m/s  total momentum, x
+momentum_y_kg_m_s       kg m/s  total momentum, y
+external_impulse_x_N_s  N s     impulse of the external forces since t = 0, x
+external_impulse_y_N_s  N s     impulse of the external forces since t = 0, y
+work_springs_J          J       work of the springs on the nodes since t = 0
+pickup_J                J       dissipated by the pickup of line at the mouth (inelastic accretion)
+tape_break_J            J       lost at tape breaks: the elastic tapes' stored energy
+tie_J                   J       dissipated by the slip ties the line slid through
+mouth_node              1       index of the lowest free node (the node in the mouth)
+""")
 TS_DTYPE = np.dtype([(name, "f8") for name, _, _ in TIMESERIES])
 
 #: Scalar results of a run (one record).
-RESULTS = (
-    ("status", "i8", "0 ok, 1 NaN, 2 energy blow-up"),
-    ("t_fail_s", "f8", "time of the failure"),
-    ("t_stretch_s", "f8", "line stretch time (nan if none)"),
-    ("dv_stretch_m_s", "f8", "payload minus pilot-chute speed along the line at stretch"),
-    ("snatch_N", "f8", "largest tension after stretch"),
-    ("snatch_time_s", "f8", "its time"),
-    ("snatch_segment", "i8", "its segment"),
-    ("snatch_payload_end_N", "f8", "largest tension of segment 0 after stretch"),
-    ("snatch_pilot_end_N", "f8", "largest tension of segment n-2 after stretch"),
-    ("max_tension_N", "f8", "largest tension anywhere, any time"),
-    ("max_tension_time_s", "f8", "its time"),
-    ("max_tension_segment", "i8", "its segment"),
-    ("inflation_peak_N", "f8", "largest pilot-end tension in the inflation window before the first tape is reached"),
-    ("inflation_peak_time_s", "f8", "its time"),
-    ("steps_done", "i8", "the last step done"),
-    ("mouth_node_end", "i8", "the node in the mouth at the end"),
-    ("first_snatch_N", "f8", "largest tension within snatch_window_s after stretch"),
-    ("first_snatch_time_s", "f8", "its time"),
-)
+RESULTS = layout_table("""
+status                 i8  0 ok, 1 NaN, 2 energy blow-up
+t_fail_s               f8  time of the failure
+t_stretch_s            f8  line stretch time (nan if none)
+dv_stretch_m_s         f8  payload minus pilot-chute speed along the line at stretch
+snatch_N               f8  largest tension after stretch
+snatch_time_s          f8  its time
+snatch_segment         i8  its segment
+snatch_payload_end_N   f8  largest tension of segment 0 after stretch
+snatch_pilot_end_N     f8  largest tension of segment n-2 after stretch
+max_tension_N          f8  largest tension anywhere, any time
+max_tension_time_s     f8  its time
+max_tension_segment    i8  its segment
+inflation_peak_N       f8  largest pilot-end tension in the inflation window before the first tape is reached
+inflation_peak_time_s  f8  its time
+steps_done             i8  the last step done
+mouth_node_end         i8  the node in the mouth at the end
+first_snatch_N         f8  largest tension within snatch_window_s after stretch
+first_snatch_time_s    f8  its time
+""")
 RES_DTYPE = record_dtype(RESULTS)
 
 #: Per-tape record.
-TAPE = (
-    ("reach_s", "f8", "time the line's pay-out reaches the tape"),
-    ("break_s", "f8", "time it breaks"),
-    ("peak_N", "f8", "its largest load (at most its F_break)"),
-    ("stop_s", "f8", "first time after reach that v_rel <= 0 while held"),
-    ("release_s", "f8", "time the line is free of it (a slip tie: its slip length has slid through)"),
-)
+TAPE = layout_table("""
+reach_s    f8  time the line's pay-out reaches the tape
+break_s    f8  time it breaks
+peak_N     f8  its largest load (at most its F_break)
+stop_s     f8  first time after reach that v_rel <= 0 while held
+release_s  f8  time the line is free of it (a slip tie: its slip length has slid through)
+""")
 TAPE_DTYPE = record_dtype(TAPE)
 
 #: Planes of the field output (each n_fd x n; the segment planes use the first n - 1 columns).
@@ -763,6 +779,20 @@ def _damper(dt, tj, j, vax, vay, vbx, vby, S, d_rate, series_tape, ddamp, wspr):
 
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath=_FM)
+def _drift_node(dt, i, vmx, vmy, gx, gy, W, wg, ddrag, sdx, sdy):
+    """Free node i over the step, its velocity kicked already: gravity's work and the drag's
+    dissipation at its step-mean velocity (vmx, vmy), its external force (drag and gravity)
+    added to the sums, then the drift. Returns the updated (wg, ddrag, sdx, sdy)."""
+    wg += dt * W[WN.m, i] * (gx * vmx + gy * vmy)
+    ddrag -= dt * (W[WN.dx, i] * vmx + W[WN.dy, i] * vmy)
+    sdx += W[WN.dx, i] + W[WN.m, i] * gx
+    sdy += W[WN.dy, i] + W[WN.m, i] * gy
+    W[WN.x, i] += dt * W[WN.vx, i]
+    W[WN.y, i] += dt * W[WN.vy, i]
+    return wg, ddrag, sdx, sdy
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_FM)
 def _drift(dt, mi, vmo_x, vmo_y, bmx, bmy, sdx, sdy, W, S, p, jn, bud):
     """Steps 3-4 on the free nodes: kick (node mi is kicked already), drift, and the budgets
     with the step-mean velocity: gravity's work, drag, the dampers, the springs' work.
@@ -783,12 +813,7 @@ def _drift(dt, mi, vmo_x, vmo_y, bmx, bmy, sdx, sdy, W, S, p, jn, bud):
     vmy = 0.5 * (vmo_y + W[WN.vy, i])
     vm_mouth_x = vmx
     vm_mouth_y = vmy
-    wg += dt * W[WN.m, i] * (gx * vmx + gy * vmy)
-    ddrag -= dt * (W[WN.dx, i] * vmx + W[WN.dy, i] * vmy)
-    sdx += W[WN.dx, i] + W[WN.m, i] * gx
-    sdy += W[WN.dy, i] + W[WN.m, i] * gy
-    W[WN.x, i] += dt * W[WN.vx, i]
-    W[WN.y, i] += dt * W[WN.vy, i]
+    wg, ddrag, sdx, sdy = _drift_node(dt, i, vmx, vmy, gx, gy, W, wg, ddrag, sdx, sdy)
     tj = S[SG.tension, i - 1]
     if jn[JUNCTION.held] != 0.0 and tj > 0.0:
         ddamp, wspr = _damper(dt, tj, i - 1, bmx, bmy, vmx, vmy, S, d_rate, series_tape, ddamp, wspr)
@@ -801,12 +826,7 @@ def _drift(dt, mi, vmo_x, vmo_y, bmx, bmy, sdx, sdy, W, S, p, jn, bud):
         W[WN.vy, i] = voy + dt * (W[WN.fy, i] + W[WN.dy, i]) * W[WN.inv_m, i]
         vmx = 0.5 * (vox + W[WN.vx, i])
         vmy = 0.5 * (voy + W[WN.vy, i])
-        wg += dt * W[WN.m, i] * (gx * vmx + gy * vmy)
-        ddrag -= dt * (W[WN.dx, i] * vmx + W[WN.dy, i] * vmy)
-        sdx += W[WN.dx, i] + W[WN.m, i] * gx
-        sdy += W[WN.dy, i] + W[WN.m, i] * gy
-        W[WN.x, i] += dt * W[WN.vx, i]
-        W[WN.y, i] += dt * W[WN.vy, i]
+        wg, ddrag, sdx, sdy = _drift_node(dt, i, vmx, vmy, gx, gy, W, wg, ddrag, sdx, sdy)
         tj = S[SG.tension, i - 1]
         if tj > 0.0:
             ddamp, wspr = _damper(dt, tj, i - 1, pvx, pvy, vmx, vmy, S, d_rate, False, ddamp, wspr)

@@ -1,4 +1,5 @@
-"""The lumped model's slip ties (tapes.law = slip): limits, energy, the tie record, the reduced model beside it."""
+"""The lumped model's slip ties (tapes.law = slip): the vanishing force, energy, the tie record, the reduced
+model beside it (the limits both models share: test_slip_tie_limits.py)."""
 
 from __future__ import annotations
 
@@ -16,36 +17,6 @@ SLIDING = (*SLIP, "tapes.slip_length_m=0.5", "tapes.break_strength_N=500")
 
 def _run(*ov: str):
     return simulate_lumped(load_config("paper-tapes6", list(ov)))
-
-
-def _same_run(a, b) -> None:
-    """Two results are the same run: every tape record, the headline numbers, the time series."""
-    for ea, eb in zip(a.summary.tapes, b.summary.tapes, strict=True):
-        for k in ("t_reach_s", "t_break_s", "t_release_s", "peak_tension_N"):
-            assert getattr(ea, k) == getattr(eb, k), k
-    for k in ("extraction_time_s", "straightening_dv_m_s", "snatch_load_N", "stagnation_time_s"):
-        assert getattr(a.summary, k) == getattr(b.summary, k), k
-    for var in ("tension_pack_mouth_N", "extracted_length_m", "payload_v_along_path_m_s"):
-        np.testing.assert_array_equal(a.timeseries[var].values, b.timeseries[var].values, err_msg=var)
-
-
-def test_slip_length_zero_is_a_break_tape_of_the_same_strength():
-    brk, slip = _run(), _run(*SLIP, "tapes.slip_length_m=0")
-    assert all(e.law == "slip" for e in slip.summary.tapes)
-    assert slip.summary.tapes_broken == 6
-    _same_run(slip, brk)
-    assert slip.summary.extra["tie_loss_J"] == 0.0
-
-
-def test_a_huge_slip_force_holds_the_line_as_a_tape_that_never_breaks():
-    held_slip = _run(*SLIP, "tapes.slip_length_m=1.0", "tapes.break_strength_N=1e7")
-    held_tape = _run("tapes.break_strength_N=1e7")
-    s = held_slip.summary
-    assert s.stagnated and s.tapes_broken == 0
-    first = s.tapes[0]
-    assert first.t_reach_s is not None and first.t_break_s is None and first.t_release_s is None
-    assert first.peak_tension_N < 1e7
-    _same_run(held_slip, held_tape)
 
 
 def test_a_vanishing_slip_force_approaches_no_tape():

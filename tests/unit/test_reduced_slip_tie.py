@@ -1,4 +1,5 @@
-"""The reduced model's slip ties (tapes.law = slip): limits, energy, the tie record, both integrators."""
+"""The reduced model's slip ties (tapes.law = slip): the vanishing force, energy, the tie record, both
+integrators (the limits both models share: test_slip_tie_limits.py)."""
 
 from __future__ import annotations
 
@@ -17,45 +18,6 @@ def _cfg(*ov: str):
 
 def _no_tapes():
     return _cfg("tapes.positions_m=[]", "tapes.break_strength_N=[]")
-
-
-def _same_run(a, b, rtol: float = 1e-9) -> None:
-    """Two results agree: every tape record, the headline numbers and the time series."""
-    sa, sb = a.summary, b.summary
-    for ea, eb in zip(sa.tapes, sb.tapes, strict=True):
-        for k in ("t_reach_s", "t_break_s", "t_release_s", "peak_tension_N"):
-            va, vb = getattr(ea, k), getattr(eb, k)
-            assert (va is None) == (vb is None), k
-            if va is not None:
-                assert va == pytest.approx(vb, rel=rtol, abs=1e-12), k
-    for k in ("extraction_time_s", "straightening_dv_m_s", "snatch_load_N", "stagnation_time_s"):
-        va, vb = getattr(sa, k), getattr(sb, k)
-        assert (va is None) == (vb is None), k
-        if va is not None:
-            assert va == pytest.approx(vb, rel=rtol), k
-    for var in ("tension_pack_mouth_N", "extracted_length_m", "payload_v_along_path_m_s"):
-        x, y = a.timeseries[var].values, b.timeseries[var].values
-        assert np.max(np.abs(x - y)) <= rtol * np.max(np.abs(y)) + 1e-12, var
-
-
-def test_slip_length_zero_is_a_break_tape_of_the_same_strength():
-    brk = simulate_reduced(_cfg())
-    slip = simulate_reduced(_cfg(*SLIP, "tapes.slip_length_m=0"))
-    assert all(e.law == "slip" for e in slip.summary.tapes)
-    assert slip.summary.tapes_broken == 6
-    _same_run(slip, brk)
-    assert slip.summary.extra["tie_loss_J"] == 0.0
-
-
-def test_a_huge_slip_force_holds_the_line_as_a_tape_that_never_breaks():
-    held_slip = simulate_reduced(_cfg(*SLIP, "tapes.slip_length_m=1.0", "tapes.break_strength_N=1e7"))
-    held_tape = simulate_reduced(_cfg("tapes.break_strength_N=1e7"))
-    s = held_slip.summary
-    assert s.stagnated and s.tapes_broken == 0
-    first = s.tapes[0]
-    assert first.t_reach_s is not None and first.t_break_s is None and first.t_release_s is None
-    assert first.peak_tension_N < 1e7
-    _same_run(held_slip, held_tape)
 
 
 def test_a_vanishing_slip_force_approaches_no_tape():

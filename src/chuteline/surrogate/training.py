@@ -195,6 +195,29 @@ def _val_metrics(net, pts: ds.PointSet, spec: ArchSpec, loss: LossSpec) -> dict[
     }
 
 
+def _train_result(
+    model_dir: Path | None,
+    net,
+    step: int,
+    running: float,
+    seconds: float,
+    history: list[dict[str, float]],
+    val: dict[str, float] | None,
+) -> TrainResult:
+    """What :func:`train` returns: ``model_dir`` None (and ``val`` None) for a run stopped at
+    ``stop_after``; ``running`` is the smoothed loss, ``seconds`` the optimisation's time."""
+    return TrainResult(
+        model_dir=model_dir,
+        steps=step,
+        stopped=model_dir is None,
+        n_parameters=count_parameters(net),
+        final_loss=running,
+        seconds=seconds,
+        history=tuple(LogEntry.from_dict(h) for h in history),
+        val=None if val is None else ValidationMetrics.from_dict(val),
+    )
+
+
 def train(
     arch: str | ArchSpec,
     out_dir: Path | str,
@@ -438,16 +461,7 @@ def train(
             if step % tspec.checkpoint_every == 0 or step == tspec.steps or step == stop_after:
                 _save_checkpoint(ckdir, net, opt, gen, ckpt_state())
             if stop_after is not None and step >= stop_after:
-                return TrainResult(
-                    model_dir=None,
-                    steps=step,
-                    stopped=True,
-                    n_parameters=count_parameters(net),
-                    final_loss=running,
-                    seconds=time.perf_counter() - t0,
-                    history=tuple(LogEntry.from_dict(h) for h in history),
-                    val=None,
-                )
+                return _train_result(None, net, step, running, time.perf_counter() - t0, history, None)
     net.eval()
     seconds = time.perf_counter() - t0
     val = _val_metrics(net, val_pts, spec, loss)
@@ -473,13 +487,4 @@ def train(
         meta["event_model"] = event_model.to_dict()
     save(out, net, meta)
     (out / "train_log.json").write_text(json.dumps({"history": history, "val": val}, indent=1))
-    return TrainResult(
-        model_dir=out,
-        steps=step,
-        stopped=False,
-        n_parameters=count_parameters(net),
-        final_loss=running,
-        seconds=seconds,
-        history=tuple(LogEntry.from_dict(h) for h in history),
-        val=ValidationMetrics.from_dict(val),
-    )
+    return _train_result(out, net, step, running, seconds, history, val)

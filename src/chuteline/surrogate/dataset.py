@@ -52,7 +52,7 @@ from typing import Any
 
 import numpy as np
 
-from chuteline.config import Config, apply_overrides, config_from_dict, load_config
+from chuteline.config import Config, apply_overrides, config_from_dict, derive, load_raw
 from chuteline.errors import ChutelineError
 from chuteline.surrogate.design_space import Vary, draw_scalars, flatten, scalars_from_lists, with_scalars
 from chuteline.surrogate.features import (
@@ -164,17 +164,15 @@ class ConfigRecord:
 
 
 def base_config(spec: DataSpec) -> Config:
-    """The base configuration with the data overrides (node count, end time), no tapes (its own
-    with ``fixed_tapes``)."""
-    ov = [] if spec.fixed_tapes else ["tapes.positions_m=[]", "tapes.break_strength_N=[]"]
-    ov += list(spec.overrides)
+    """The base configuration with ``spec.overrides``, then the data's settings (node count, end
+    time) and no tapes (its own with ``fixed_tapes``), applied to its mapping as a file's values."""
+    raw = apply_overrides({} if spec.base == "default" else load_raw(spec.base), spec.overrides)
+    updates: dict[str, Any] = {} if spec.fixed_tapes else {"tapes.positions_m": [], "tapes.break_strength_N": []}
     if spec.n_nodes is not None:
-        ov.append(f"lumped.n_nodes={spec.n_nodes}")
-    ov.append(f"lumped.output_dt_s={spec.output_dt_s}")
-    ov.append(f"solver.t_end_s={spec.t_max_s}")
-    if spec.base == "default":
-        return config_from_dict(apply_overrides({}, ov))
-    return load_config(spec.base, ov)
+        updates["lumped.n_nodes"] = spec.n_nodes
+    updates["lumped.output_dt_s"] = spec.output_dt_s
+    updates["solver.t_end_s"] = spec.t_max_s
+    return derive(raw, updates)
 
 
 def with_tapes(base: Config, positions_m: list[float], strengths_N: list[float], name: str) -> Config:

@@ -26,7 +26,7 @@ from typing import Any
 
 import numpy as np
 
-from chuteline.config import Config, apply_overrides, config_from_dict
+from chuteline.config import Config, derive
 from chuteline.errors import ChutelineError
 
 #: Sections of the configuration that hold numerical settings, not design parameters.
@@ -120,8 +120,7 @@ def with_scalars(config: Config, values: dict[str, float]) -> Config:
     """``config`` with the scalars ``values`` ({dotted.key: value}) set (validated)."""
     if not values:
         return config
-    d = apply_overrides(config.to_dict(), [f"{k}={v!r}" for k, v in values.items()])
-    return config_from_dict(d)
+    return derive(config, values, where="--vary")
 
 
 @dataclass(frozen=True)

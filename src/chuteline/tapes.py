@@ -38,6 +38,14 @@ LAW_CODES: dict[str, int] = {"break": LAW_BREAK, "slip": LAW_SLIP}
 
 TapeLaw = Literal["break", "slip"]
 
+#: The line's load at a tie is read in the band just above it, on its loaded side:
+#: s_tape < s <= s_tape + LOAD_BAND_S_NORM (normalised arc length; 0.05 is 1.2 m of a 24 m line) ...
+LOAD_BAND_S_NORM = 0.05
+#: ... from the tie's reach to this long after it frees the line, s (the release pulse passing).
+#: The lumped model records the largest tension there at its own step (its kernel's per-tape
+#: ``band_peak_N``, :mod:`chuteline.models._lumped_kernel`).
+LOAD_WINDOW_AFTER_S = 5e-3
+
 
 @dataclass(frozen=True)
 class TapeItem:

@@ -40,6 +40,12 @@ The work of each force is accumulated with the step-mean velocity (v_{n-1/2} + v
 for which sum(work) = change of kinetic energy exactly (except the accretion, whose loss is
 booked as it happens); the springs' work is compared with the elastic energy 0.5 k (l - l0)^2.
 
+Monitors, every step: the largest tensions (anywhere, at inflation, after stretch) and, per
+tape, the largest tension of the line just above it (its *band*: the segments whose lower node
+lies above the tape's by at most ``tape_band_s_norm`` of the line) from its reach to
+``tape_band_after_s`` after its release, a load pulse shorter than the field's output step
+included.
+
 Layouts: every record the kernel reads or writes is declared once below as a text table of
 ``name  kind  meaning`` lines, read by :func:`layout_table` into (name, dtype or unit, meaning)
 rows and turned into a numpy structured dtype (:data:`PAR_DTYPE`,
@@ -113,14 +119,16 @@ stop_after_s        f8  stop rule: end the run this long after line stretch (0: 
 """)
 #: Run control, from the problem's step and initial state.
 RUN_CONTROL = layout_table("""
-dt_s          f8  time step
-n_steps       i8  steps to run
-ts_every      i8  steps between time-series samples
-fd_every      i8  steps between field samples
-mi0           i8  lowest free node at t = 0
-body_vx0_m_s  f8  initial body velocity, x
-body_vy0_m_s  f8  initial body velocity, y
-alpha_ramp_s  f8  ramp of the output's deployment factor after a node's release
+dt_s               f8  time step
+n_steps            i8  steps to run
+ts_every           i8  steps between time-series samples
+fd_every           i8  steps between field samples
+mi0                i8  lowest free node at t = 0
+body_vx0_m_s       f8  initial body velocity, x
+body_vy0_m_s       f8  initial body velocity, y
+alpha_ramp_s       f8  ramp of the output's deployment factor after a node's release
+tape_band_s_norm   f8  width of each tape's recorded band above it (normalised arc length)
+tape_band_after_s  f8  the band is recorded from the tape's reach to this long after its release
 """)
 #: Parameters and run control of one run: one record of :data:`PAR_DTYPE`.
 PARAMS = PHYSICS + RUN_CONTROL
@@ -197,11 +205,14 @@ RES_DTYPE = record_dtype(RESULTS)
 
 #: Per-tape record.
 TAPE = layout_table("""
-reach_s    f8  time the line's pay-out reaches the tape
-break_s    f8  time it breaks
-peak_N     f8  its largest load (at most its F_break)
-stop_s     f8  first time after reach that v_rel <= 0 while held
-release_s  f8  time the line is free of it (a slip tie: its slip length has slid through)
+reach_s           f8  time the line's pay-out reaches the tape
+break_s           f8  time it breaks
+peak_N            f8  its largest load (at most its F_break)
+stop_s            f8  first time after reach that v_rel <= 0 while held
+release_s         f8  time the line is free of it (a slip tie: its slip length has slid through)
+band_peak_N       f8  largest tension in its band (_tape_bands), from reach to tape_band_after_s after release
+band_peak_time_s  f8  its time
+reach_v_m_s       f8  pay-out speed at the reach: node mi relative to the body, along the junction
 """)
 TAPE_DTYPE = record_dtype(TAPE)
 
@@ -304,6 +315,31 @@ def _line_constants(p, nodes):
     for j in range(nseg - 1, -1, -1):  # rest length of line above node j
         C[NC.arc_above, j] = C[NC.arc_above, j + 1] + S[SG.l0, j]
     return S, C, nodes.tape.copy()
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FM)
+def _tape_bands(p, nodes, C, n_tapes):
+    """Each tape's band: its first and last segment (last < first: none), (n_tapes,) each.
+
+    The band above the tape at node j is the segments whose lower node i lies above it by
+    0 < (s_i - s_j) <= ``tape_band_s_norm`` (to 1e-9) of the line: segments j + 1 .. hi, the
+    line on the loaded side of the tape, without the junction it holds.
+    """
+    n = nodes.shape[0]
+    first = np.zeros(n_tapes, np.int64)
+    last = np.full(n_tapes, -1, np.int64)
+    length = C[NC.arc_above, 0]
+    for j in range(n):
+        tp = nodes[j].tape
+        if tp < 0 or tp >= n_tapes:
+            continue
+        first[tp] = j + 1
+        last[tp] = j
+        for i in range(j + 1, n - 1):
+            if (C[NC.arc_above, j] - C[NC.arc_above, i]) / length > p.tape_band_s_norm + 1e-9:
+                break
+            last[tp] = i
+    return first, last
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FM)
@@ -425,6 +461,8 @@ def _arrive(t, dt, mi, c, dxj, dyj, c_hold, body, W, S, C, tape_of_node, p, t_re
         jn[JUNCTION.held] = 1.0
         jn[JUNCTION.reached_any] = 1.0
         tape_rec[tp].reach_s = t
+        cn = math.sqrt(dxj * dxj + dyj * dyj)
+        tape_rec[tp].reach_v_m_s = ((W[WN.vx, mi] - bvx) * dxj + (W[WN.vy, mi] - bvy) * dyj) / cn
         jn[JUNCTION.k_tape] = C[NC.hold_k, j]
         jn[JUNCTION.d_tape] = 0.0
         jn[JUNCTION.d_rate] = 0.0
@@ -894,6 +932,24 @@ def _watch_peaks(t, tstep, jstep, t_mouth_seg, t_top, p, jn, res):
 
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath=_FM)
+def _watch_bands(t, S, band_first, band_last, p, tape_rec):
+    """Each tape's band peak: the largest tension of the segments of its band (:func:`_tape_bands`)
+    at every step from its reach to ``tape_band_after_s`` after its release, with its time."""
+    after = p.tape_band_after_s
+    for tp in range(tape_rec.shape[0]):
+        rec = tape_rec[tp]
+        if not t >= rec.reach_s or t > rec.release_s + after:  # not reached (nan), or the window is over
+            continue
+        peak = rec.band_peak_N
+        for j in range(band_first[tp], band_last[tp] + 1):
+            if S[SG.tension, j] > peak:
+                peak = S[SG.tension, j]
+        if peak > rec.band_peak_N:
+            rec.band_peak_N = peak
+            rec.band_peak_time_s = t
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_FM)
 def _record_ts(row, t, extr, e_el, mi, body, m_body, W, S, p, common, jn, bud):
     """Write one time-series sample; returns the kinetic energy, J."""
     bx, by, bvx, bvy = body
@@ -1016,7 +1072,8 @@ def integrate(par, common, nodes, state, ts_out, fields_out, t_release, tape_rec
     :data:`NODE_DTYPE` array (n); ``state``: (4, n) x, y, vx, vy of the free nodes at t = 0,
     overwritten with the final ones; ``ts_out``: :data:`TS_DTYPE` array; ``fields_out``: (planes
     of :data:`FIELD`, n_fd, n); ``t_release``: each node's spawn time (nan while stowed, -1 if
-    free at t = 0; node 0: line stretch); ``tape_rec``: :data:`TAPE_DTYPE` array; ``result``:
+    free at t = 0; node 0: line stretch); ``tape_rec``: :data:`TAPE_DTYPE` array (nan, ``peak_N``
+    and ``band_peak_N`` 0); ``result``:
     one :data:`RES_DTYPE` record, an array of length 1 (``status`` 0 on success, 1 on NaN, 2 on
     energy blow-up). With ``stop_after_s`` > 0 the run ends at the first time-series sample at
     or after both t_stretch + stop_after_s and the end of the inflation window (a line that
@@ -1027,6 +1084,7 @@ def integrate(par, common, nodes, state, ts_out, fields_out, t_release, tape_rec
     n = state.shape[1]
     nseg = n - 1
     S, C, tape_of_node = _line_constants(p, nodes)
+    band_first, band_last = _tape_bands(p, nodes, C, tape_rec.shape[0])
     W = np.zeros((len(NODE_WORK), n))
     jn = np.zeros(len(JUNCTION))
     bud = np.zeros(len(BUDGET))
@@ -1048,6 +1106,8 @@ def integrate(par, common, nodes, state, ts_out, fields_out, t_release, tape_rec
         e_el, fbx, fby, dbx, dby, tstep, jstep = _forces(mi, W, S, C, p, jn)
         n_acc += 1
         _watch_peaks(t, tstep, jstep, S[SG.tension, 0], S[SG.tension, nseg - 1], p, jn, res)
+        if jn[JUNCTION.reached_any] != 0.0:
+            _watch_bands(t, S, band_first, band_last, p, tape_rec)
         stretched = jn[JUNCTION.stretched] != 0.0
         extr = (
             C[NC.arc_above, 0] if stretched else C[NC.arc_above, mi] + (c if c < S[SG.l0, mi - 1] else S[SG.l0, mi - 1])

@@ -90,7 +90,14 @@ from chuteline.naming import ARC_LONG_NAME
 from chuteline.pilot_chute import inflation_time_s, inflation_window_s
 from chuteline.results import SimulationResult, Summary, TapeEvent, strength_checks
 from chuteline.snatch import damping_ratio, paper_eq9_snatch_N, peak_total_force_N, reduced_mass_kg
-from chuteline.tapes import LAW_SLIP, tape_law_arrays, tape_s_norm, tape_stiffness_N_m
+from chuteline.tapes import (
+    LAW_SLIP,
+    LOAD_BAND_S_NORM,
+    LOAD_WINDOW_AFTER_S,
+    tape_law_arrays,
+    tape_s_norm,
+    tape_stiffness_N_m,
+)
 
 #: Ramp of the deployment factor alpha after a node's release, s (output only; no force
 #: depends on alpha).
@@ -133,6 +140,8 @@ class LumpedProblem:
     field_dt_s: float
     ringdown_s: float = math.inf  # the snatch's ring-down window after stretch, s
     alpha_ramp_s: float = ALPHA_RAMP_S
+    tape_band_s_norm: float = LOAD_BAND_S_NORM  # each tape's recorded band above it (normalised arc length)
+    tape_band_after_s: float = LOAD_WINDOW_AFTER_S  # ... from its reach to this after its release, s
 
     @property
     def n(self) -> int:
@@ -438,6 +447,8 @@ def kernel_inputs(prob: LumpedProblem) -> tuple[np.ndarray, np.ndarray]:
     par["mi0"] = prob.mi0
     par["body_vx0_m_s"], par["body_vy0_m_s"] = prob.body_v0
     par["alpha_ramp_s"] = prob.alpha_ramp_s
+    par["tape_band_s_norm"] = prob.tape_band_s_norm
+    par["tape_band_after_s"] = prob.tape_band_after_s
     nodes = np.zeros(prob.n, K.NODE_DTYPE)
     nodes["m_kg"] = prob.m_node
     nodes["l0_m"][:-1] = prob.l0
@@ -472,6 +483,7 @@ def run_problem(prob: LumpedProblem) -> LumpedRun:
     n_tapes = max(1, int(prob.tape_of_node.max()) + 1)
     tape_rec = _nan_records(n_tapes, K.TAPE_DTYPE)
     tape_rec["peak_N"] = 0.0
+    tape_rec["band_peak_N"] = 0.0
     res = np.zeros(1, K.RES_DTYPE)
     t_release = np.empty(n)
     state = np.array([prob.x0, prob.y0, prob.vx0, prob.vy0], dtype=float)

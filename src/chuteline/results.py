@@ -34,7 +34,17 @@ class TapeEvent:
 
     ``t_break_s`` is when the tie gave way (a tape broke, a slip tie began to slide) and
     ``t_release_s`` when the line was free of it (a tape: at its break; a slip tie: when its
-    slip length had slid through).
+    slip length had slid through). ``peak_tension_N`` is the tie's own load (at most its
+    strength).
+
+    ``peak_tension_above_N`` (at ``peak_tension_above_time_s``) is the line's: the largest
+    tension of the line just above the tie, s_tape < s <= s_tape + 0.05
+    (:data:`chuteline.tapes.LOAD_BAND_S_NORM`), from its reach to 5 ms after its release
+    (:data:`chuteline.tapes.LOAD_WINDOW_AFTER_S`), at the model's own time step, so a load
+    pulse shorter than the output step is caught whole; ``reach_speed_m_s`` is the line's
+    pay-out speed (relative to the pack, along the line) as it reaches the tie, m/s. Recorded by
+    the lumped model; None where a model does not record them (the reduced model) or the tie
+    was not reached.
     """
 
     position_m: float
@@ -44,6 +54,9 @@ class TapeEvent:
     peak_tension_N: float | None = None
     law: str = "break"
     t_release_s: float | None = None
+    peak_tension_above_N: float | None = None
+    peak_tension_above_time_s: float | None = None
+    reach_speed_m_s: float | None = None
 
     def __post_init__(self) -> None:
         if self.law == "break":  # a tape frees the line when it breaks
@@ -72,6 +85,9 @@ class TapeEvent:
             "substage_b_ms": self.substage_b_ms,
             "law": self.law,
             "t_release_s": self.t_release_s,
+            "peak_tension_above_N": self.peak_tension_above_N,
+            "peak_tension_above_time_s": self.peak_tension_above_time_s,
+            "reach_speed_m_s": self.reach_speed_m_s,
         }
 
 

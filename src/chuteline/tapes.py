@@ -42,8 +42,8 @@ TapeLaw = Literal["break", "slip"]
 #: s_tape < s <= s_tape + LOAD_BAND_S_NORM (normalised arc length; 0.05 is 1.2 m of a 24 m line) ...
 LOAD_BAND_S_NORM = 0.05
 #: ... from the tie's reach to this long after it frees the line, s (the release pulse passing).
-#: The lumped model records the largest tension there at its own step (its kernel's per-tape
-#: ``band_peak_N``, :mod:`chuteline.models._lumped_kernel`).
+#: The lumped model records the largest tension there at its own step
+#: (``TapeEvent.peak_tension_above_N``; its kernel's per-tape ``band_peak_N``).
 LOAD_WINDOW_AFTER_S = 5e-3
 
 

@@ -11,7 +11,10 @@ oracle; a change of physics regenerates it in the same commit and says which num
 and why. ``--check`` runs the cases and compares without writing (what the test does, with a
 report of every difference); ``--from-stored`` reruns the stored configurations and writes, so a
 physics change regenerates the oracle without the cases moving with the presets; ``--add`` does
-the same and resolves the cases new in :data:`regression_oracle.CASES` from their sources.
+the same and resolves the cases new in :data:`regression_oracle.CASES` from their sources;
+``--new-keys`` reruns the stored configurations and adds only what the stored oracle lacks (a
+new summary key or series, e.g. a new output of a model), after checking every stored value
+against the rerun; each stored value is written back as it was.
 
 Each case's configuration is resolved here from its source (a preset or an examples/ file with
 overrides, :data:`regression_oracle.CASES`) and stored whole, so the stored oracle does not
@@ -61,6 +64,30 @@ def threshold_problems(result) -> list[str]:
     return out
 
 
+def by_id_of(stored) -> dict:
+    """The stored cases by id."""
+    return {c["id"]: c for c in stored[0]["cases"]}
+
+
+def stored_series(stored, cid: str) -> dict[str, np.ndarray]:
+    """The stored series of one case, by name."""
+    return {k.split("/", 1)[1]: v for k, v in stored[1].items() if k.startswith(cid + "/")}
+
+
+def with_new_keys_only(scalars: dict, ser: dict, want: dict, want_ser: dict) -> tuple[dict, dict, list[str]]:
+    """The stored scalars and series with the rerun's new keys added; what disagrees.
+
+    Every stored key must be in the rerun and agree with it (the oracle's rule); only keys the
+    stored case lacks are taken from the rerun, so every stored value is kept exactly.
+    """
+    common = {k: v for k, v in scalars.items() if k in want}
+    common_ser = {k: v for k, v in ser.items() if k in want_ser}
+    bad = O.compare_scalars(common, want) + O.compare_series(common_ser, want_ser)
+    out = {**want, **{k: v for k, v in scalars.items() if k not in want}}
+    out_ser = {**want_ser, **{k: v for k, v in ser.items() if k not in want_ser}}
+    return out, out_ser, bad
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--check", action="store_true", help="compare with the stored oracle, write nothing")
@@ -74,10 +101,19 @@ def main() -> int:
         action="store_true",
         help="as --from-stored for the stored cases, and resolve the cases new in CASES from their sources",
     )
+    ap.add_argument(
+        "--new-keys",
+        action="store_true",
+        help="rerun the stored cases; add the keys the oracle lacks, keep every stored value as it is "
+        "(refused where a stored value moved)",
+    )
     ap.add_argument("--write-to", type=Path, default=None, help="write the two files into this folder instead")
     args = ap.parse_args()
-    stored = O.load() if (args.check or args.from_stored or args.add) else None
-    by_id = {c["id"]: c for c in stored[0]["cases"]} if stored else {}
+    stored = O.load() if (args.check or args.from_stored or args.add or args.new_keys) else None
+    if args.new_keys and (missing := [c[0] for c in O.CASES if c[0] not in by_id_of(stored)]):
+        print("--new-keys adds keys to stored cases only; new cases:", ", ".join(missing), "(use --add)")
+        return 1
+    by_id = by_id_of(stored) if stored else {}
     cases, series, failed = [], {}, []
     t_all = time.perf_counter()
     for cid, model, source, overrides, record in O.CASES:
@@ -93,6 +129,11 @@ def main() -> int:
         print(f"{cid:28s} {dt:6.2f} s  {result.summary.headline()}", *(f"  ! {p}" for p in problems), sep="\n")
         if problems:
             failed.append(cid)
+        if args.new_keys:
+            scalars, ser, bad = with_new_keys_only(scalars, ser, by_id[cid]["summary"], stored_series(stored, cid))
+            for b in bad:
+                print("   ", b)
+            failed += [cid] if bad else []
         if args.check:
             want = by_id[cid]
             want_ser = {k.split("/", 1)[1]: v for k, v in stored[1].items() if k.startswith(cid + "/")}
@@ -123,6 +164,8 @@ def main() -> int:
             "ts_step": O.TS_STEP,
             "field_step": [O.FIELD_T_STEP, O.FIELD_S_STEP],
         }
+        if args.new_keys:  # the stored cases were made there and then
+            meta = stored[0]["meta"]
         folder = args.write_to or O.CASES_JSON.parent
         cases_json, series_npz = folder / O.CASES_JSON.name, folder / O.SERIES_NPZ.name
         cases_json.write_text(json.dumps({"meta": meta, "cases": cases}, indent=1) + "\n")

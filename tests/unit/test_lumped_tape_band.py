@@ -79,3 +79,23 @@ def test_a_tape_never_reached_has_no_band_peak():
     run = LM.run_problem(LM.build_problem(cfg))
     last = run.tape_rec[-1]
     assert np.isnan(last["reach_s"]) and last["band_peak_N"] == 0.0 and np.isnan(last["band_peak_time_s"])
+
+
+def test_tape_events_carry_the_record_and_the_reduced_model_none():
+    from chuteline.models import simulate
+    from chuteline.results import TapeEvent
+
+    cfg = load_config("paper-tapes6", OVER[:2] + OVER[3:])
+    run = LM.run_problem(LM.build_problem(cfg))
+    events = LM.simulate_lumped(cfg).summary.tapes
+    for i, e in enumerate(events):
+        r = run.tape_rec[i]
+        if e.t_reach_s is None:
+            assert e.peak_tension_above_N is None and e.reach_speed_m_s is None
+            continue
+        assert e.peak_tension_above_N == r["band_peak_N"] > 0.0
+        assert e.t_reach_s <= e.peak_tension_above_time_s <= e.t_release_s + LOAD_WINDOW_AFTER_S
+        assert e.reach_speed_m_s == r["reach_v_m_s"]
+        assert TapeEvent.from_dict(e.to_dict()) == e
+    for e in simulate(cfg, "reduced").summary.tapes:
+        assert (e.peak_tension_above_N, e.peak_tension_above_time_s, e.reach_speed_m_s) == (None, None, None)

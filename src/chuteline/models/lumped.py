@@ -662,6 +662,9 @@ def _tape_events(run: LumpedRun) -> tuple[list[TapeEvent], bool, float | None]:
                 peak_tension_N=float(r["peak_N"]) if reached else None,
                 law=tapes.law_of(i),
                 t_release_s=nan_to_none(r["release_s"]),
+                peak_tension_above_N=float(r["band_peak_N"]) if reached else None,
+                peak_tension_above_time_s=nan_to_none(r["band_peak_time_s"]),
+                reach_speed_m_s=nan_to_none(r["reach_v_m_s"]),
             )
         )
     _, held = _common.tape_outcome(events)

@@ -150,14 +150,14 @@ def _box_average(t: np.ndarray, y: np.ndarray, centres: np.ndarray, width: float
     return np.where(span > 0, avg, np.interp(centres, t, y))
 
 
-def _dense_trace(dense: Any, t_hi: float, dt: float) -> tuple[np.ndarray, np.ndarray]:
-    """Pilot-end tension of a dense-output run on a fine grid holding both sides of every switch."""
+def _dense_trace(solution: Any, t_hi: float, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """Pilot-end tension of a continuous solution on a fine grid holding both sides of every switch."""
     grid = np.arange(0.0, t_hi + dt, dt)
-    grid = grid[grid <= dense.t_final_s]
-    sw = dense.switch_times_s
+    grid = grid[grid <= solution.t_final_s]
+    sw = solution.switch_times_s
     switches = sw[(sw > 0.0) & (sw < grid[-1])]
     grid = np.unique(np.concatenate([grid, switches, switches - 1e-9]))
-    return grid, dense.sample(grid)["tension_pilot_end_N"]
+    return grid, solution(grid)["tension_pilot_end_N"]
 
 
 @dataclasses.dataclass
@@ -190,8 +190,7 @@ def evaluate(config: Config, model: str, trace_until_s: float | None = None, dt_
     if m.capabilities.dense_output:
         from chuteline.results import review, snatch_peak_reached
 
-        dense = m.simulate_dense(config)  # type: ignore[attr-defined]
-        result = review(dense.result)
+        result = review(m.simulate(config, record=False))
         if not snatch_peak_reached(result.summary, config.solver.t_end_s):
             raise ChutelineError(
                 f"solver.t_end_s = {config.solver.t_end_s:g} s ends before the snatch peak of a model run "
@@ -202,7 +201,7 @@ def evaluate(config: Config, model: str, trace_until_s: float | None = None, dt_
         summary = result.summary_dict()
         if trace_until_s is None:
             return Evaluation(summary)
-        t, T = _dense_trace(dense, trace_until_s, dt_s)
+        t, T = _dense_trace(result.solution, trace_until_s, dt_s)
         return Evaluation(summary, t, T)
     from chuteline.models import simulate
 

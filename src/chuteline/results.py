@@ -14,6 +14,7 @@ from dataclasses import InitVar, dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import xarray as xr
 
 from chuteline._version import __version__
@@ -234,6 +235,149 @@ def strength_checks(config: Config, max_tension_N: float) -> tuple[float, float,
     return t_line, strain, margin, warns
 
 
+def tape_outcome(events: tuple[TapeEvent, ...] | list[TapeEvent]) -> tuple[int, int | None]:
+    """How many ties gave way, and the first tie that was reached and still holds the line (None: none).
+
+    A tie gave way when it broke (a tape) or began to slide (a slip tie, ``t_break_s``); it
+    frees the line at ``t_release_s`` (a tape: its break). A reached tie that has not freed the
+    line means the run stagnated there.
+    """
+    broken = sum(1 for e in events if e.t_break_s is not None)
+    held = [i for i, e in enumerate(events) if e.t_reach_s is not None and e.t_release_s is None]
+    return broken, (held[0] if held else None)
+
+
+@dataclass(frozen=True)
+class SnatchLoads:
+    """A model's snatch peak after line stretch: the largest bundle tension, N, its time, s, and
+    the largest tension at each end of the line, N."""
+
+    load_N: float
+    time_s: float
+    payload_end_N: float
+    pilot_end_N: float
+
+
+@dataclass(frozen=True)
+class RunRecord:
+    """What a model hands to :func:`summarize`: the raw events and peaks of one run (SI, bundle forces).
+
+    Attributes
+    ----------
+    model
+        The model's registered name (the summary's ``model``).
+    tapes
+        One :class:`TapeEvent` per tie, in the configuration's order.
+    tape_stop_s
+        Per tie, the first time the line stopped while that tie held it (None: it did not).
+    t_stretch_s, dv_stretch_m_s
+        Line stretch: its time and the payload's speed minus the pilot chute's along the line
+        then (None: the line did not stretch).
+    m_eff_stretch_kg
+        The two bodies' reduced mass at stretch (the snatch's closed forms).
+    snatch
+        The snatch peak (None: no line stretch, or not sought).
+    peak_inflation_N, peak_inflation_time_s
+        The pilot chute's own inflation peak (:attr:`Summary.peak_inflation_tension_N`).
+    max_tension_N
+        The largest bundle tension of the run, anywhere, at any time.
+    extra
+        The model's own values, passed to :attr:`Summary.extra`.
+    """
+
+    model: str
+    tapes: tuple[TapeEvent, ...]
+    tape_stop_s: tuple[float | None, ...]
+    t_stretch_s: float | None
+    dv_stretch_m_s: float | None
+    m_eff_stretch_kg: float | None
+    snatch: SnatchLoads | None
+    peak_inflation_N: float
+    peak_inflation_time_s: float
+    max_tension_N: float
+    extra: dict[str, Any] = field(default_factory=dict)
+
+
+def snatch_closed_forms(config: Config, dv_m_s: float, m_eff_kg: float) -> tuple[float, float]:
+    """The snatch load of the closed form and of the paper's eq. 9 at line stretch, N (bundle).
+
+    The line as one spring-damper k_l = EA / L, c_l = BA / L between the reduced mass m_eff of
+    the two bodies, struck at the relative speed dv (:func:`chuteline.snatch.peak_total_force_N`,
+    :func:`chuteline.snatch.paper_eq9_snatch_N`; MODEL.md section 6).
+    """
+    from chuteline.line_bundle import BundleProperties
+    from chuteline.snatch import damping_ratio, paper_eq9_snatch_N, peak_total_force_N
+
+    lines = config.lines
+    bundle = BundleProperties.from_lines(lines)
+    k_l = bundle.axial_stiffness_N / lines.length_m
+    c_l = bundle.internal_damping_Ns / lines.length_m
+    closed = float(peak_total_force_N(dv_m_s, k_l, c_l, m_eff_kg))
+    zeta = damping_ratio(k_l, c_l, m_eff_kg)
+    return closed, paper_eq9_snatch_N(dv_m_s, lines.n_lines, k_l / lines.n_lines, m_eff_kg, zeta)
+
+
+def summarize(config: Config, record: RunRecord) -> Summary:
+    """The :class:`Summary` of any model's run, from its :class:`RunRecord`.
+
+    The run stagnated where a reached tie still holds the line (:func:`tape_outcome`), from the
+    time the line stopped there (else its reach). Its extraction time, dv and snatch loads are
+    those of line stretch, and None for a stagnated run; the closed forms of the snatch
+    (:func:`snatch_closed_forms`) stand beside the model's peak. The strength checks
+    (:func:`strength_checks`) read the largest tension; a run that neither stretched the line
+    nor stagnated says so in its warnings.
+    """
+    tapes = record.tapes
+    broken, held = tape_outcome(tapes)
+    stagnated = held is not None
+    stag_time = None
+    if held is not None:
+        stop = record.tape_stop_s[held]
+        stag_time = stop if stop is not None else tapes[held].t_reach_s
+    extracted = record.t_stretch_s is not None and not stagnated
+    loads: dict[str, float | None] = dict.fromkeys(
+        ("snatch_load_N", "snatch_time_s", "snatch_load_payload_end_N", "snatch_load_pilot_end_N",
+         "snatch_closed_form_N", "snatch_paper_eq9_N")
+    )  # fmt: skip
+    if extracted and record.snatch is not None:
+        sn = record.snatch
+        loads.update(
+            snatch_load_N=sn.load_N,
+            snatch_time_s=sn.time_s,
+            snatch_load_payload_end_N=sn.payload_end_N,
+            snatch_load_pilot_end_N=sn.pilot_end_N,
+        )
+        if record.dv_stretch_m_s is not None and record.m_eff_stretch_kg is not None:
+            closed, eq9 = snatch_closed_forms(config, record.dv_stretch_m_s, record.m_eff_stretch_kg)
+            loads.update(snatch_closed_form_N=closed, snatch_paper_eq9_N=eq9)
+    warns: list[str] = []
+    if record.t_stretch_s is None and not stagnated:
+        warns.append(
+            f"the line did not stretch by solver.t_end_s = {config.solver.t_end_s} s and no tape holds "
+            "it: extraction is stalled or slow (pack.friction_N against the pilot-chute drag)"
+        )
+    t_line, strain, margin, w2 = strength_checks(config, record.max_tension_N)
+    return Summary(
+        model=record.model,
+        extraction_time_s=record.t_stretch_s if extracted else None,
+        straightening_dv_m_s=record.dv_stretch_m_s if extracted else None,
+        **loads,
+        peak_inflation_tension_N=record.peak_inflation_N,
+        peak_inflation_time_s=record.peak_inflation_time_s,
+        stagnated=stagnated,
+        stagnation_time_s=stag_time,
+        tapes_total=config.tapes.count,
+        tapes_broken=broken,
+        tapes=tuple(tapes),
+        max_tension_N=record.max_tension_N,
+        max_line_tension_N=t_line,
+        max_line_strain=strain,
+        line_strength_margin=margin,
+        warnings=(*warns, *w2),
+        extra=dict(record.extra),
+    )
+
+
 def snatch_peak_reached(summary: Summary, t_end_s: float) -> bool:
     """Whether a run that stretched the line also reached its snatch peak before ``t_end_s``.
 
@@ -312,6 +456,33 @@ def warn(messages: tuple[str, ...] | list[str]) -> None:
         print(f"warning: {m}", file=sys.stderr)
 
 
+class SeriesSolution:
+    """A run's recorded time series as a function of time: each variable linearly interpolated.
+
+    The :attr:`SimulationResult.solution` of a model without a continuous solution of its own
+    (the lumped model: its series at its output step). Called with sorted times (s) it returns
+    ``{variable: values}`` for every time-series variable on ``time``; a time outside
+    [0, ``t_final_s``] takes the nearest end's value. ``switch_times_s`` is empty (the recorded
+    series has no state jumps of its own).
+    """
+
+    exact = False
+
+    def __init__(self, timeseries: xr.Dataset) -> None:
+        self._ts = timeseries
+        self.t_final_s = float(timeseries["time"].values[-1])
+        self.switch_times_s = np.empty(0)
+
+    def __call__(self, times_s: Any) -> dict[str, np.ndarray]:
+        t = np.asarray(times_s, dtype=float)
+        grid = self._ts["time"].values
+        return {
+            name: np.interp(t, grid, np.asarray(var.values, dtype=float))
+            for name, var in self._ts.data_vars.items()
+            if var.dims == ("time",) and np.issubdtype(var.dtype, np.number)
+        }
+
+
 @dataclass(frozen=True)
 class SimulationResult:
     """One run: its summary, its time series (dim time) and, for field models, fields (time, s_norm).
@@ -328,10 +499,24 @@ class SimulationResult:
     timeseries: xr.Dataset
     fields: InitVar[xr.Dataset | None] = None
     provenance: dict[str, Any] | None = None
+    solution: InitVar[Any] = None
     _fields: xr.Dataset | None = field(default=None, init=False, repr=False, compare=False)
+    _solution: Any = field(default=None, init=False, repr=False, compare=False)
 
-    def __post_init__(self, fields: xr.Dataset | None) -> None:
+    def __post_init__(self, fields: xr.Dataset | None, solution: Any) -> None:
         object.__setattr__(self, "_fields", fields)
+        object.__setattr__(self, "_solution", solution)
+
+    def __getstate__(self) -> dict[str, Any]:
+        # a model's continuous solution holds its integrator's state and stays in the process
+        # that ran it; a result sent to another process keeps the interpolated series
+        state = dict(self.__dict__)
+        state["_solution"] = None
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        for k, v in state.items():
+            object.__setattr__(self, k, v)
 
     @property
     def has_fields(self) -> bool:
@@ -342,6 +527,7 @@ class SimulationResult:
         """A copy with some attributes changed (``fields=`` included); ``dataclasses.replace`` for results."""
         kwargs: dict[str, Any] = {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.init}
         kwargs["fields"] = self._fields
+        kwargs["solution"] = self._solution
         kwargs.update(changes)
         return SimulationResult(**kwargs)
 
@@ -401,5 +587,26 @@ def _fields_of(self: SimulationResult) -> xr.Dataset:
     return self._fields
 
 
-# ``fields`` is an init-only argument of the dataclass and a read-only property of its instances
+def _solution_of(self: SimulationResult) -> Any:
+    """The run's solution as a function of time, as scipy's ``OdeResult.sol``: ``result.solution(t)``.
+
+    Called with sorted times (s), it returns ``{variable: values}`` of the model's time-series
+    variables there (the names of :data:`chuteline.schema.SERIES`). A model with a continuous
+    solution (:attr:`chuteline.models.Capabilities.dense_output`: the reduced model) gives its
+    own, exact between output steps and present with ``record=False`` too, with its
+    ``switch_times_s`` (where its state may jump) and ``t_final_s``; any other result gives its
+    recorded series, linearly interpolated (:class:`SeriesSolution`), or None if it has none.
+    The continuous solution stays in the process that ran the model: a result that came back
+    from another process (``simulate_many``'s workers) gives its recorded series.
+    """
+    if self._solution is not None:
+        return self._solution
+    if "time" in self.timeseries.coords and self.timeseries.sizes.get("time", 0) > 0:
+        return SeriesSolution(self.timeseries)
+    return None
+
+
+# ``fields`` and ``solution`` are init-only arguments of the dataclass and read-only properties
+# of its instances
 SimulationResult.fields = property(_fields_of, doc=_fields_of.__doc__)  # type: ignore[assignment,method-assign]
+SimulationResult.solution = property(_solution_of, doc=_solution_of.__doc__)  # type: ignore[assignment,method-assign]

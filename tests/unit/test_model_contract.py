@@ -24,7 +24,7 @@ from chuteline.config import Config, load_config
 from chuteline.errors import ConfigError
 from chuteline.line_bundle import axial_stiffness_N
 from chuteline.models import Capabilities, Model, register_model, unregister_model
-from chuteline.results import SimulationResult, Summary, TapeEvent, strength_checks
+from chuteline.results import RunRecord, SimulationResult, SnatchLoads, TapeEvent, summarize
 from chuteline.snatch import reduced_mass_kg
 
 TOY = "toy-snatch"
@@ -46,33 +46,22 @@ class SnatchToy:
         m_eff = reduced_mass_kg(config.payload.mass_kg + config.pack.mass_kg, pc.mass_kg)
         snatch = dv * math.sqrt(k * m_eff)
         t_pk = t_st + 0.5 * math.pi * math.sqrt(m_eff / k)
-        t_line, strain, margin, warns = strength_checks(config, snatch)
         tapes = tuple(
             TapeEvent(p, f) for p, f in zip(config.tapes.positions_m, config.tapes.break_strength_N, strict=True)
         )
-        summary = Summary(
+        record_ = RunRecord(
             model=self.name,
-            extraction_time_s=t_st,
-            straightening_dv_m_s=dv,
-            snatch_load_N=snatch,
-            snatch_time_s=t_pk,
-            snatch_load_payload_end_N=snatch,
-            snatch_load_pilot_end_N=snatch,
-            snatch_closed_form_N=snatch,
-            snatch_paper_eq9_N=None,
-            peak_inflation_tension_N=drag_N,
-            peak_inflation_time_s=0.0,
-            stagnated=False,
-            stagnation_time_s=None,
-            tapes_total=len(tapes),
-            tapes_broken=0,
             tapes=tapes,
+            tape_stop_s=(None,) * len(tapes),
+            t_stretch_s=t_st,
+            dv_stretch_m_s=dv,
+            m_eff_stretch_kg=m_eff,
+            snatch=SnatchLoads(load_N=snatch, time_s=t_pk, payload_end_N=snatch, pilot_end_N=snatch),
+            peak_inflation_N=drag_N,
+            peak_inflation_time_s=0.0,
             max_tension_N=snatch,
-            max_line_tension_N=t_line,
-            max_line_strain=strain,
-            line_strength_margin=margin,
-            warnings=tuple(warns),
         )
+        summary = summarize(config, record_)
         ts = xr.Dataset()
         if record:
             t = np.arange(0.0, config.solver.t_end_s, config.solver.output_dt_s)
@@ -137,6 +126,17 @@ def test_a_third_model_runs_through_simulate(toy):
     assert r.summary.model == TOY and r.summary.outcome == "extracted"
     assert 0.5 < r.summary.extraction_time_s < 2.0  # a massless line pays out faster than the reduced model's
     assert r.summary.snatch_load_N == pytest.approx(toy.simulate(cfg).summary.snatch_load_N, rel=0, abs=0)
+    # the shared summary builder put the closed forms beside the toy's own snatch: the toy's is
+    # the undamped spring-mass's dv sqrt(k m_eff), the closed form adds the line's light damping
+    assert r.summary.snatch_closed_form_N == pytest.approx(r.summary.snatch_load_N, rel=0.05)
+    assert r.summary.snatch_closed_form_N != r.summary.snatch_load_N
+    assert r.summary.snatch_paper_eq9_N is not None and r.summary.max_line_strain > 0
+    sol = r.solution  # no continuous solution of its own: its recorded series, interpolated
+    assert sol is not None and not sol.exact
+    t = r.timeseries["time"].values
+    mid = 0.5 * (t[10] + t[11])
+    want = 0.5 * (r.timeseries["extracted_length_m"].values[10] + r.timeseries["extracted_length_m"].values[11])
+    assert sol(np.array([mid]))["extracted_length_m"][0] == pytest.approx(want, rel=1e-12)
     many = chuteline.simulate_many([cfg, load_config("paper-tapes6")], TOY, workers=1)
     assert [m.summary.model for m in many] == [TOY, TOY]
 

@@ -157,3 +157,47 @@ def test_arrays_survive_the_round_trip_exactly(lumped, tmp_path):
     lumped.save(tmp_path / "run", plots=False)
     back = chuteline.load_result(tmp_path / "run")
     np.testing.assert_array_equal(back.fields["tension_N"].values, lumped.fields["tension_N"].values)
+
+
+def test_reduced_solution_is_the_recorded_series_at_output_times_and_finer_between(reduced):
+    sol = reduced.solution
+    assert sol.exact and sol.t_final_s == pytest.approx(reduced.config.solver.t_end_s)
+    t = reduced.timeseries["time"].values
+    got = sol(t)
+    for name in ("tension_pilot_end_N", "extracted_length_m", "payload_v_along_path_m_s"):
+        np.testing.assert_array_equal(got[name], reduced.timeseries[name].values, err_msg=name)
+    # between two output steps around line stretch the continuous solution is not the chord
+    t_st = reduced.summary.extraction_time_s
+    fine = np.linspace(t_st, t_st + 0.02, 401)
+    dense = sol(fine)["tension_pilot_end_N"]
+    chord = np.interp(fine, t, reduced.timeseries["tension_pilot_end_N"].values)
+    assert np.max(np.abs(dense - chord)) > 1e-3 * np.max(np.abs(dense))
+
+
+def test_a_summary_only_reduced_run_keeps_its_continuous_solution(reduced):
+    from chuteline.models import get_model
+
+    bare = get_model("reduced").simulate(reduced.config, record=False)
+    assert len(bare.timeseries.variables) == 0
+    t = reduced.timeseries["time"].values[::7]
+    np.testing.assert_array_equal(
+        bare.solution(t)["tension_pack_mouth_N"], reduced.timeseries["tension_pack_mouth_N"].values[::7]
+    )
+    assert bare.replace(summary=bare.summary).solution is bare.solution  # replace keeps it
+
+
+def test_the_lumped_solution_interpolates_its_series_and_a_pickled_result_drops_the_dense_one(lumped, reduced):
+    import pickle
+
+    sol = lumped.solution
+    assert not sol.exact and sol.switch_times_s.size == 0
+    t = lumped.timeseries["time"].values
+    mid = 0.5 * (t[3:-1] + t[4:])
+    T = lumped.timeseries["tension_pilot_end_N"].values
+    np.testing.assert_allclose(sol(mid)["tension_pilot_end_N"], 0.5 * (T[3:-1] + T[4:]), rtol=1e-12, atol=1e-9)
+    back = pickle.loads(pickle.dumps(reduced))
+    assert back.summary == reduced.summary and not back.solution.exact
+    tr = reduced.timeseries["time"].values[:50]
+    np.testing.assert_array_equal(back.solution(tr)["cds_m2"], reduced.timeseries["cds_m2"].values[:50])
+    empty = SimulationResult(config=reduced.config, summary=reduced.summary, timeseries=xr.Dataset())
+    assert empty.solution is None

@@ -78,15 +78,3 @@ def timeseries_units(path: str = "the flight path", **descriptions: str) -> dict
         table[name] = (table[name][0], text)
     return table
 
-
-def tape_outcome(events) -> tuple[int, int | None]:
-    """How many ties gave way, and the first tie that was reached and still holds the line (None: none).
-
-    ``events`` are a run's :class:`~chuteline.results.TapeEvent` records. A tie gave way when it
-    broke (a tape) or began to slide (a slip tie, ``t_break_s``); it frees the line at
-    ``t_release_s`` (a tape: its break). A reached tie that has not freed the line means the
-    run stagnated there.
-    """
-    broken = sum(1 for e in events if e.t_break_s is not None)
-    held = [i for i, e in enumerate(events) if e.t_reach_s is not None and e.t_release_s is None]
-    return broken, (held[0] if held else None)

@@ -49,10 +49,10 @@ class Capabilities:
         ``record=False`` skips its time series and is faster; False: the model always keeps
         its series (its summary is read from them), whatever ``record`` says.
     dense_output
-        The model also has ``simulate_dense(config)``, returning an object with ``result`` (the
-        summary-only result), ``sample(times) -> dict`` of its time series at any times,
-        ``switch_times_s`` (where its state may jump) and ``t_final_s``: calibration samples a
-        measured trace's times from it instead of the written series.
+        Its results' :attr:`~chuteline.results.SimulationResult.solution` is its own continuous
+        solution, exact between output steps and present with ``record=False`` (``solution(times)
+        -> dict`` of its time series, ``switch_times_s`` where its state may jump, ``t_final_s``):
+        calibration samples a measured trace's times from it instead of the written series.
     tape_laws
         The tie laws (``tapes.law``, :data:`chuteline.tapes.LAW_CODES`) it models;
         :func:`check_tape_laws` refuses a configuration with any other.

@@ -70,12 +70,11 @@ def _run_one(index: int, config: Config, model: str, record: bool) -> Simulation
         res = simulate(config, model, record=record)
     except Exception as err:  # noqa: BLE001 - every failure is reported with its configuration
         return RunFailure(index, str(getattr(config, "name", "?")), type(err).__name__, str(err))
-    if not record and res.has_fields:
-        # summary only: the lumped model needs its series for the summary, but they need not
-        # travel back (megabytes per run)
-        import xarray as xr
-
-        res = SimulationResult(config=res.config, summary=res.summary, timeseries=xr.Dataset())
+    if not record:
+        # summary only: the lumped model needs its series for the summary and the reduced model
+        # keeps its continuous solution, but a batch's results need neither (a few hundred kB to
+        # megabytes per run), whichever process ran them
+        res = SimulationResult(config=res.config, summary=res.summary, timeseries=_empty_series())
     return res
 
 
@@ -176,7 +175,9 @@ def simulate_many(
         (no pool): the same results, the baseline for the scaling.
     record
         As in :func:`chuteline.models.simulate`. False (the default) gives summaries only,
-        also for the lumped model, whose series and field stay in the worker.
+        also for the lumped model, whose series and field stay in the worker, and without the
+        reduced model's continuous solution (``result.solution`` is None; run
+        :func:`~chuteline.models.simulate` for it).
     chunksize
         Runs per task sent to a worker; default n / (8 workers), at least 1.
     progress

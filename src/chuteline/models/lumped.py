@@ -88,8 +88,8 @@ from chuteline.models import _lumped_kernel as K
 from chuteline.models._registry import Capabilities
 from chuteline.naming import ARC_LONG_NAME
 from chuteline.pilot_chute import inflation_time_s, inflation_window_s
-from chuteline.results import SimulationResult, Summary, TapeEvent, strength_checks
-from chuteline.snatch import damping_ratio, paper_eq9_snatch_N, peak_total_force_N, reduced_mass_kg
+from chuteline.results import RunRecord, SimulationResult, SnatchLoads, Summary, TapeEvent, summarize
+from chuteline.snatch import reduced_mass_kg
 from chuteline.tapes import (
     LAW_SLIP,
     LOAD_BAND_S_NORM,
@@ -646,10 +646,10 @@ def budget_row(run: LumpedRun) -> np.ndarray:
     return ts[-1]
 
 
-def _tape_events(run: LumpedRun) -> tuple[list[TapeEvent], bool, float | None]:
-    """Each tape's record as a :class:`TapeEvent`; whether one holds the line, and since when."""
+def _tape_events(run: LumpedRun) -> tuple[tuple[TapeEvent, ...], tuple[float | None, ...]]:
+    """Each tie's record as a :class:`TapeEvent`, and the time the line stopped while it held it."""
     tapes = run.problem.config.tapes
-    events = []
+    events, stops = [], []
     for i in range(tapes.count):
         r = run.tape_rec[i]
         reached = math.isfinite(r["reach_s"])
@@ -667,41 +667,38 @@ def _tape_events(run: LumpedRun) -> tuple[list[TapeEvent], bool, float | None]:
                 reach_speed_m_s=nan_to_none(r["reach_v_m_s"]),
             )
         )
-    _, held = _common.tape_outcome(events)
-    stag_time = None
-    if held is not None:
-        r = run.tape_rec[held]
-        stag_time = nan_to_none(r["stop_s"]) or nan_to_none(r["reach_s"])
-    return events, held is not None, stag_time
+        stops.append(nan_to_none(r["stop_s"]))
+    return tuple(events), tuple(stops)
 
 
-def _snatch(run: LumpedRun, dv: float) -> tuple[dict, dict]:
-    """The snatch's loads, the closed form and the paper's eq. 9 beside them; its extra keys."""
-    prob, res = run.problem, run.res
-    cfg, lines = prob.config, prob.config.lines
-    bundle = BundleProperties.from_lines(lines)
-    mu = bundle.mass_per_length_kg_m
-    EA, BA, L = bundle.axial_stiffness_N, bundle.internal_damping_Ns, lines.length_m
-    m_eff = reduced_mass_kg(cfg.payload.mass_kg + cfg.pack.mass_kg, cfg.pilot_chute.mass_kg + mu * L)
-    k_l, c_l = EA / L, BA / L
-    closed = peak_total_force_N(dv, k_l, c_l, m_eff)
-    loads = {
-        "snatch_load_N": float(res["snatch_N"]),
-        "snatch_time_s": float(res["snatch_time_s"]),
-        "snatch_load_payload_end_N": float(res["snatch_payload_end_N"]),
-        "snatch_load_pilot_end_N": float(res["snatch_pilot_end_N"]),
-        "snatch_closed_form_N": closed,
-        "snatch_paper_eq9_N": paper_eq9_snatch_N(
-            dv, lines.n_lines, k_l / lines.n_lines, m_eff, damping_ratio(k_l, c_l, m_eff)
-        ),
-    }
-    extra = {
-        "first_snatch_peak_N": float(res["first_snatch_N"]),
+def _stretch_mass_kg(prob: LumpedProblem) -> float:
+    """The two bodies' reduced mass at line stretch: payload + pack against pilot chute + line, kg."""
+    cfg = prob.config
+    mu = BundleProperties.from_lines(cfg.lines).mass_per_length_kg_m
+    return reduced_mass_kg(cfg.payload.mass_kg + cfg.pack.mass_kg, cfg.pilot_chute.mass_kg + mu * cfg.lines.length_m)
+
+
+def _snatch(run: LumpedRun) -> SnatchLoads:
+    """The largest tension after line stretch, its time, and the largest at each end."""
+    res = run.res
+    return SnatchLoads(
+        load_N=float(res["snatch_N"]),
+        time_s=float(res["snatch_time_s"]),
+        payload_end_N=float(res["snatch_payload_end_N"]),
+        pilot_end_N=float(res["snatch_pilot_end_N"]),
+    )
+
+
+def _first_snatch(run: LumpedRun, closed_N: float | None) -> dict:
+    """The first snatch peak (within the snatch window after stretch), against the closed form; its place."""
+    res = run.res
+    first = float(res["first_snatch_N"])
+    return {
+        "first_snatch_peak_N": first,
         "first_snatch_peak_time_s": float(res["first_snatch_time_s"]),
-        "snatch_over_closed_form": float(res["first_snatch_N"]) / closed if closed else None,
-        "snatch_location_s_norm": _segment_mid_s_norm(prob, int(res["snatch_segment"])),
+        "snatch_over_closed_form": first / closed_N if closed_N else None,
+        "snatch_location_s_norm": _segment_mid_s_norm(run.problem, int(res["snatch_segment"])),
     }
-    return loads, extra
 
 
 def _largest_rate(fields: xr.Dataset, s: np.ndarray) -> dict:
@@ -745,27 +742,10 @@ def _energy_budget(run: LumpedRun) -> dict:
 
 
 def _summary(run: LumpedRun, fields: xr.Dataset) -> Summary:
-    prob, cfg, res = run.problem, run.problem.config, run.res
-    events, stagnated, stag_time = _tape_events(run)
-    t_st = nan_to_none(res["t_stretch_s"])
-    dv = nan_to_none(res["dv_stretch_m_s"])
-    warns: list[str] = []
-    loads: dict = dict.fromkeys(
-        ("snatch_load_N", "snatch_time_s", "snatch_load_payload_end_N", "snatch_load_pilot_end_N",
-         "snatch_closed_form_N", "snatch_paper_eq9_N")
-    )  # fmt: skip
-    extra: dict = {}
-    if t_st is not None and not stagnated and dv is not None:
-        loads, extra = _snatch(run, dv)
-    elif t_st is None and not stagnated:
-        warns.append(
-            f"the line did not stretch by solver.t_end_s = {cfg.solver.t_end_s} s and no tape holds "
-            "it: extraction is stalled or slow (pack.friction_N against the pilot-chute drag)"
-        )
-    extra.update(_largest_rate(fields, prob.s))
-    t_max = float(res["max_tension_N"])
-    t_line, strain, margin, w2 = strength_checks(cfg, t_max)
-    warns += w2
+    """The run's :class:`RunRecord` through :func:`chuteline.results.summarize`, with the first snatch peak."""
+    prob, res = run.problem, run.res
+    events, stops = _tape_events(run)
+    extra: dict = _largest_rate(fields, prob.s)
     extra.update(
         {
             "n_nodes": prob.n,
@@ -776,25 +756,24 @@ def _summary(run: LumpedRun, fields: xr.Dataset) -> Summary:
         }
     )
     extra.update(_energy_budget(run))
-    return Summary(
+    t_st = nan_to_none(res["t_stretch_s"])
+    record = RunRecord(
         model="lumped",
-        extraction_time_s=None if stagnated else t_st,
-        straightening_dv_m_s=None if stagnated else dv,
-        **loads,
-        peak_inflation_tension_N=float(res["inflation_peak_N"]),
+        tapes=events,
+        tape_stop_s=stops,
+        t_stretch_s=t_st,
+        dv_stretch_m_s=nan_to_none(res["dv_stretch_m_s"]),
+        m_eff_stretch_kg=_stretch_mass_kg(prob),
+        snatch=_snatch(run) if t_st is not None else None,
+        peak_inflation_N=float(res["inflation_peak_N"]),
         peak_inflation_time_s=float(res["inflation_peak_time_s"]),
-        stagnated=stagnated,
-        stagnation_time_s=stag_time,
-        tapes_total=cfg.tapes.count,
-        tapes_broken=_common.tape_outcome(events)[0],
-        tapes=tuple(events),
-        max_tension_N=t_max,
-        max_line_tension_N=t_line,
-        max_line_strain=strain,
-        line_strength_margin=margin,
-        warnings=tuple(warns),
+        max_tension_N=float(res["max_tension_N"]),
         extra=extra,
     )
+    summary = summarize(prob.config, record)
+    if summary.extraction_time_s is None:
+        return summary
+    return dataclasses.replace(summary, extra={**_first_snatch(run, summary.snatch_closed_form_N), **summary.extra})
 
 
 def result_from_run(run: LumpedRun) -> SimulationResult:

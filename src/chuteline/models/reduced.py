@@ -50,6 +50,7 @@ dissipation, and the external impulse, so the energy and momentum budgets are ex
 from __future__ import annotations
 
 import math
+import threading
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from functools import cache, cached_property
@@ -68,8 +69,8 @@ from chuteline.models import _reduced_kernel as K
 from chuteline.models._reduced_kernel import Event, Stage
 from chuteline.models._registry import Capabilities
 from chuteline.pilot_chute import inflation_window_s
-from chuteline.results import SimulationResult, Summary, TapeEvent, strength_checks
-from chuteline.snatch import damping_ratio, paper_eq9_snatch_N, peak_total_force_N, reduced_mass_kg
+from chuteline.results import RunRecord, SimulationResult, SnatchLoads, TapeEvent, summarize, tape_outcome
+from chuteline.snatch import reduced_mass_kg
 from chuteline.tapes import LAW_BREAK, tape_breaks, tape_compliance_m_N, tape_law_arrays
 
 STAGES = K.STAGES
@@ -219,16 +220,35 @@ def _event_spec(stage: int, taut: bool, has_tape: bool, line_out: bool) -> np.nd
     return K.event_spec(stage, taut, has_tape, 1.0 if line_out else 0.0)
 
 
+_SCRATCH = threading.local()
+
+
+def _scratch_dense() -> np.ndarray:
+    """This thread's buffer for the compiled integrator's steps (one per thread, reused by its runs)."""
+    buf = getattr(_SCRATCH, "dense", None)
+    if buf is None:
+        buf = _SCRATCH.dense = np.empty((_MAX_DENSE, D.dense_columns(K.N_STATE)))
+    return buf
+
+
 class _Integrator:
     """Integrate one stage to t_end or its first terminal event (compiled DOPRI5 or scipy)."""
 
     def __init__(self, method: str, p: np.ndarray, rtol: float, atol: float, h_max: float):
         self.method, self.p, self.rtol, self.atol, self.h_max = method, p, rtol, atol, h_max
         if method == "dopri5":
-            self.dense = np.empty((_MAX_DENSE, D.dense_columns(K.N_STATE)))
+            self.dense = _scratch_dense()  # the thread's buffer; :meth:`keep` copies the run's rows out
             self.n_dense = 0
             self.rows: tuple[int, int] | None = None  # the last segment's rows of dense
             self.hits = np.empty((K.MAX_NT, D.H_Y + K.N_STATE))
+
+    def keep(self) -> np.ndarray | None:
+        """At the end of a run: its steps copied out of the thread's buffer (None: scipy), which
+        the segments' samplers then read."""
+        if self.method != "dopri5":
+            return None
+        self.dense = self.dense[: self.n_dense].copy()
+        return self.dense
 
     def __call__(self, mode: Mode, t0: float, t_end: float, y0: np.ndarray, stop: float, fb: float):
         """Returns (status, t_hit, y_hit, slot, nonterminal [(t, slot, y)], sampler)."""
@@ -250,11 +270,10 @@ class _Integrator:
             )
         self.n_dense = n1
         self.rows = (n0, n1)
-        rows = self.dense[n0:n1]
 
         def sampler(times: np.ndarray) -> np.ndarray:
             out = np.empty((len(times), K.N_STATE))
-            D.sample_dense(rows, np.ascontiguousarray(times, dtype=float), out)
+            D.sample_dense(self.dense[n0:n1], np.ascontiguousarray(times, dtype=float), out)
             return out
 
         hits = self.hits
@@ -693,7 +712,7 @@ class _Deployment:
                 "(check pack.friction_N and the tapes)"
             )
         run.t_final = t
-        run.dense = getattr(self.integ, "dense", None)
+        run.dense = self.integ.keep()
         return run
 
 
@@ -875,20 +894,14 @@ def _tape_events(run: Run) -> tuple[TapeEvent, ...]:
     )
 
 
-def _snatch(run: Run) -> tuple:
-    """(snatch load N, its time s, the closed form N, the paper's eq. 9 N, the pilot-chute end's N)."""
-    cfg, p = run.config, run.p
+def _snatch(run: Run) -> SnatchLoads:
+    """The snatch peak after line stretch: the largest bundle tension, its time, and each end's."""
     snatch_t, snatch = max(run.snatch_peaks, key=lambda q: q[1])
-    k_l, c_l = p[K.P_EA] / p[K.P_L], p[K.P_BA] / p[K.P_L]
-    m_eff, dv = run.m_eff_stretch or 0.0, run.dv_stretch or 0.0
-    closed = peak_total_force_N(dv, k_l, c_l, m_eff)
-    zeta = damping_ratio(k_l, c_l, m_eff)
-    eq9 = paper_eq9_snatch_N(dv, cfg.lines.n_lines, k_l / cfg.lines.n_lines, m_eff, zeta)
     # the pilot-chute end feels the spring minus the force that accelerates the extracted line
     # (sought over twice the rise time of the spring's peak, on 2001 points)
     t_after = np.linspace(run.t_stretch, min(run.t_final, snatch_t + (snatch_t - run.t_stretch) + 1e-3), 2001)
     snatch_pilot = float(np.max(sample_run(run, t_after)["tension_pilot_end_N"]))
-    return snatch, snatch_t, float(closed), eq9, snatch_pilot
+    return SnatchLoads(load_N=snatch, time_s=snatch_t, payload_end_N=snatch, pilot_end_N=snatch_pilot)
 
 
 def _extra(run: Run) -> dict:
@@ -901,81 +914,59 @@ def _extra(run: Run) -> dict:
 
 
 def result_from_run(run: Run, record: bool = True) -> SimulationResult:
-    """Summary and time series of an integrated run."""
+    """Summary (:func:`chuteline.results.summarize` of the run's record, with the adequacy
+    assessment) and time series of an integrated run."""
     cfg = run.config
-    tapes = cfg.tapes
     events = _tape_events(run)
-    broken, held = _common.tape_outcome(events)
-    stagnated = held is not None
-    stag_time = None
-    if held is not None:
-        d = run.tapes[held]
-        stag_time = d["t_stop"] if d["t_stop"] is not None else d["t_reach"]
-    snatch = snatch_t = closed = eq9 = snatch_pilot = None
-    if run.t_stretch is not None and not stagnated:
-        snatch, snatch_t, closed, eq9, snatch_pilot = _snatch(run)
+    snatch = _snatch(run) if run.t_stretch is not None and tape_outcome(events)[1] is None else None
     peak_inf, peak_inf_t = _peak_inflation(run)
     ts = _timeseries(run) if record else _empty_dataset()
     candidates = [peak_inf] + [e.peak_tension_N or 0.0 for e in events]
     if snatch is not None:
-        candidates.append(snatch)
+        candidates.append(snatch.load_N)
     if record:
         candidates.append(float(np.nanmax(ts["tension_pilot_end_N"].values)))
         candidates.append(float(np.nanmax(ts["tension_pack_mouth_N"].values)))
-    t_max = max(candidates)
-    t_line, strain, margin, warns = strength_checks(cfg, t_max)
-    summary = Summary(
+    record_ = RunRecord(
         model="reduced",
-        extraction_time_s=None if stagnated else run.t_stretch,
-        straightening_dv_m_s=None if stagnated else run.dv_stretch,
-        snatch_load_N=snatch,
-        snatch_time_s=snatch_t,
-        snatch_load_payload_end_N=snatch,
-        snatch_load_pilot_end_N=snatch_pilot,
-        snatch_closed_form_N=closed,
-        snatch_paper_eq9_N=eq9,
-        peak_inflation_tension_N=peak_inf,
-        peak_inflation_time_s=peak_inf_t,
-        stagnated=stagnated,
-        stagnation_time_s=stag_time,
-        tapes_total=tapes.count,
-        tapes_broken=broken,
         tapes=events,
-        max_tension_N=t_max,
-        max_line_tension_N=t_line,
-        max_line_strain=strain,
-        line_strength_margin=margin,
-        warnings=tuple(warns),
+        tape_stop_s=tuple(d["t_stop"] for d in run.tapes),
+        t_stretch_s=run.t_stretch,
+        dv_stretch_m_s=run.dv_stretch,
+        m_eff_stretch_kg=run.m_eff_stretch,
+        snatch=snatch,
+        peak_inflation_N=peak_inf,
+        peak_inflation_time_s=peak_inf_t,
+        max_tension_N=max(candidates),
         extra=_extra(run),
     )
+    summary = summarize(cfg, record_)
     adequacy = assess(cfg, summary)
     summary = replace(
         summary,
         warnings=summary.warnings + tuple(advice(adequacy)),
         extra={**summary.extra, "adequacy": adequacy.to_dict()},
     )
-    return SimulationResult(config=cfg, summary=summary, timeseries=ts)
+    return SimulationResult(config=cfg, summary=summary, timeseries=ts, solution=ReducedSolution(run))
 
 
-@dataclass(frozen=True)
-class DenseRun:
-    """A reduced run's summary-only result with its dense output, sampled at any times."""
+class ReducedSolution:
+    """The reduced model's continuous solution (its dense output through every stage), as
+    :attr:`chuteline.results.SimulationResult.solution` gives it.
 
-    result: SimulationResult
-    run: Run
+    ``solution(times)`` returns the time series of :func:`sample_run` at sorted times (s), exact
+    between output steps; ``switch_times_s`` are the ends of the stages (where the state may
+    jump; a time on a switch takes the later stage), ``t_final_s`` where the integration ended.
+    """
 
-    @property
-    def t_final_s(self) -> float:
-        """Where the integration ended, s."""
-        return self.run.t_final
+    exact = True
 
-    @property
-    def switch_times_s(self) -> np.ndarray:
-        """The end of every stage (a stage switch, where the state may jump), s."""
-        return np.array([s.t1 for s in self.run.segments])
+    def __init__(self, run: Run) -> None:
+        self.run = run
+        self.t_final_s = run.t_final
+        self.switch_times_s = np.array([s.t1 for s in run.segments])
 
-    def sample(self, times_s: np.ndarray) -> dict[str, np.ndarray]:
-        """The time series of :func:`sample_run` at sorted times (s)."""
+    def __call__(self, times_s: np.ndarray) -> dict[str, np.ndarray]:
         return sample_run(self.run, np.asarray(times_s, dtype=float))
 
 
@@ -988,8 +979,3 @@ class ReducedModel:
     def simulate(self, config: Config, *, record: bool = True) -> SimulationResult:
         """:func:`simulate_reduced`."""
         return simulate_reduced(config, record=record)
-
-    def simulate_dense(self, config: Config) -> DenseRun:
-        """The run and its summary-only result (:class:`DenseRun`)."""
-        run = integrate(config)
-        return DenseRun(result_from_run(run, record=False), run)

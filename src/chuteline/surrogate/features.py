@@ -185,11 +185,11 @@ def reduced_state(config: Config, t_max_s: float, dt_s: float = STATE_DT_S) -> R
     """Integrate the reduced model once and tabulate its state on [0, t_max_s] (ms of CPU)."""
     from chuteline.models import get_model
 
-    dense = get_model("reduced").simulate_dense(config)  # type: ignore[attr-defined]
-    summary = dense.result.summary
+    result = get_model("reduced").simulate(config, record=False)
+    summary, solution = result.summary, result.solution
     n = int(round(t_max_s / dt_s)) + 1
-    t = np.minimum(np.arange(n) * dt_s, dense.t_final_s)
-    d = dense.sample(t)
+    t = np.minimum(np.arange(n) * dt_s, solution.t_final_s)
+    d = solution(t)
     L = config.lines.length_m
     to_y = -math.sin(math.radians(config.flight.flight_path_angle_deg))  # along the path -> v_y (y up)
     table = np.stack(

@@ -43,7 +43,8 @@ TapeLaw = Literal["break", "slip"]
 LOAD_BAND_S_NORM = 0.05
 #: ... from the tie's reach to this long after it frees the line, s (the release pulse passing).
 #: The lumped model records the largest tension there at its own step
-#: (``TapeEvent.peak_tension_above_N``; its kernel's per-tape ``band_peak_N``).
+#: (``TapeEvent.peak_tension_above_N``; its kernel's per-tape ``band_peak_N``); the surrogate's
+#: evaluation reads its fracture row over the same band and window (:mod:`chuteline.surrogate.evaluate`).
 LOAD_WINDOW_AFTER_S = 5e-3
 
 

@@ -355,6 +355,9 @@ def _summary_dict(summary: Any) -> dict[str, Any]:
             "t_reach_s": e.t_reach_s,
             "t_break_s": e.t_break_s,
             "peak_tension_N": e.peak_tension_N,
+            "t_release_s": e.t_release_s,
+            "peak_tension_above_N": e.peak_tension_above_N,
+            "peak_tension_above_time_s": e.peak_tension_above_time_s,
         }
         for e in summary.tapes
     ]

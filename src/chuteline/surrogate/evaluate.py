@@ -1,18 +1,34 @@
 r"""Evaluation on held-out data: the paper's Table 4 metrics and RMS field errors.
 
-Every metric is read off a field on the solver's (t, s) grid by the *same* function for the
-solver's field and for the surrogate's field (queried on that grid), so the comparison is like
-for like (paper eq. 19: relative error = |surrogate - reference| / |reference| x 100 %):
+Every metric but the fracture row is read off a field on the solver's (t, s) grid by the
+*same* function for the solver's field and for the surrogate's field (queried on that grid), so
+the comparison is like for like (paper eq. 19: relative error = |surrogate - reference| /
+|reference| x 100 %); the fracture row compares the solver's own record at its time step with
+the surrogate's field on a fine time grid over the same band and window:
 
 ``peak_inflation_tension``
     :math:`\max_t T(t, s = 1)` over the inflation window [0, t_f + 3 sigma]
     (:func:`chuteline.pilot_chute.inflation_window_s`; MODEL.md section 1).
 ``mean_tension_at_tape_fracture``
-    For each tape that broke in the reference run: the largest T on the loaded side just above
-    the tape (s_tape < s <= s_tape + 0.05, about 1.2 m) over [t_reach - 2 ms, t_break + 5 ms]
-    of the reference run's events; the mean over those tapes. (The node *at* the tape carries
-    the mean of a loaded and a stowed segment, and a tape that breaks on contact is seen only
-    as the release pulse passing the next nodes in the 1 ms output: hence a band, not a node.)
+    For each tape that broke in the reference run, the largest tension of the line on its loaded
+    side just above it (s_tape < s <= s_tape + 0.05, about 1.2 m) from its reach to 5 ms after
+    its release (:data:`chuteline.tapes.LOAD_BAND_S_NORM`, :data:`~chuteline.tapes.LOAD_WINDOW_AFTER_S`);
+    the mean over those tapes. The reference is the solver's own record of it at its time step
+    (``TapeEvent.peak_tension_above_N``: the segments whose lower node lies in the band, every
+    step), which no output step aliases; the surrogate's is the largest T of its field on the
+    grid's nodes in the band, on a 0.05 ms grid (:data:`FRACTURE_FINE_DT_S`) over the same
+    window of the reference run's events. Where the records do not carry the solver's band
+    peak (a data cache made before it was recorded), both read the output-step read-off below,
+    and ``fracture_definition`` in the configuration's entry says which was used.
+``mean_tension_at_tape_fracture_output_step`` (the row's definition before the band peak)
+    The largest T of the field (1 ms output) in the same band over [t_reach - 2 ms, t_break +
+    5 ms], by the same function for both fields; kept beside the row, with its relative error
+    (``fracture_output_step``). It aliases: on a stiff bundle the load pulse of a tape that breaks
+    within a millisecond of its reach is shorter than the output step, and the 1 ms field
+    catches it at a random phase (docs/dev/surrogate_0.1.0.md, "The tape loads"). (The node
+    *at* the tape carries the mean of a loaded and a stowed segment, and a tape that breaks on
+    contact is seen only as the release pulse passing the next nodes in the 1 ms output: hence
+    a band, not a node.)
 ``extraction_time``
     The first time alpha at the lowest free node (grid index 1, the last to leave the pack)
     reaches 0.5, linearly interpolated between output steps.
@@ -49,7 +65,7 @@ from chuteline.pilot_chute import inflation_time_s, inflation_window_s
 from chuteline.results import finite_json
 from chuteline.surrogate import dataset as ds
 from chuteline.surrogate.results import EvaluationResult
-from chuteline.tapes import tape_s_norm
+from chuteline.tapes import LOAD_BAND_S_NORM, LOAD_WINDOW_AFTER_S, tape_s_norm
 
 METRICS = (
     "peak_inflation_tension_N",
@@ -73,9 +89,13 @@ PAPER_TABLE4_PCT = {
 #: (node-scale waves of ~0.4 ms period, aliased by the 1 ms output), a floor for any smooth fit.
 SMOOTH_BOX = (5, 3)
 #: The loaded side of a tape read for its fracture tension: s_tape < s <= s_tape + this.
-FRACTURE_BAND_S_NORM = 0.05
-#: ... and times up to this after the break, s (the release pulse at 1 ms output).
-FRACTURE_AFTER_S = 5e-3
+FRACTURE_BAND_S_NORM = LOAD_BAND_S_NORM
+#: ... and times up to this after the release, s (the release pulse passing).
+FRACTURE_AFTER_S = LOAD_WINDOW_AFTER_S
+#: ... and, in the output-step read-off, from this before the reach, s.
+FRACTURE_BEFORE_S = 2e-3
+#: Time step of the surrogate's fracture read-off over each tape's band and window, s.
+FRACTURE_FINE_DT_S = 5e-5
 
 
 def _crossing(t: np.ndarray, y: np.ndarray, level: float) -> float | None:
@@ -112,7 +132,7 @@ def field_metrics(
             continue
         st = float(tape_s_norm(cfg.tapes.positions_m[j], cfg.lines.length_m))
         band = (s > st + 1e-9) & (s <= st + FRACTURE_BAND_S_NORM)
-        w = (t >= tr - 2e-3) & (t <= tb + FRACTURE_AFTER_S)
+        w = (t >= tr - FRACTURE_BEFORE_S) & (t <= tb + FRACTURE_AFTER_S)
         if w.any() and band.any():
             fr.append(float(T[np.ix_(w, band)].max()))
     out["mean_tension_at_tape_fracture_N"] = float(np.mean(fr)) if fr else None
@@ -126,6 +146,54 @@ def field_metrics(
         after = t >= t_e - 0.01
         out["peak_snatch_load_N"] = float(T[after].max()) if after.any() else None
     return out
+
+
+def _broken_tapes(rec: ds.ConfigRecord) -> list[dict[str, Any]]:
+    """The reference run's broken tapes in position order (its summary's entries, with s_tape)."""
+    cfg = rec.config
+    tapes = sorted((rec.summary or {}).get("tapes") or [], key=lambda e: e["position_m"])
+    out = []
+    for k, e in enumerate(tapes):
+        tr, tb = rec.events.t_reach_s[k], rec.events.t_break_s[k]
+        if tr is None or tb is None:
+            continue
+        release = e.get("t_release_s")
+        out.append(
+            {
+                **e,
+                "t_reach_s": tr,
+                "t_release_s": tb if release is None else release,
+                "s_tape": float(tape_s_norm(e["position_m"], cfg.lines.length_m)),
+            }
+        )
+    return out
+
+
+def recorded_fracture_N(rec: ds.ConfigRecord) -> float | None:
+    """The mean of the solver's recorded band peaks over the broken tapes (the row's reference),
+    or None where the record does not carry one for every broken tape (or none broke)."""
+    peaks = [e.get("peak_tension_above_N") for e in _broken_tapes(rec)]
+    if not peaks or any(v is None for v in peaks):
+        return None
+    return float(np.mean(peaks))
+
+
+def fine_fracture_N(sur: Any, rec: ds.ConfigRecord, events: Any, correction: bool) -> float | None:
+    """The surrogate's fracture read-off: per broken tape of the reference run, the largest T on
+    the grid's nodes in its band over [t_reach, t_release + 5 ms] (the reference's events) on a
+    :data:`FRACTURE_FINE_DT_S` grid (up to the model's t_max); the mean over those tapes."""
+    vals = []
+    for e in _broken_tapes(rec):
+        st = e["s_tape"]
+        band = rec.s[(rec.s > st + 1e-9) & (rec.s <= st + FRACTURE_BAND_S_NORM)]
+        t1 = min(e["t_release_s"] + FRACTURE_AFTER_S, sur.t_max_s)
+        if band.size == 0 or t1 < e["t_reach_s"]:
+            continue
+        n = int(math.floor((t1 - e["t_reach_s"]) / FRACTURE_FINE_DT_S + 1e-9)) + 1
+        t = e["t_reach_s"] + FRACTURE_FINE_DT_S * np.arange(n)
+        p = sur.predict_grid(rec.config, t, band, events=events, allow_extrapolation=True, correction=correction)
+        vals.append(float(p["tension_N"].max()))
+    return float(np.mean(vals)) if vals else None
 
 
 def relative_errors_pct(sur: dict, ref: dict) -> dict[str, float | None]:
@@ -149,6 +217,11 @@ def evaluate_record(sur: Any, rec: ds.ConfigRecord, mask: np.ndarray | None = No
     ref = {"T": rec.T[keep], "alpha": rec.alpha[keep], "v_y": rec.v_y[keep]}
     m = None if mask is None else mask[keep]
     ref_metrics = field_metrics(t, s, ref["T"], ref["alpha"], ref["v_y"], rec)
+    fracture_key = "mean_tension_at_tape_fracture_N"
+    ref_output_step = ref_metrics[fracture_key]
+    recorded = recorded_fracture_N(rec)
+    if recorded is not None:
+        ref_metrics[fracture_key] = recorded
     from scipy.ndimage import uniform_filter
 
     T_smooth = uniform_filter(ref["T"].astype(float), size=SMOOTH_BOX, mode="nearest")
@@ -160,6 +233,7 @@ def evaluate_record(sur: Any, rec: ds.ConfigRecord, mask: np.ndarray | None = No
             "break_strength_N": list(rec.config.tapes.break_strength_N),
         },
         "reference": ref_metrics,
+        "fracture_definition": "solver band peak" if recorded is not None else "output step",
         "solver_summary": {
             k: rec.summary.get(k)
             for k in (
@@ -183,12 +257,22 @@ def evaluate_record(sur: Any, rec: ds.ConfigRecord, mask: np.ndarray | None = No
             Tc, rep_c = sur.correct(rec.config, tt, ss, p0["tension_N"], ev)
             p["tension_N"], p["correction"] = Tc.reshape(tt.shape), rep_c
         sm = field_metrics(t, s, p["tension_N"], p["alpha"], p["v_y_m_s"], rec)
+        sur_output_step = sm[fracture_key]
+        if recorded is not None:
+            sm[fracture_key] = fine_fracture_N(sur, rec, ev, corr)
+        out_step = {fracture_key: sur_output_step}
+        fracture_output_step = {
+            "reference_N": ref_output_step,
+            "surrogate_N": sur_output_step,
+            "relative_error_pct": relative_errors_pct(out_step, {fracture_key: ref_output_step})[fracture_key],
+        }
         sel = np.ones_like(ref["T"], dtype=bool) if m is None else m
         eT = (p["tension_N"] - ref["T"])[sel]
         snatch = ref_metrics.get("peak_snatch_load_N") or float(ref["T"].max())
         block: dict[str, Any] = {
             "surrogate": sm,
             "relative_error_pct": relative_errors_pct(sm, ref_metrics),
+            "fracture_output_step": fracture_output_step,
             "rms_T_N": _rms(eT),
             "rms_T_pct_of_snatch": 100.0 * _rms(eT) / snatch,
             "rms_T_vs_smoothed_N": _rms((p["tension_N"] - T_smooth)[sel]),
@@ -222,6 +306,11 @@ def _aggregate(per: list[dict[str, Any]], key: str) -> dict[str, Any]:
         agg["relative_error_pct"][k] = (
             {"mean": float(np.mean(vals)), "max": float(np.max(vals)), "n": len(vals)} if vals else None
         )
+    vals = [r[key]["fracture_output_step"]["relative_error_pct"] for r in per]
+    vals = [v for v in vals if v is not None]
+    agg["fracture_output_step_relative_error_pct"] = (
+        {"mean": float(np.mean(vals)), "max": float(np.max(vals)), "n": len(vals)} if vals else None
+    )
     for k in (
         "rms_T_N",
         "rms_T_pct_of_snatch",

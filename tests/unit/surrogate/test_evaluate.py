@@ -107,3 +107,40 @@ def test_evaluate_subset_keeps_the_last_held_out_configuration(tiny_model, tmp_p
     with pytest.raises(ChutelineError, match="--max-configs = 0: must be at least 1"):
         evaluate(tiny_model.dir, tmp_path / "none", max_configs=0, **kw)
     assert not (tmp_path / "none").exists()  # nothing written on bad input
+
+
+class _PulseSurrogate:
+    """A stand-in for the surrogate: a 0.1 ms pulse of 2000 N at t = 0.2003 s in the band above
+    the tape at s = 0.75 (between two 1 ms output steps), 0 elsewhere."""
+
+    t_max_s = 1.2
+
+    def predict_grid(self, config, t, s, **kw):
+        tt, ss = np.meshgrid(np.asarray(t, float), np.asarray(s, float), indexing="ij")
+        band = (ss > 0.75) & (ss <= 0.80)
+        return {"tension_N": np.where(band, 2000.0 * np.exp(-(((tt - 0.2003) / 1e-4) ** 2)), 0.0)}
+
+
+def _with_recorded_peaks(rec, peaks):
+    tapes = [
+        {"position_m": p, "break_strength_N": f, "t_release_s": None, "peak_tension_above_N": pk}
+        for p, f, pk in zip(rec.config.tapes.positions_m, rec.config.tapes.break_strength_N, peaks, strict=True)
+    ]
+    return dataclasses.replace(rec, summary={"tapes": tapes})
+
+
+def test_fracture_row_reads_the_solver_record_and_the_surrogate_on_a_fine_grid():
+    from chuteline.surrogate.evaluate import fine_fracture_N, recorded_fracture_N
+
+    rec = _hand_made_record()
+    assert recorded_fracture_N(rec) is None  # a record without the band peak: the output-step read-off
+    assert recorded_fracture_N(_with_recorded_peaks(rec, [1500.0, None])) is None
+    rec2 = _with_recorded_peaks(rec, [1600.0, 2000.0])
+    assert recorded_fracture_N(rec2) == pytest.approx(1800.0)
+    # the 1 ms field misses the pulse between its steps; the 0.05 ms read-off catches it whole
+    sur = _PulseSurrogate()
+    t, s = rec.t, rec.s
+    T = sur.predict_grid(rec.config, t, s)["tension_N"]
+    assert field_metrics(t, s, T, rec.alpha, rec.v_y, rec)["mean_tension_at_tape_fracture_N"] < 1.0
+    # tape at 0.75: 2000 N at 0.2003 s, on the fine grid from its reach at 0.2 s; tape at 0.5: nothing
+    assert fine_fracture_N(sur, rec2, rec2.events, correction=False) == pytest.approx(1000.0)

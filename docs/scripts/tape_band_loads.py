@@ -1,6 +1,6 @@
 """The line's load at the tapes, recorded at the lumped model's own step, against simple structures.
 
-Usage: ``python docs/scripts/tape_band_loads.py [--n 200] [--seed 1] [--workers 1]``
+Usage: ``python docs/scripts/tape_band_loads.py [--n 200] [--seed 1] [--workers 1] [--nodes 61 122 244 488]``
 
 Draws ``--n`` configurations with tapes from the shipped surrogate's data (its DataSpec:
 paper-notape, 122 nodes, 0-6 tapes at 1000-2000 N, t_max 1.5 s), runs them through
@@ -15,6 +15,10 @@ or the reduced model's relative speed of the two bodies at its own reach (what a
 queried without a lumped run knows); Z = sqrt(EA mu) the bundle's impedance; F_pack the pack
 friction at the tape. The fitted structures are least squares on the even-numbered tapes,
 evaluated on the odd ones (and the other way round: every tape is predicted out of its fit).
+
+With ``--nodes`` it runs the ``--n`` drawn configurations at each node count instead and prints
+the band peak over F_break by the hold-time class at the data's own node count (122): how far
+the record is converged in the line's resolution.
 """
 
 from __future__ import annotations
@@ -32,6 +36,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "benchmarks"))
 from _machine import cpu_model  # noqa: E402
 
+from chuteline.config import config_from_dict  # noqa: E402
 from chuteline.line_bundle import BundleProperties  # noqa: E402
 from chuteline.models import simulate_many  # noqa: E402
 from chuteline.pack import friction_force_N  # noqa: E402
@@ -149,6 +154,7 @@ def main() -> None:
     ap.add_argument("--workers", type=int, default=1)
     ap.add_argument("--save", type=Path, help="also write the per-tape rows to this JSON file")
     ap.add_argument("--from-rows", type=Path, help="read the per-tape rows of --save instead of running")
+    ap.add_argument("--nodes", type=int, nargs="+", help="node counts: the convergence table instead")
     args = ap.parse_args()
     spec = shipped_spec()
     if args.from_rows:
@@ -157,6 +163,8 @@ def main() -> None:
     with_tapes = [i for i, c in enumerate(configs) if c.tapes.count]
     pick = sorted(np.random.default_rng(args.seed).choice(with_tapes, size=min(args.n, len(with_tapes)), replace=False))
     sel = [configs[i] for i in pick]
+    if args.nodes:
+        return convergence(sel, args.nodes, spec, args.workers)
     load0 = os.getloadavg()
     t0 = time.perf_counter()
     results = simulate_many(sel, "lumped", workers=args.workers, record=False, progress=False)
@@ -169,6 +177,37 @@ def main() -> None:
             f"{wall:.0f} s on {args.workers} worker(s); {cpu_model()}, {os.cpu_count()} CPUs, load average "
             f"{load0[0]:.2f} before, {load1[0]:.2f} after")  # fmt: skip
     report(rows, spec, head)
+
+
+def convergence(sel: list, nodes: list[int], spec: ds.DataSpec, workers: int) -> None:
+    """The band peak over F_break of the same tapes at each node count, by the hold-time class
+    at the data's node count."""
+    ratio, hold = {}, {}
+    load0 = os.getloadavg()
+    walls = []
+    for n in nodes:
+        cfgs = [config_from_dict({**c.to_dict(), "lumped": {**c.to_dict()["lumped"], "n_nodes": n}}) for c in sel]
+        t0 = time.perf_counter()
+        results = simulate_many(cfgs, "lumped", workers=workers, record=False, progress=False)
+        walls.append(f"{n}: {time.perf_counter() - t0:.0f} s")
+        tapes = [e for r in results for e in sorted(r.summary.tapes, key=lambda e: e.position_m)]
+        ratio[n] = np.array([e.peak_tension_above_N / e.break_strength_N for e in tapes])
+        hold[n] = np.array([1e3 * (e.t_break_s - e.t_reach_s) if e.t_break_s is not None else np.inf for e in tapes])
+    load1 = os.getloadavg()
+    ref = spec.n_nodes if spec.n_nodes in nodes else nodes[0]
+    print(f"# {len(sel)} configurations of the shipped surrogate's data at {nodes} nodes ({', '.join(walls)} on "
+          f"{workers} worker(s)); {cpu_model()}, {os.cpu_count()} CPUs, load average {load0[0]:.2f} before, "
+          f"{load1[0]:.2f} after\n")  # fmt: skip
+    print(f"| hold time at {ref} nodes | tapes | " + " | ".join(f"{n} nodes" for n in nodes) + " |")
+    print("|---|---|" + "---|" * len(nodes))
+    edges = [c[1] for c in CLASSES[:-1]]
+    for lo, hi, name in CLASSES:
+        m = (hold[ref] >= lo) & (hold[ref] < hi)
+        if m.any():
+            cells = [f"{ratio[n][m].mean():.3f} +- {ratio[n][m].std():.3f}" for n in nodes]
+            print(f"| {name} | {int(m.sum())} | " + " | ".join(cells) + " |")
+    moved = [int(np.sum(np.digitize(hold[n], edges) != np.digitize(hold[ref], edges))) for n in nodes]
+    print(f"| tapes in another hold class than at {ref} nodes | | " + " | ".join(map(str, moved)) + " |")
 
 
 def report(rows: list[dict], spec: ds.DataSpec, head: str) -> None:

@@ -7,8 +7,20 @@ the comparison is like for like (paper eq. 19: relative error = |surrogate - ref
 the surrogate's field on a fine time grid over the same band and window:
 
 ``peak_inflation_tension``
-    :math:`\max_t T(t, s = 1)` over the inflation window [0, t_f + 3 sigma]
-    (:func:`chuteline.pilot_chute.inflation_window_s`; MODEL.md section 1).
+    The pilot chute's own inflation peak, as the run's summary defines it
+    (``Summary.peak_inflation_tension_N``): the largest tension at the pilot-chute end
+    (s = 1) over the inflation window [0, t_f + 3 sigma] (:func:`chuteline.pilot_chute.inflation_window_s`;
+    MODEL.md section 1) up to the first tape's reach (from then on the tension there is that
+    tape's load, the fracture row's). The reference is the solver's own record of it at its
+    time step; the surrogate's is the largest T(t, 1) of its field on a 0.05 ms grid
+    (:data:`FRACTURE_FINE_DT_S`) over the same window of the reference run's events. Where the
+    records do not carry the solver's value, both read the output-step read-off below, and
+    ``inflation_definition`` says which was used.
+``peak_inflation_tension_output_step`` (the row's definition before the solver's record)
+    :math:`\max_t T(t, s = 1)` of the field (1 ms output) over the whole inflation window, by
+    the same function for both fields; kept beside the row with its relative error
+    (``inflation_output_step``). Where a tape is reached inside the window it reads that tape's
+    load pulse, aliased by the output step as the fracture read-off is.
 ``mean_tension_at_tape_fracture``
     For each tape that broke in the reference run, the largest tension of the line on its loaded
     side just above it (s_tape < s <= s_tape + 0.05, about 1.2 m) from its reach to 5 ms after
@@ -196,6 +208,46 @@ def fine_fracture_N(sur: Any, rec: ds.ConfigRecord, events: Any, correction: boo
     return float(np.mean(vals)) if vals else None
 
 
+def inflation_window_end_s(rec: ds.ConfigRecord) -> float:
+    """End of the pilot chute's own inflation peak's window, s: the inflation window's end or the
+    reference run's first tape reach, whichever comes first."""
+    cfg = rec.config
+    _, hi = inflation_window_s(cfg.pilot_chute, inflation_time_s(cfg.pilot_chute, cfg.flight.v0_m_s))
+    reach = [t for t in rec.events.t_reach_s if t is not None]
+    return float(min([hi, *reach]))
+
+
+def recorded_inflation_N(rec: ds.ConfigRecord) -> float | None:
+    """The solver's own peak inflation tension (its summary's, at its time step), or None."""
+    v = (rec.summary or {}).get("peak_inflation_tension_N")
+    return None if v is None else float(v)
+
+
+def fine_inflation_N(sur: Any, rec: ds.ConfigRecord, events: Any, correction: bool) -> float:
+    """The surrogate's inflation read-off: the largest T(t, s = 1) of its field on a
+    :data:`FRACTURE_FINE_DT_S` grid over [0, :func:`inflation_window_end_s`] (up to the model's t_max)."""
+    t1 = min(inflation_window_end_s(rec), sur.t_max_s)
+    t = FRACTURE_FINE_DT_S * np.arange(int(math.floor(t1 / FRACTURE_FINE_DT_S + 1e-9)) + 1)
+    p = sur.predict_grid(rec.config, t, np.array([1.0]), events=events, allow_extrapolation=True, correction=correction)
+    return float(p["tension_N"].max())
+
+
+#: The rows read off the solver's own record, with the name of their output-step read-off.
+RECORDED_ROWS = {
+    "peak_inflation_tension_N": "inflation_output_step",
+    "mean_tension_at_tape_fracture_N": "fracture_output_step",
+}
+
+
+def _output_step_block(key: str, ref_N: float | None, sur_N: float | None) -> dict[str, Any]:
+    """A row's output-step read-off for both fields, with its relative error."""
+    return {
+        "reference_N": ref_N,
+        "surrogate_N": sur_N,
+        "relative_error_pct": relative_errors_pct({key: sur_N}, {key: ref_N})[key],
+    }
+
+
 def relative_errors_pct(sur: dict, ref: dict) -> dict[str, float | None]:
     """|sur - ref| / |ref| x 100 per metric (paper eq. 19); None where either is missing."""
     out: dict[str, float | None] = {}
@@ -217,11 +269,14 @@ def evaluate_record(sur: Any, rec: ds.ConfigRecord, mask: np.ndarray | None = No
     ref = {"T": rec.T[keep], "alpha": rec.alpha[keep], "v_y": rec.v_y[keep]}
     m = None if mask is None else mask[keep]
     ref_metrics = field_metrics(t, s, ref["T"], ref["alpha"], ref["v_y"], rec)
-    fracture_key = "mean_tension_at_tape_fracture_N"
-    ref_output_step = ref_metrics[fracture_key]
-    recorded = recorded_fracture_N(rec)
-    if recorded is not None:
-        ref_metrics[fracture_key] = recorded
+    ref_output_step = {key: ref_metrics[key] for key in RECORDED_ROWS}
+    recorded = {
+        "peak_inflation_tension_N": recorded_inflation_N(rec),
+        "mean_tension_at_tape_fracture_N": recorded_fracture_N(rec),
+    }
+    for key, v in recorded.items():
+        if v is not None:
+            ref_metrics[key] = v
     from scipy.ndimage import uniform_filter
 
     T_smooth = uniform_filter(ref["T"].astype(float), size=SMOOTH_BOX, mode="nearest")
@@ -233,7 +288,10 @@ def evaluate_record(sur: Any, rec: ds.ConfigRecord, mask: np.ndarray | None = No
             "break_strength_N": list(rec.config.tapes.break_strength_N),
         },
         "reference": ref_metrics,
-        "fracture_definition": "solver band peak" if recorded is not None else "output step",
+        "fracture_definition": (
+            "output step" if recorded["mean_tension_at_tape_fracture_N"] is None else "solver band peak"
+        ),
+        "inflation_definition": "output step" if recorded["peak_inflation_tension_N"] is None else "solver record",
         "solver_summary": {
             k: rec.summary.get(k)
             for k in (
@@ -257,22 +315,18 @@ def evaluate_record(sur: Any, rec: ds.ConfigRecord, mask: np.ndarray | None = No
             Tc, rep_c = sur.correct(rec.config, tt, ss, p0["tension_N"], ev)
             p["tension_N"], p["correction"] = Tc.reshape(tt.shape), rep_c
         sm = field_metrics(t, s, p["tension_N"], p["alpha"], p["v_y_m_s"], rec)
-        sur_output_step = sm[fracture_key]
-        if recorded is not None:
-            sm[fracture_key] = fine_fracture_N(sur, rec, ev, corr)
-        out_step = {fracture_key: sur_output_step}
-        fracture_output_step = {
-            "reference_N": ref_output_step,
-            "surrogate_N": sur_output_step,
-            "relative_error_pct": relative_errors_pct(out_step, {fracture_key: ref_output_step})[fracture_key],
-        }
+        output_step = {RECORDED_ROWS[k]: _output_step_block(k, ref_output_step[k], sm[k]) for k in RECORDED_ROWS}
+        if recorded["peak_inflation_tension_N"] is not None:
+            sm["peak_inflation_tension_N"] = fine_inflation_N(sur, rec, ev, corr)
+        if recorded["mean_tension_at_tape_fracture_N"] is not None:
+            sm["mean_tension_at_tape_fracture_N"] = fine_fracture_N(sur, rec, ev, corr)
         sel = np.ones_like(ref["T"], dtype=bool) if m is None else m
         eT = (p["tension_N"] - ref["T"])[sel]
         snatch = ref_metrics.get("peak_snatch_load_N") or float(ref["T"].max())
         block: dict[str, Any] = {
             "surrogate": sm,
             "relative_error_pct": relative_errors_pct(sm, ref_metrics),
-            "fracture_output_step": fracture_output_step,
+            **output_step,
             "rms_T_N": _rms(eT),
             "rms_T_pct_of_snatch": 100.0 * _rms(eT) / snatch,
             "rms_T_vs_smoothed_N": _rms((p["tension_N"] - T_smooth)[sel]),
@@ -306,11 +360,12 @@ def _aggregate(per: list[dict[str, Any]], key: str) -> dict[str, Any]:
         agg["relative_error_pct"][k] = (
             {"mean": float(np.mean(vals)), "max": float(np.max(vals)), "n": len(vals)} if vals else None
         )
-    vals = [r[key]["fracture_output_step"]["relative_error_pct"] for r in per]
-    vals = [v for v in vals if v is not None]
-    agg["fracture_output_step_relative_error_pct"] = (
-        {"mean": float(np.mean(vals)), "max": float(np.max(vals)), "n": len(vals)} if vals else None
-    )
+    for name in RECORDED_ROWS.values():
+        vals = [r[key][name]["relative_error_pct"] for r in per]
+        vals = [v for v in vals if v is not None]
+        agg[f"{name}_relative_error_pct"] = (
+            {"mean": float(np.mean(vals)), "max": float(np.max(vals)), "n": len(vals)} if vals else None
+        )
     for k in (
         "rms_T_N",
         "rms_T_pct_of_snatch",

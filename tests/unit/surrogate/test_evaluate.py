@@ -144,3 +144,38 @@ def test_fracture_row_reads_the_solver_record_and_the_surrogate_on_a_fine_grid()
     assert field_metrics(t, s, T, rec.alpha, rec.v_y, rec)["mean_tension_at_tape_fracture_N"] < 1.0
     # tape at 0.75: 2000 N at 0.2003 s, on the fine grid from its reach at 0.2 s; tape at 0.5: nothing
     assert fine_fracture_N(sur, rec2, rec2.events, correction=False) == pytest.approx(1000.0)
+
+
+class _InflationSurrogate:
+    """A stand-in: at the pilot-chute end, a 0.1 ms pulse of 700 N at t = 0.0503 s (between two
+    1 ms steps) and 5000 N from t = 0.2 s on (the first tape's load); 0 elsewhere."""
+
+    t_max_s = 1.2
+
+    def predict_grid(self, config, t, s, **kw):
+        tt, ss = np.meshgrid(np.asarray(t, float), np.asarray(s, float), indexing="ij")
+        pulse = 700.0 * np.exp(-(((tt - 0.0503) / 1e-4) ** 2)) + np.where(tt >= 0.2, 5000.0, 0.0)
+        return {"tension_N": np.where(ss >= 1.0, pulse, 0.0)}
+
+
+def test_inflation_row_reads_the_solver_record_and_the_surrogate_up_to_the_first_reach():
+    from chuteline.pilot_chute import inflation_time_s, inflation_window_s
+    from chuteline.surrogate.evaluate import fine_inflation_N, inflation_window_end_s, recorded_inflation_N
+
+    rec = _hand_made_record()
+    assert recorded_inflation_N(rec) is None  # no solver summary: the output-step read-off
+    rec2 = dataclasses.replace(rec, summary={"peak_inflation_tension_N": 712.5})
+    assert recorded_inflation_N(rec2) == 712.5
+    cfg = rec.config
+    _, hi = inflation_window_s(cfg.pilot_chute, inflation_time_s(cfg.pilot_chute, cfg.flight.v0_m_s))
+    assert inflation_window_end_s(rec2) == pytest.approx(min(hi, 0.2))  # the first tape's reach at 0.2 s
+    sur = _InflationSurrogate()
+    # the 1 ms field misses the pulse; the fine read-off catches it, and stops at the first reach
+    T = sur.predict_grid(cfg, rec.t, rec.s)["tension_N"]
+    assert field_metrics(rec.t, rec.s, T, rec.alpha, rec.v_y, rec)["peak_inflation_tension_N"] < 700.0
+    assert hi < 0.2  # this window ends before the first reach
+    assert fine_inflation_N(sur, rec2, rec2.events, correction=False) == pytest.approx(700.0, rel=1e-6)
+    # a tape reached at 40 ms ends the window there: the pulse at 50 ms is that tape's, not read
+    early = dataclasses.replace(rec2, events=TapeEvents((0.04, 0.5), (0.25, 0.55), 1.0))
+    assert inflation_window_end_s(early) == pytest.approx(0.04)
+    assert fine_inflation_N(sur, early, early.events, correction=False) < 1.0

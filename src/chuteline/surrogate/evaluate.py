@@ -13,7 +13,8 @@ the surrogate's field on a fine time grid over the same band and window:
     MODEL.md section 1) up to the first tape's reach (from then on the tension there is that
     tape's load, the fracture row's). The reference is the solver's own record of it at its
     time step; the surrogate's is the largest T(t, 1) of its field on a 0.05 ms grid
-    (:data:`FRACTURE_FINE_DT_S`) over the same window of the reference run's events. Where the
+    (:data:`FRACTURE_FINE_DT_S`) up to the first reach of the events it is given (each field's
+    own, as for the extraction time; the inflation window's end is the same). Where the
     records do not carry the solver's value, both read the output-step read-off below, and
     ``inflation_definition`` says which was used.
 ``peak_inflation_tension_output_step`` (the row's definition before the solver's record)
@@ -208,12 +209,12 @@ def fine_fracture_N(sur: Any, rec: ds.ConfigRecord, events: Any, correction: boo
     return float(np.mean(vals)) if vals else None
 
 
-def inflation_window_end_s(rec: ds.ConfigRecord) -> float:
+def inflation_window_end_s(rec: ds.ConfigRecord, events: Any = None) -> float:
     """End of the pilot chute's own inflation peak's window, s: the inflation window's end or the
-    reference run's first tape reach, whichever comes first."""
+    first tape reach of ``events`` (default: the reference run's), whichever comes first."""
     cfg = rec.config
     _, hi = inflation_window_s(cfg.pilot_chute, inflation_time_s(cfg.pilot_chute, cfg.flight.v0_m_s))
-    reach = [t for t in rec.events.t_reach_s if t is not None]
+    reach = [t for t in (rec.events if events is None else events).t_reach_s if t is not None]
     return float(min([hi, *reach]))
 
 
@@ -225,8 +226,9 @@ def recorded_inflation_N(rec: ds.ConfigRecord) -> float | None:
 
 def fine_inflation_N(sur: Any, rec: ds.ConfigRecord, events: Any, correction: bool) -> float:
     """The surrogate's inflation read-off: the largest T(t, s = 1) of its field on a
-    :data:`FRACTURE_FINE_DT_S` grid over [0, :func:`inflation_window_end_s`] (up to the model's t_max)."""
-    t1 = min(inflation_window_end_s(rec), sur.t_max_s)
+    :data:`FRACTURE_FINE_DT_S` grid over [0, :func:`inflation_window_end_s`] of the events it is
+    given (its own picture of the first reach, as each field's t_e is its own; up to the model's t_max)."""
+    t1 = min(inflation_window_end_s(rec, events), sur.t_max_s)
     t = FRACTURE_FINE_DT_S * np.arange(int(math.floor(t1 / FRACTURE_FINE_DT_S + 1e-9)) + 1)
     p = sur.predict_grid(rec.config, t, np.array([1.0]), events=events, allow_extrapolation=True, correction=correction)
     return float(p["tension_N"].max())

@@ -88,6 +88,18 @@ class ArchSpec:
     T_prior : add the reduced model's tension at the point (state column 3, T / T_scale) inside
         the tension head, ``T / T_scale = softplus(beta (T_prior + z)) / beta`` with beta
         :data:`T_PRIOR_BETA` (T >= 0 still; about ``T_prior + z`` where that is positive).
+    T_pilot_bc_width : an end condition on the tension at the pilot-chute end before the first
+        tape's reach, through the gate ``g = exp(-(1 - s) / w) sigmoid((t_reach1 - t) / tau + 4)``
+        (w this width, normalised s; tau ``T_pilot_bc_tau_s``; t_reach,1 the first tape slot's
+        reach time of the context, or line stretch if that is earlier (a layout without tapes);
+        g is 0.98 at the reach and ~0 eight tau
+        after it; 0: off). Without ``T_prior`` the tension is (1 - g) softplus(z) + g max(0, T_prior)
+        (the reduced model's tension at the point, state column 3); with it the learned
+        departure z is multiplied by 1 - g. Either way T(t, 1) is the reduced model's pilot-end
+        tension while the pilot chute inflates on an unloaded line (there the two models agree
+        to ~0.1 %, docs/SURROGATE.md section 6), and the network is free below the end and after
+        the first reach.
+    T_pilot_bc_tau_s : the time constant of that gate's switch-off at the first reach, s.
     T_ic_tau_s : the initial condition T(t = 0, s) = 0 (the line is unloaded when the pilot
         chute is released; every solver field starts so): the tension is multiplied by
         ``1 - exp(-t / tau)`` with tau this time constant, s (0: off). Without it the smooth
@@ -117,6 +129,8 @@ class ArchSpec:
     v_payload_bc_width: float = 0.0
     v_pilot_bc_width: float = 0.0
     T_prior: bool = False
+    T_pilot_bc_width: float = 0.0
+    T_pilot_bc_tau_s: float = 0.0005
     T_ic_tau_s: float = 0.0
     wave_delay_s: float = 0.0
     t_max_s: float = 1.5
@@ -185,6 +199,7 @@ def _cpu(n_lines: int) -> ArchSpec:  # noqa: ARG001 - same signature as the othe
         v_prior=True,
         v_payload_bc_width=0.01,
         v_pilot_bc_width=0.01,
+        T_pilot_bc_width=0.01,
         width=128,
         n_blocks=3,
         bottleneck=0,
@@ -250,13 +265,50 @@ T_PRIOR_COLUMN = 5
 T_PRIOR_BETA = 50.0
 
 
-def _heads_T_v(zT: torch.Tensor, zv: torch.Tensor, x: torch.Tensor, spec: ArchSpec) -> list[torch.Tensor]:
+#: Normalised reach time given to the first tape slot of a layout without tapes (never reached).
+NO_REACH = 10.0
+
+
+def first_reach(context: torch.Tensor | None) -> torch.Tensor | None:
+    """Where the pilot-chute end stops being the inflating pilot chute's alone, normalised time:
+    the first tape slot's reach time from the context, or line stretch (the context's 19th
+    value, when it has one) if that comes first, :data:`NO_REACH` with neither; (B, 1), or (1,)
+    for one configuration; None without a context."""
+    if context is None or context.shape[-1] < 3:
+        return None
+    ctx = context if context.ndim > 1 else context.reshape(1, -1)
+    t1 = torch.where(ctx[:, 0:1] > 0.0, ctx[:, 1:2], torch.full_like(ctx[:, 1:2], NO_REACH))
+    if ctx.shape[-1] >= 19:
+        t1 = torch.minimum(t1, ctx[:, 18:19])
+    return t1 if context.ndim > 1 else t1.reshape(1)
+
+
+#: The pilot-end gate is still 1 - 1.8e-2 at the first reach and opens over the next ~8 tau.
+PILOT_GATE_SHIFT = 4.0
+
+
+def _pilot_gate(x: torch.Tensor, t_first: torch.Tensor, spec: ArchSpec) -> torch.Tensor:
+    """``T_pilot_bc_width``'s gate: ~1 at s = 1 before the first reach, ~0 below the end or after it."""
+    sc = torch.clamp(x[:, 1:2], 0.0, 1.0)
+    g_s = torch.exp((sc - 1.0) / spec.T_pilot_bc_width)
+    g_t = torch.sigmoid((t_first - x[:, :1]) * (spec.t_max_s / spec.T_pilot_bc_tau_s) + PILOT_GATE_SHIFT)
+    return g_s * g_t
+
+
+def _heads_T_v(
+    zT: torch.Tensor, zv: torch.Tensor, x: torch.Tensor, spec: ArchSpec, t_first: torch.Tensor | None = None
+) -> list[torch.Tensor]:
     """Normalised T and v_y from the head outputs, with the reduced-model priors when enabled."""
+    prior = x[:, T_PRIOR_COLUMN : T_PRIOR_COLUMN + 1] if spec.n_state else None
+    gate = _pilot_gate(x, t_first, spec) if spec.T_pilot_bc_width > 0.0 and t_first is not None else None
     if spec.T_prior:
-        zT = zT + x[:, T_PRIOR_COLUMN : T_PRIOR_COLUMN + 1]
-        T = nn.functional.softplus(zT, beta=T_PRIOR_BETA)
+        if gate is not None:
+            zT = zT * (1.0 - gate)
+        T = nn.functional.softplus(zT + prior, beta=T_PRIOR_BETA)
     else:
         T = nn.functional.softplus(zT)
+        if gate is not None:  # without T_prior: the reduced model's tension blended in at the end
+            T = (1.0 - gate) * T + gate * torch.relu(prior)
     if spec.T_ic_tau_s > 0.0:  # T = 0 at t = 0 (t clamped: no overflow before t = 0)
         T = T * -torch.expm1(-torch.clamp(x[:, :1], min=0.0) * (spec.t_max_s / spec.T_ic_tau_s))
     if spec.v_prior:
@@ -393,8 +445,10 @@ class SurrogateNet(nn.Module):
             self.in_scale = nn.Parameter(torch.ones(2))
             self.in_shift = nn.Parameter(torch.zeros(2))
         self.fourier = FourierFeatures(spec.n_frequencies, spec.fourier_sigma, spec.fourier_seed)
-        if (spec.v_prior or spec.T_prior) and spec.n_state <= T_PRIOR_COLUMN - 2:
-            raise ChutelineError("v_prior and T_prior need the reduced-state inputs (features events+state)")
+        if (spec.v_prior or spec.T_prior or spec.T_pilot_bc_width > 0.0) and spec.n_state <= T_PRIOR_COLUMN - 2:
+            raise ChutelineError(
+                "v_prior, T_prior and T_pilot_bc_width need the reduced-state inputs (features events+state)"
+            )
         self.n_point = 2 * spec.n_frequencies + (2 if spec.raw_inputs else 0) + n_event_features(spec) + spec.n_state
         self.proj = nn.Linear(self.n_point + spec.n_context, spec.width)
         self.blocks = nn.ModuleList([ResidualBlock(spec.width, spec.linears_per_block) for _ in range(spec.n_blocks)])
@@ -455,7 +509,8 @@ class SurrogateNet(nn.Module):
         if self.bottleneck is not None:
             h = self.act(self.bottleneck(h))
         a = torch.sigmoid(self.head_alpha(h))
-        return torch.cat([a, *_heads_T_v(self.head_T(h), self.head_v(h), x, self.spec)], dim=-1)
+        heads = _heads_T_v(self.head_T(h), self.head_v(h), x, self.spec, first_reach(context))
+        return torch.cat([a, *heads], dim=-1)
 
     def physical(self, x: torch.Tensor, context: torch.Tensor | None = None) -> torch.Tensor:
         """Outputs in physical units: columns alpha [-], T [N, bundle], v_y [m/s]."""
@@ -538,6 +593,7 @@ class BoundNet:
             self.stretch_tau = [v / spec.t_max_s for v in spec.stretch_tau_s]
             self.W_proj = W[:, cols].T.contiguous()
             self.b_proj = net.context_bias(ctx).detach().clone()
+            self.t_first = first_reach(ctx)
             self.blocks: list[tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor, float]] = []
             for blk in net.blocks:
                 assert isinstance(blk, ResidualBlock)
@@ -592,7 +648,8 @@ class BoundNet:
         if self.bottleneck is not None:
             h = silu(torch.addmm(self.bottleneck[1], h, self.bottleneck[0]), inplace=True)
         o = torch.addmm(self.b_head, h, self.W_head)
-        return torch.cat([torch.sigmoid(o[:, :1]), *_heads_T_v(o[:, 1:2], o[:, 2:], x, self.spec)], dim=1)
+        heads = _heads_T_v(o[:, 1:2], o[:, 2:], x, self.spec, self.t_first)
+        return torch.cat([torch.sigmoid(o[:, :1]), *heads], dim=1)
 
     def __call__(self, x: torch.Tensor) -> torch.Tensor:
         if x.shape[0] <= self.chunk:

@@ -317,7 +317,11 @@ def train(
         if spec.n_state != fspec.n_state:  # the state inputs (and the velocity prior) follow the features
             on = fspec.n_state > 0
             spec = dataclasses.replace(
-                spec, n_state=fspec.n_state, v_prior=spec.v_prior and on, T_prior=spec.T_prior and on
+                spec,
+                n_state=fspec.n_state,
+                v_prior=spec.v_prior and on,
+                T_prior=spec.T_prior and on,
+                T_pilot_bc_width=spec.T_pilot_bc_width if on else 0.0,
             )
         if spec.n_state and loss.physics != "none":
             raise ChutelineError(

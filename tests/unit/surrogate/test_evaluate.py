@@ -179,3 +179,6 @@ def test_inflation_row_reads_the_solver_record_and_the_surrogate_up_to_the_first
     early = dataclasses.replace(rec2, events=TapeEvents((0.04, 0.5), (0.25, 0.55), 1.0))
     assert inflation_window_end_s(early) == pytest.approx(0.04)
     assert fine_inflation_N(sur, early, early.events, correction=False) < 1.0
+    # the surrogate's window ends at its own first reach (the events it is given), not the solver's
+    assert fine_inflation_N(sur, early, rec2.events, correction=False) == pytest.approx(700.0, rel=1e-6)
+    assert inflation_window_end_s(early, rec2.events) == pytest.approx(hi)

@@ -31,7 +31,9 @@ def test_paper_b_count():
 
 def test_cpu_count():
     assert count_parameters(build(arch_preset("cpu"))) == 65_927  # 65,159 + 6 state inputs x 128
-    plain = dataclasses.replace(arch_preset("cpu"), event_basis=False, n_context=18, width=96, n_state=0, v_prior=False)
+    plain = dataclasses.replace(
+        arch_preset("cpu"), event_basis=False, n_context=18, width=96, n_state=0, v_prior=False, T_pilot_bc_width=0.0
+    )
     assert count_parameters(build(plain)) == 36_967
 
 
@@ -103,7 +105,7 @@ def test_event_features_follow_the_loading_envelope():
 
 
 def test_event_basis_count():
-    spec = arch_preset("cpu", event_basis=True, n_context=19, width=96, n_state=0, v_prior=False)
+    spec = arch_preset("cpu", event_basis=True, n_context=19, width=96, n_state=0, v_prior=False, T_pilot_bc_width=0.0)
     assert count_parameters(build(spec)) == 36_967 + 96 + 27 * 96  # 1 more context value, 27 features
 
 

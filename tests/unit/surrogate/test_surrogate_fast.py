@@ -126,7 +126,7 @@ def test_velocity_prior_is_added_exactly():
     with torch.inference_mode():
         assert torch.equal(net(x, ctx)[:, 2], x[:, 4])
         assert torch.equal(BoundNet(net, ctx, chunk=64)(x)[:, 2], x[:, 4])
-    with pytest.raises(Exception, match="v_prior and T_prior"):
+    with pytest.raises(Exception, match="v_prior, T_prior and T_pilot_bc_width need the reduced-state"):
         build(arch_preset("cpu", n_state=0))
 
 
@@ -188,3 +188,66 @@ def test_retarded_event_features_exact_and_delayed(n_tapes):
             early = event_features(pts - torch.tensor([[dt, 0.0]]), ctx, net.spec)
             # slot 0: masked terms are columns 2*6, 3*6; their retarded copies 4*6, 5*6
             assert torch.allclose(late[0, [24, 30]], early[0, [12, 18]], atol=1e-6)
+
+
+def test_pilot_end_tension_condition_holds_before_the_first_reach_only():
+    """T_pilot_bc_width: T(t, 1) is the reduced model's tension (through the prior's softplus)
+    before the first tape's reach, whatever the head says; free after it and below the end."""
+    from chuteline.surrogate.network import T_PRIOR_BETA, T_PRIOR_COLUMN
+
+    rng = np.random.default_rng(9)
+    over = {"n_state": 6, "v_prior": True, "T_prior": True, "T_pilot_bc_width": 0.01, "T_pilot_bc_tau_s": 0.002}
+    net = build(arch_preset("cpu", width=32, n_blocks=2, n_frequencies=16, **over), seed=7).eval()
+    with torch.no_grad():
+        net.head_T.weight.zero_()
+        net.head_T.bias.fill_(0.5)  # a head far from the prior, so the condition is what pins T
+    ctx = torch.zeros(net.spec.n_context)
+    ctx[0:3] = torch.tensor([0.8, 0.1, 0.12])  # the first tape slot: s_k 0.8, reached at t_norm 0.1
+    ctx[18] = 0.7  # line stretch
+    x = torch.from_numpy(rng.uniform(0.0, 1.0, (300, 8)).astype(np.float32))
+    x[:, T_PRIOR_COLUMN] = torch.from_numpy(rng.uniform(0.05, 0.2, 300).astype(np.float32))
+    x[:100, 1], x[:100, 0] = 1.0, torch.from_numpy(rng.uniform(0.0, 0.08, 100).astype(np.float32))  # end, before
+    x[100:200, 1], x[100:200, 0] = 1.0, torch.from_numpy(rng.uniform(0.12, 1.0, 100).astype(np.float32))  # 8+ tau after
+    x[200:, 1] = torch.from_numpy(rng.uniform(0.0, 0.9, 100).astype(np.float32))  # below the end
+    prior = torch.nn.functional.softplus(x[:, T_PRIOR_COLUMN] * T_PRIOR_BETA) / T_PRIOR_BETA
+    with torch.inference_mode():
+        out = net(x, ctx)
+        assert _rel(BoundNet(net, ctx, chunk=64)(x), out) < TOL
+        # before the reach (at least 5 tau ahead of it) the gate is closed to ~1e-3 of the head
+        early = x[:100, 0] <= 0.1  # up to the reach itself (the gate is shifted 4 tau late)
+        assert torch.allclose(out[:100][early, 1], prior[:100][early], rtol=0, atol=1e-2)
+        assert (out[100:200, 1] - prior[100:200]).abs().min() > 0.05  # after the reach: the head acts
+        assert (out[200:, 1] - prior[200:]).abs().min() > 0.05  # below the end likewise
+
+
+def test_pilot_end_tension_condition_without_the_prior_blends_the_reduced_tension_in():
+    """T_pilot_bc_width without T_prior: T(t, 1) = the reduced model's tension up to the first
+    reach, the plain softplus head below the end and after it; the fast path agrees."""
+    from chuteline.surrogate.network import T_PRIOR_COLUMN
+
+    rng = np.random.default_rng(10)
+    over = {"n_state": 6, "v_prior": True, "T_pilot_bc_width": 0.01}
+    net = build(arch_preset("cpu", width=32, n_blocks=2, n_frequencies=16, **over), seed=8).eval()
+    bare = {"n_state": 6, "v_prior": True, "T_pilot_bc_width": 0.0}
+    plain = build(arch_preset("cpu", width=32, n_blocks=2, n_frequencies=16, **bare), seed=8).eval()
+    ctx = torch.zeros(net.spec.n_context)
+    ctx[0:3] = torch.tensor([0.8, 0.1, 0.12])
+    ctx[18] = 0.7  # line stretch
+    x = torch.from_numpy(rng.uniform(0.0, 1.0, (300, 8)).astype(np.float32))
+    x[:100, 1], x[:100, 0] = 1.0, torch.from_numpy(rng.uniform(0.0, 0.1, 100).astype(np.float32))
+    x[100:200, 1], x[100:200, 0] = 1.0, torch.from_numpy(rng.uniform(0.12, 1.0, 100).astype(np.float32))
+    x[200:, 1] = torch.from_numpy(rng.uniform(0.0, 0.9, 100).astype(np.float32))
+    with torch.inference_mode():
+        out, ref = net(x, ctx), plain(x, ctx)
+        assert _rel(BoundNet(net, ctx, chunk=64)(x), out) < TOL
+        # the same weights (same seed, no new parameters): the plain head where the gate is shut
+        assert torch.allclose(out[100:, 1], ref[100:, 1], rtol=1e-4, atol=1e-6)
+        prior, head = x[:100, T_PRIOR_COLUMN], ref[:100, 1]
+        assert ((out[:100, 1] - prior).abs() <= 0.02 * (head - prior).abs() + 1e-6).all()
+        no_tapes = torch.zeros(net.spec.n_context)
+        no_tapes[18] = 0.7  # no tape: pinned up to line stretch, free after it
+        before = (x[:, 1] == 1.0) & (x[:, 0] < 0.69)
+        after = (x[:, 1] == 1.0) & (x[:, 0] > 0.71)
+        got = BoundNet(net, no_tapes)(x)[:, 1]
+        assert torch.allclose(got[before], x[before, T_PRIOR_COLUMN], rtol=0, atol=1e-5)
+        assert torch.allclose(got[after], plain(x, no_tapes)[after, 1], rtol=1e-4, atol=1e-6)

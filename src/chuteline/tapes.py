@@ -30,7 +30,6 @@ from pydantic import Field, field_validator, model_validator
 
 from chuteline._base import Params
 
-
 #: Kernel code of each tape law (``tapes.law``), the values of :func:`tape_law_arrays`' first array.
 LAW_BREAK = 0
 LAW_SLIP = 1

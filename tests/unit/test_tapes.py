@@ -114,9 +114,9 @@ def test_slip_past_the_line_end_is_a_config_error():
 
 
 def test_a_model_without_the_slip_law_refuses_it_in_one_line():
+    from chuteline.config import load_config
     from chuteline.errors import ConfigError
     from chuteline.models import Capabilities, get_model, register_model, simulate, unregister_model
-    from chuteline.config import load_config
     from chuteline.results import SimulationResult
 
     class BreakOnly:

@@ -28,7 +28,6 @@ import math
 import numpy as np
 from numba import njit
 
-
 #: ``ctl`` of :func:`solve`: the interval and the tolerances.
 C_T0, C_TEND, C_RTOL, C_ATOL, C_HMAX = range(5)
 N_CTL = 5

@@ -79,7 +79,10 @@ _MAX_DENSE = 200_000
 
 
 def parameter_vector(config: Config) -> np.ndarray:
-    """The plain float parameters of the compiled kernel (SI, bundle totals; :data:`~chuteline.models._reduced_kernel.PARAM_FIELDS`)."""
+    """The plain float parameters of the compiled kernel (SI, bundle totals).
+
+    Their order is :data:`~chuteline.models._reduced_kernel.PARAM_FIELDS`.
+    """
     bundle = BundleProperties.from_config(config)
     p = np.zeros(K.N_PAR)
     p[K.P_G] = gravity_along_path_m_s2(config.flight)
@@ -662,7 +665,8 @@ class _Deployment:
         if not mode.pc_free:
             y = y.copy()
             y[K.XC], y[K.VC] = y[K.XD], y[K.VD]
-            long_enough = self.mu * K.extracted(y, mode.stage, mode.l) >= K.MIN_FREE_LINE_MASS_FRACTION * self.p[K.P_MPC]
+            line_kg = self.mu * K.extracted(y, mode.stage, mode.l)
+            long_enough = line_kg >= K.MIN_FREE_LINE_MASS_FRACTION * self.p[K.P_MPC]
             if long_enough and self.forces(mode, t, y)[K.F_TTOP] < 0.0:
                 self.free = True
                 self.run.detachments.append(t)

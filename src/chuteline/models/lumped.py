@@ -172,10 +172,16 @@ def ringdown_window_s(config: Config) -> float:
     window; the summary's energy budget is stated there, with or without the rule.
     """
     bundle = BundleProperties.from_lines(config.lines)
-    m_p = config.payload.mass_kg + config.pack.mass_kg
-    m_d = config.pilot_chute.mass_kg + bundle.line_mass_kg
-    t_bulk = 2.0 * math.pi * math.sqrt(reduced_mass_kg(m_p, m_d) / bundle.stiffness_N_m)
+    t_bulk = 2.0 * math.pi * math.sqrt(bulk_mass_kg(config) / bundle.stiffness_N_m)
     return config.lumped.ringdown_periods * t_bulk
+
+
+def bulk_mass_kg(config: Config) -> float:
+    """The bulk mode's reduced mass, kg: the payload body (payload + pack) against the pilot
+    chute plus the whole line, M_p (M_pc + mu L) / (M_p + M_pc + mu L) (MODEL.md section 2); also
+    the two bodies' reduced mass at line stretch that the snatch's closed forms take."""
+    mu_L = BundleProperties.from_lines(config.lines).line_mass_kg
+    return reduced_mass_kg(config.payload.mass_kg + config.pack.mass_kg, config.pilot_chute.mass_kg + mu_L)
 
 
 def effective_damping_Ns(config: Config, l_seg_m: float) -> float:
@@ -338,7 +344,7 @@ def _time_step(config: Config, m_node: np.ndarray, l0: np.ndarray, EA: float, BA
 def kernel_parameters(config: Config, bundle: BundleProperties, BA: float) -> np.ndarray:
     """The kernel's physics record (:data:`chuteline.models._lumped_kernel.PHYSICS`, by name)."""
     lines, pc, fl, pack = config.lines, config.pilot_chute, config.flight, config.pack
-    L, mu, EA = lines.length_m, bundle.mass_per_length_kg_m, bundle.axial_stiffness_N
+    L, EA = lines.length_m, bundle.axial_stiffness_N
     gam = math.radians(fl.flight_path_angle_deg)
     t_f = inflation_time_s(pc, fl.v0_m_s)
     m_p = config.payload.mass_kg + pack.mass_kg
@@ -356,7 +362,7 @@ def kernel_parameters(config: Config, bundle: BundleProperties, BA: float) -> np
         "e_y": -math.sin(gam),
         "inflation_window_s": inflation_window_s(pc, t_f)[1],
         "blowup_factor": BLOWUP_FACTOR,
-        "snatch_window_s": math.pi * math.sqrt(reduced_mass_kg(m_p, pc.mass_kg + mu * L) / (EA / L)),
+        "snatch_window_s": math.pi * math.sqrt(bulk_mass_kg(config) / (EA / L)),
         "stop_after_s": ringdown_window_s(config) if config.lumped.stop_after_ringdown else 0.0,
     }
     p = np.zeros((), K.PAR_DTYPE)
@@ -671,13 +677,6 @@ def _tape_events(run: LumpedRun) -> tuple[tuple[TapeEvent, ...], tuple[float | N
     return tuple(events), tuple(stops)
 
 
-def _stretch_mass_kg(prob: LumpedProblem) -> float:
-    """The two bodies' reduced mass at line stretch: payload + pack against pilot chute + line, kg."""
-    cfg = prob.config
-    mu = BundleProperties.from_lines(cfg.lines).mass_per_length_kg_m
-    return reduced_mass_kg(cfg.payload.mass_kg + cfg.pack.mass_kg, cfg.pilot_chute.mass_kg + mu * cfg.lines.length_m)
-
-
 def _snatch(run: LumpedRun) -> SnatchLoads:
     """The largest tension after line stretch, its time, and the largest at each end."""
     res = run.res
@@ -763,7 +762,7 @@ def _summary(run: LumpedRun, fields: xr.Dataset) -> Summary:
         tape_stop_s=stops,
         t_stretch_s=t_st,
         dv_stretch_m_s=nan_to_none(res["dv_stretch_m_s"]),
-        m_eff_stretch_kg=_stretch_mass_kg(prob),
+        m_eff_stretch_kg=bulk_mass_kg(prob.config),
         snatch=_snatch(run) if t_st is not None else None,
         peak_inflation_N=float(res["inflation_peak_N"]),
         peak_inflation_time_s=float(res["inflation_peak_time_s"]),

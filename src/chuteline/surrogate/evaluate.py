@@ -1,10 +1,10 @@
 r"""Evaluation on held-out data: the paper's Table 4 metrics and RMS field errors.
 
-Every metric but the fracture row is read off a field on the solver's (t, s) grid by the
-*same* function for the solver's field and for the surrogate's field (queried on that grid), so
-the comparison is like for like (paper eq. 19: relative error = |surrogate - reference| /
-|reference| x 100 %); the fracture row compares the solver's own record at its time step with
-the surrogate's field on a fine time grid over the same band and window:
+Every metric but the inflation and fracture rows is read off a field on the solver's (t, s)
+grid by the *same* function for the solver's field and for the surrogate's field (queried on
+that grid), so the comparison is like for like (paper eq. 19: relative error = |surrogate -
+reference| / |reference| x 100 %); those two rows compare the solver's own record at its time
+step with the surrogate's field on a fine time grid (:data:`RECORDED_ROWS`):
 
 ``peak_inflation_tension``
     The pilot chute's own inflation peak, as the run's summary defines it
@@ -68,8 +68,9 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -234,10 +235,24 @@ def fine_inflation_N(sur: Any, rec: ds.ConfigRecord, events: Any, correction: bo
     return float(p["tension_N"].max())
 
 
-#: The rows read off the solver's own record, with the name of their output-step read-off.
+class RecordedRow(NamedTuple):
+    """A row read off the solver's own record, and how."""
+
+    output_step: str  # the key of its output-step read-off in each configuration's block
+    definition_key: str  # the key naming the definition used, in each configuration's entry
+    definition: str  # that name where the solver's record was read ("output step" otherwise)
+    recorded: Callable[[ds.ConfigRecord], float | None]  # the solver's record (None: not recorded)
+    fine: Callable[..., float | None]  # the surrogate's read-off on the fine grid
+
+
+#: The rows read off the solver's own record (the module docstring).
 RECORDED_ROWS = {
-    "peak_inflation_tension_N": "inflation_output_step",
-    "mean_tension_at_tape_fracture_N": "fracture_output_step",
+    "peak_inflation_tension_N": RecordedRow(
+        "inflation_output_step", "inflation_definition", "solver record", recorded_inflation_N, fine_inflation_N
+    ),
+    "mean_tension_at_tape_fracture_N": RecordedRow(
+        "fracture_output_step", "fracture_definition", "solver band peak", recorded_fracture_N, fine_fracture_N
+    ),
 }
 
 
@@ -272,10 +287,7 @@ def evaluate_record(sur: Any, rec: ds.ConfigRecord, mask: np.ndarray | None = No
     m = None if mask is None else mask[keep]
     ref_metrics = field_metrics(t, s, ref["T"], ref["alpha"], ref["v_y"], rec)
     ref_output_step = {key: ref_metrics[key] for key in RECORDED_ROWS}
-    recorded = {
-        "peak_inflation_tension_N": recorded_inflation_N(rec),
-        "mean_tension_at_tape_fracture_N": recorded_fracture_N(rec),
-    }
+    recorded = {key: row.recorded(rec) for key, row in RECORDED_ROWS.items()}
     for key, v in recorded.items():
         if v is not None:
             ref_metrics[key] = v
@@ -290,10 +302,10 @@ def evaluate_record(sur: Any, rec: ds.ConfigRecord, mask: np.ndarray | None = No
             "break_strength_N": list(rec.config.tapes.break_strength_N),
         },
         "reference": ref_metrics,
-        "fracture_definition": (
-            "output step" if recorded["mean_tension_at_tape_fracture_N"] is None else "solver band peak"
-        ),
-        "inflation_definition": "output step" if recorded["peak_inflation_tension_N"] is None else "solver record",
+        **{
+            row.definition_key: "output step" if recorded[key] is None else row.definition
+            for key, row in RECORDED_ROWS.items()
+        },
         "solver_summary": {
             k: rec.summary.get(k)
             for k in (
@@ -317,11 +329,12 @@ def evaluate_record(sur: Any, rec: ds.ConfigRecord, mask: np.ndarray | None = No
             Tc, rep_c = sur.correct(rec.config, tt, ss, p0["tension_N"], ev)
             p["tension_N"], p["correction"] = Tc.reshape(tt.shape), rep_c
         sm = field_metrics(t, s, p["tension_N"], p["alpha"], p["v_y_m_s"], rec)
-        output_step = {RECORDED_ROWS[k]: _output_step_block(k, ref_output_step[k], sm[k]) for k in RECORDED_ROWS}
-        if recorded["peak_inflation_tension_N"] is not None:
-            sm["peak_inflation_tension_N"] = fine_inflation_N(sur, rec, ev, corr)
-        if recorded["mean_tension_at_tape_fracture_N"] is not None:
-            sm["mean_tension_at_tape_fracture_N"] = fine_fracture_N(sur, rec, ev, corr)
+        output_step = {
+            row.output_step: _output_step_block(k, ref_output_step[k], sm[k]) for k, row in RECORDED_ROWS.items()
+        }
+        for key, row in RECORDED_ROWS.items():
+            if recorded[key] is not None:
+                sm[key] = row.fine(sur, rec, ev, corr)
         sel = np.ones_like(ref["T"], dtype=bool) if m is None else m
         eT = (p["tension_N"] - ref["T"])[sel]
         snatch = ref_metrics.get("peak_snatch_load_N") or float(ref["T"].max())
@@ -362,7 +375,7 @@ def _aggregate(per: list[dict[str, Any]], key: str) -> dict[str, Any]:
         agg["relative_error_pct"][k] = (
             {"mean": float(np.mean(vals)), "max": float(np.max(vals)), "n": len(vals)} if vals else None
         )
-    for name in RECORDED_ROWS.values():
+    for name in (row.output_step for row in RECORDED_ROWS.values()):
         vals = [r[key][name]["relative_error_pct"] for r in per]
         vals = [v for v in vals if v is not None]
         agg[f"{name}_relative_error_pct"] = (

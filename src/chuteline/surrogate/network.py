@@ -93,9 +93,11 @@ class ArchSpec:
         (w this width, normalised s; tau ``T_pilot_bc_tau_s``; t_reach,1 the first tape slot's
         reach time of the context, or line stretch if that is earlier (a layout without tapes);
         g is 0.98 at the reach and ~0 eight tau
-        after it; 0: off). Without ``T_prior`` the tension is (1 - g) softplus(z) + g max(0, T_prior)
-        (the reduced model's tension at the point, state column 3); with it the learned
-        departure z is multiplied by 1 - g. Either way T(t, 1) is the reduced model's pilot-end
+        after it; 0: off). With P = max(0, T_prior) / max(chi, 0.01) (the reduced model's
+        tension at the point, state column 3, with the deployed-side indicator chi, state column
+        0, divided out: at s = 1 the pilot-end tension itself, also while the line is still in the
+        pack), the tension is (1 - g) softplus(z) + g P without ``T_prior``; with it the learned
+        departure becomes (1 - g) z + g (P - T_prior). Either way T(t, 1) is the reduced model's pilot-end
         tension while the pilot chute inflates on an unloaded line (there the two models agree
         to ~0.1 %, docs/SURROGATE.md section 6), and the network is free below the end and after
         the first reach.
@@ -261,6 +263,12 @@ V_PRIOR_COLUMN = 4
 
 #: Column of x holding the reduced model's tension at the point, T / T_scale (``T_prior``).
 T_PRIOR_COLUMN = 5
+#: Column of x holding the deployed-side indicator chi of the state inputs (its first column).
+CHI_COLUMN = 2
+#: chi is at least sigmoid(-4) = 0.018 at s = 1 (the point is never below the bag mouth there);
+#: the end condition divides by chi clamped to this.
+CHI_FLOOR = 0.01
+
 #: Sharpness of the softplus that keeps ``T_prior + z`` non-negative (1 / T_scale units).
 T_PRIOR_BETA = 50.0
 
@@ -301,14 +309,16 @@ def _heads_T_v(
     """Normalised T and v_y from the head outputs, with the reduced-model priors when enabled."""
     prior = x[:, T_PRIOR_COLUMN : T_PRIOR_COLUMN + 1] if spec.n_state else None
     gate = _pilot_gate(x, t_first, spec) if spec.T_pilot_bc_width > 0.0 and t_first is not None else None
+    if gate is not None:  # the reduced model's tension along the deployed line, the pack indicator divided out
+        pinned = torch.relu(prior) / torch.clamp(x[:, CHI_COLUMN : CHI_COLUMN + 1], min=CHI_FLOOR)
     if spec.T_prior:
         if gate is not None:
-            zT = zT * (1.0 - gate)
+            zT = zT * (1.0 - gate) + gate * (pinned - prior)
         T = nn.functional.softplus(zT + prior, beta=T_PRIOR_BETA)
     else:
         T = nn.functional.softplus(zT)
         if gate is not None:  # without T_prior: the reduced model's tension blended in at the end
-            T = (1.0 - gate) * T + gate * torch.relu(prior)
+            T = (1.0 - gate) * T + gate * pinned
     if spec.T_ic_tau_s > 0.0:  # T = 0 at t = 0 (t clamped: no overflow before t = 0)
         T = T * -torch.expm1(-torch.clamp(x[:, :1], min=0.0) * (spec.t_max_s / spec.T_ic_tau_s))
     if spec.v_prior:

@@ -193,7 +193,7 @@ def test_retarded_event_features_exact_and_delayed(n_tapes):
 def test_pilot_end_tension_condition_holds_before_the_first_reach_only():
     """T_pilot_bc_width: T(t, 1) is the reduced model's tension (through the prior's softplus)
     before the first tape's reach, whatever the head says; free after it and below the end."""
-    from chuteline.surrogate.network import T_PRIOR_BETA, T_PRIOR_COLUMN
+    from chuteline.surrogate.network import CHI_COLUMN, T_PRIOR_BETA, T_PRIOR_COLUMN
 
     rng = np.random.default_rng(9)
     over = {"n_state": 6, "v_prior": True, "T_prior": True, "T_pilot_bc_width": 0.01, "T_pilot_bc_tau_s": 0.002}
@@ -206,6 +206,7 @@ def test_pilot_end_tension_condition_holds_before_the_first_reach_only():
     ctx[18] = 0.7  # line stretch
     x = torch.from_numpy(rng.uniform(0.0, 1.0, (300, 8)).astype(np.float32))
     x[:, T_PRIOR_COLUMN] = torch.from_numpy(rng.uniform(0.05, 0.2, 300).astype(np.float32))
+    x[:, CHI_COLUMN] = 1.0  # on the deployed line: the state input is the reduced tension itself
     x[:100, 1], x[:100, 0] = 1.0, torch.from_numpy(rng.uniform(0.0, 0.08, 100).astype(np.float32))  # end, before
     x[100:200, 1], x[100:200, 0] = 1.0, torch.from_numpy(rng.uniform(0.12, 1.0, 100).astype(np.float32))  # 8+ tau after
     x[200:, 1] = torch.from_numpy(rng.uniform(0.0, 0.9, 100).astype(np.float32))  # below the end
@@ -223,7 +224,7 @@ def test_pilot_end_tension_condition_holds_before_the_first_reach_only():
 def test_pilot_end_tension_condition_without_the_prior_blends_the_reduced_tension_in():
     """T_pilot_bc_width without T_prior: T(t, 1) = the reduced model's tension up to the first
     reach, the plain softplus head below the end and after it; the fast path agrees."""
-    from chuteline.surrogate.network import T_PRIOR_COLUMN
+    from chuteline.surrogate.network import CHI_COLUMN, T_PRIOR_COLUMN
 
     rng = np.random.default_rng(10)
     over = {"n_state": 6, "v_prior": True, "T_pilot_bc_width": 0.01}
@@ -234,10 +235,17 @@ def test_pilot_end_tension_condition_without_the_prior_blends_the_reduced_tensio
     ctx[0:3] = torch.tensor([0.8, 0.1, 0.12])
     ctx[18] = 0.7  # line stretch
     x = torch.from_numpy(rng.uniform(0.0, 1.0, (300, 8)).astype(np.float32))
+    x[:, CHI_COLUMN] = 1.0  # on the deployed line: the state input is the reduced tension itself
     x[:100, 1], x[:100, 0] = 1.0, torch.from_numpy(rng.uniform(0.0, 0.1, 100).astype(np.float32))
     x[100:200, 1], x[100:200, 0] = 1.0, torch.from_numpy(rng.uniform(0.12, 1.0, 100).astype(np.float32))
     x[200:, 1] = torch.from_numpy(rng.uniform(0.0, 0.9, 100).astype(np.float32))
     with torch.inference_mode():
+        # the line still in the pack (chi small at s = 1): the state input is chi x the pilot-end
+        # tension, and the end is pinned to that tension, the indicator divided out
+        packed = x[:10].clone()
+        packed[:, CHI_COLUMN] = 0.05
+        packed[:, T_PRIOR_COLUMN] = 0.05 * 0.088  # 440 N / 5000 N
+        assert torch.allclose(net(packed, ctx)[:, 1], torch.full((10,), 0.088), rtol=0, atol=2e-3)
         out, ref = net(x, ctx), plain(x, ctx)
         assert _rel(BoundNet(net, ctx, chunk=64)(x), out) < TOL
         # the same weights (same seed, no new parameters): the plain head where the gate is shut
